@@ -6,6 +6,8 @@
 //
 // The cases and the verdict rule live in tests/peer/carex_cases.hpp, shared with
 // tests/linalg/carex_test.cpp, so the table and the test judge the same thing.
+#include <sdre/linalg/care.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -29,9 +31,9 @@ std::string Sci(double v) {
   return buf;
 }
 
-std::string PeerInfo(const CaseOutcome& o) {
-  if (o.peer.info != 0) return std::to_string(o.peer.info);
-  return o.peer.stabilizing ? "0" : "0 (not stabilizing)";
+std::string PeerInfo(const sdre::peer::PeerResult& r) {
+  if (r.info != 0) return std::to_string(r.info);
+  return r.stabilizing ? "0" : "0 (not stabilizing)";
 }
 
 std::string Cell(std::string s) {
@@ -67,7 +69,7 @@ int main(int argc, char** argv) {
       o = sdre::peer::RunCase(c);
     } catch (const std::exception& e) {
       const std::string id = std::to_string(c.group) + "." + std::to_string(c.number);
-      rows.push_back("| " + id + " | | | | | | | | | | FAIL: generator: " + Cell(e.what()) + " |");
+      rows.push_back("| " + id + " | | | | | | | | | | | | | | FAIL: generator: " + Cell(e.what()) + " |");
       failures.push_back(id + ": " + e.what());
       continue;
     }
@@ -80,16 +82,28 @@ int main(int argc, char** argv) {
     std::string params = p.parameters.empty() ? "–" : p.parameters;
     if (p.is_default) params += " (default)";
     const std::string status = o.ours_threw ? "threw" : sdre::ToString(o.ours.status);
+    const std::string method = o.ours_threw ? "–" : sdre::ToString(o.ours.method);
     const double ours_residual =
         o.ours_threw || o.ours.P.size() == 0 ? std::nan("") : o.ours.residual;
+    // The second peer, shown beside SB02MD; the verdict is defined against SB02MD only.
+    const sdre::peer::PeerResult od = sdre::peer::SolveWithSb02od(p.A, p.B, p.Q, p.R);
+    double od_residual = std::nan(""), od_error = std::nan("");
+    if (od.info == 0 && od.X.allFinite()) {
+      od_residual = sdre::CareResidual(p.A, p.B, p.Q, p.R, od.X);
+      if (p.has_exact_x) {  // as RunCase's peer_error (tests/peer/carex_cases.cpp)
+        const double den = p.X.norm();
+        od_error = den > 0.0 ? (od.X - p.X).norm() / den : (od.X - p.X).norm();
+      }
+    }
     rows.push_back("| " + p.example + " | " + Cell(params) + (p.note.empty() ? "" : " ¹") +
                    " | " + std::to_string(p.A.rows()) + " | " + std::to_string(p.B.cols()) +
-                   " | " + status + " | " + Sci(ours_residual) + " | " + Sci(o.ours_error) +
-                   " | " + PeerInfo(o) + " | " + Sci(o.peer_residual) + " | " +
-                   Sci(o.peer_error) + " | " + Cell(v.text) + " |");
+                   " | " + status + " | " + method + " | " + Sci(ours_residual) + " | " + Sci(o.ours_error) +
+                   " | " + PeerInfo(o.peer) + " | " + Sci(o.peer_residual) + " | " +
+                   Sci(o.peer_error) + " | " + PeerInfo(od) + " | " + Sci(od_residual) + " | " +
+                   Sci(od_error) + " | " + Cell(v.text) + " |");
   }
 
-  out << "# CAREX: SolveCare against SLICOT SB02MD\n\n"
+  out << "# CAREX: SolveCare against SLICOT SB02MD (and SB02OD)\n\n"
       << "Produced by `cmake --build build --target sdre_carex_doc`, which runs\n"
          "`build/tools/sdre_carex_report docs/carex.md` (tools/carex_report.cpp; with no argument\n"
          "it prints to stdout). Every problem is generated at run time by SLICOT's BB01AD (the\n"
@@ -98,22 +112,37 @@ int main(int argc, char** argv) {
          "returned unfactored and Q = C'WC formed by BB01AD. Ours is `sdre::SolveCare(A, B, Q, R)`\n"
          "with default `CareOptions`. The peer is SLICOT's SB02MD (Laub's Schur method; DICO='C',\n"
          "SCAL='G', SORT='S', LDS = 2N) on the same A and Q, with G = B R^-1 B' formed through the\n"
-         "Cholesky factor of R. Covered: every example that needs no data file (1.1, 1.2, 2.1-2.8,\n"
-         "3.1, 3.2, 4.1-4.3), at BB01AD's default parameters (first block) and then across each\n"
-         "parameter range toward its hard end. `tests/linalg/carex_test.cpp` asserts the same rule\n"
-         "on the same cases (tests/peer/carex_cases.cpp).\n\n"
+         "Cholesky factor of R. A second peer, shown for comparison only, is SLICOT's SB02OD (van\n"
+         "Dooren's generalized Schur method on the extended (2n+m) pencil, DICO='C', JOBB='B',\n"
+         "JOBL='Z', SORT='S'), which takes B and R directly and never forms R^-1. Covered: every\n"
+         "example that needs no data file (1.1, 1.2, 2.1-2.8, 3.1, 3.2, 4.1-4.3), at BB01AD's\n"
+         "default parameters (first block) and then across each parameter range toward its hard\n"
+         "end. `tests/linalg/carex_test.cpp` asserts the same rule on the same cases\n"
+         "(tests/peer/carex_cases.cpp).\n\n"
+         "SolveCare uses its extended-pencil method (CareMethod::kPencil, the same formulation as\n"
+         "SB02OD, with Newton refinement) when rcond(R) < 1e-6 (CAREX 2.2 with eps <= 1e-6) and\n"
+         "when the Schur method finds no acceptable solution; the *method* column says which\n"
+         "method produced our P.\n\n"
       << "Columns:\n\n"
          "- *n*, *m*: the sizes of A (n x n) and B (n x m).\n"
-         "- *ours*: SolveCare's status.\n"
+         "- *ours*: SolveCare's status; *method*: the method that produced our P.\n"
          "- *residual*: `sdre::CareResidual`, ||A'X + XA - XGX + Q||_F / (||A'X||_F + ||XA||_F +\n"
-         "  ||XGX||_F + ||Q||_F) with G = B R^-1 B', the same formula with the same A, B, R, Q for\n"
-         "  both solvers' X. Ours is shown whenever SolveCare formed a P, even with a failure\n"
-         "  status.\n"
+         "  ||XGX||_F + ||Q||_F) with G = B R^-1 B', the same function with the same A, B, R, Q for\n"
+         "  every solver's X. It never forms G: XGX = (B'X)' K with K = R^-1 B'X solved through the\n"
+         "  Cholesky factor of R and refined with residuals in twice the working precision, so the\n"
+         "  value is not swamped by G's own rounding error (u / rcond(R), 1e-2 for CAREX 2.2 at\n"
+         "  eps = 1e-14). Ours is shown whenever SolveCare formed a P, even with a failure status.\n"
+         "  For 2.2, tests/linalg/care_pencil_test.cpp checks our forward error against an 80-digit\n"
+         "  reference (tests/data/carex_2_2_reference.csv): at most 6e-10 for every eps.\n"
          "- *error*: ||X - X_exact||_F / ||X_exact||_F where BB01AD supplies the exact solution\n"
          "  (1.1, 1.2, 2.1, 2.3-2.6, 3.2); – otherwise.\n"
          "- *SB02MD info*: its INFO (0: X formed; 2-4: the ordered Schur form failed or has fewer\n"
          "  than n stable eigenvalues; 5: U11 singular). \"not stabilizing\": INFO = 0 but A - G X,\n"
          "  checked here with Eigen, is not Hurwitz.\n"
+         "- *SB02OD info*, *SB02OD residual*, *SB02OD error*: the same for SB02OD (INFO 1: the\n"
+         "  extended pencil is singular; 2: QZ failed; 3: reordering failed; 4: reordering lost\n"
+         "  the stability condition; 5: the stable subspace does not have dimension n; 6: U11\n"
+         "  singular), residual and error by the same formulas. Not part of the verdict.\n"
          "- *verdict*, by the acceptance rule (our residual within 10x of SB02MD's or better;\n"
          "  wherever SB02MD fails or returns a non-stabilizing X, ours reports a failure status\n"
          "  instead of a wrong P):\n"
@@ -125,16 +154,19 @@ int main(int argc, char** argv) {
          "  - \"both fail\": SB02MD INFO != 0 and ours reports a failure status;\n"
          "  - \"SB02MD non-stabilizing, ours reports <status>\";\n"
          "  - \"SB02MD fails / non-stabilizing, ours solved (verified)\": our P, checked here,\n"
-         "    makes A - BK Hurwitz by a margin of 1e-13 ||A - BK||_F, with residual <= 1e-8;\n"
+         "    makes A - BK Hurwitz by a margin of 1e-13 ||A - BK||_F, with residual <= 1e-8\n"
+         "    (SolveCare itself accepts a closed loop only below -2 eps ||A - BK||_F, eps the\n"
+         "    machine epsilon: CAREX 2.8 at eps = 1e-8 is stable only to rounding);\n"
          "  - \"FAIL: ...\": the rule is broken (these are the failing cases of the test).\n"
          "  A note is appended where BB01AD's exact X is itself not stabilizing: no stabilizing\n"
          "  solution exists, and a \"stabilizing\" X exists only by rounding.\n\n"
       << "Result: " << n_pass << " of " << cases.size() << " cases pass"
       << (failures.empty() ? "." : "; failing:") << "\n\n";
   for (const auto& f : failures) out << "- " << f << "\n";
-  out << "\n| example | parameters | n | m | ours | our residual | our error | SB02MD info "
-         "| SB02MD residual | SB02MD error | verdict |\n"
-      << "|---|---|---:|---:|---|---:|---:|---|---:|---:|---|\n";
+  out << "\n| example | parameters | n | m | ours | method | our residual | our error | SB02MD info "
+         "| SB02MD residual | SB02MD error | SB02OD info | SB02OD residual | SB02OD error "
+         "| verdict |\n"
+      << "|---|---|---:|---:|---|---|---:|---:|---|---:|---:|---|---:|---:|---|\n";
   for (const auto& r : rows) out << r << "\n";
   out << "\nExamples (BB01AD's description):\n\n";
   for (const auto& [ex, d] : descriptions) out << "- " << ex << ": " << d << "\n";

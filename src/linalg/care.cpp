@@ -13,6 +13,7 @@
 #include <sdre/linalg/lyapunov.hpp>
 
 #include "linalg/care_small.hpp"
+#include "linalg/qz_reorder.hpp"
 #include "linalg/schur_reorder.hpp"
 #include "detail/checks.hpp"
 
@@ -37,6 +38,7 @@ const char* ToString(CareMethod method) {
     case CareMethod::kSchur: return "schur";
     case CareMethod::kClosedForm: return "closed_form";
     case CareMethod::kNewton: return "newton";
+    case CareMethod::kPencil: return "pencil";
   }
   return "unknown";
 }
@@ -60,6 +62,10 @@ bool CareOptions::IsValid(std::string* why) const {
     return fail("CareOptions::fast_path_residual must be > 0, got " + std::to_string(fast_path_residual));
   if (max_newton_iterations < 1)
     return fail("CareOptions::max_newton_iterations must be >= 1, got " + std::to_string(max_newton_iterations));
+  if (!(pencil_below_rcond >= 0.0) || !(pencil_below_rcond <= 1.0))
+    return fail("CareOptions::pencil_below_rcond must be in [0, 1], got " + std::to_string(pencil_below_rcond));
+  if (!(stability_margin >= 0.0) || !(stability_margin < 1.0))
+    return fail("CareOptions::stability_margin must be in [0, 1), got " + std::to_string(stability_margin));
   if (!(residual_tolerance > 0.0) || !std::isfinite(residual_tolerance))
     return fail("CareOptions::residual_tolerance must be finite and > 0, got " +
                 std::to_string(residual_tolerance));
@@ -147,34 +153,39 @@ double CareResidual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   detail::CheckCareArguments(A, B, Q, R);
   detail::CheckSquare("P", P, A.rows());
   Eigen::LLT<MatrixXd> r_chol(R);
-  return detail::RelativeResidual(A, InputWeight(B, r_chol), Q, P);
+  if (r_chol.info() != Eigen::Success)
+    throw std::invalid_argument("CareResidual: R must be positive definite, got R = " + detail::Show(R));
+  return detail::EvaluateResidual(A, B, Q, R, r_chol, P).relative;
 }
 
 namespace {
 
-// The Schur method with the equation scaled by s: P = s X where X solves it with Q/s and s G.
-CareResult SolveSchurScaled(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& G,
-                            const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options, double s) {
+// What the two subspace methods hand to Finish(): a basis [U11; U21] of the stable invariant
+// (Schur) or deflating (pencil) subspace of the equation scaled by s, and its eigenvalues.
+struct StableBasis {
+  MatrixXd U11, U21;
+  std::vector<Cplx> eigenvalues;  ///< all 2n finite ones, for the count and the axis diagnosis
+  double axis = 0.0;              ///< |Re| <= axis counts as on the imaginary axis
+  std::string failure;            ///< non-empty: the decomposition itself failed (QZ did not converge)
+};
+
+// From the basis to a checked result: the count of stable eigenvalues, X = U21 U11^-1 with the
+// conditioning of U11, Newton refinement, K, the closed-loop check and the residual. With
+// accurate = true (R ill-conditioned) the residual, K and the refinement use
+// detail::EvaluateResidual instead of G = B R^-1 B'.
+CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, const MatrixXd& G,
+                  const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options, double s, const StableBasis& basis,
+                  bool accurate, CareMethod method) {
   const Eigen::Index n = A.rows();
   CareResult result;
-  result.method = CareMethod::kSchur;
-
-  MatrixXd H(2 * n, 2 * n);
-  H.topLeftCorner(n, n) = A;
-  H.topRightCorner(n, n) = -s * G;
-  H.bottomLeftCorner(n, n) = -Q / s;
-  H.bottomRightCorner(n, n) = -A.transpose();
-
-  detail::OrderedSchur schur = detail::StableFirstSchur(H);
-  const double h_norm = std::max(1.0, H.cwiseAbs().colwise().sum().maxCoeff());
-  const double axis = options.imaginary_axis_tolerance * h_norm;
+  result.method = method;
 
   // Only the count of stable eigenvalues decides whether to go on: eigenvalues close to the axis
   // (CAREX 2.5, Re = +-1e-10) still give a stabilizing solution, which the closed-loop check and
   // the residual then verify. The axis tolerance only names the failure when there is one.
   int n_stable = 0, n_axis = 0;
-  for (const auto& ev : schur.eigenvalues) {
-    if (std::abs(ev.real()) <= axis) ++n_axis;
+  for (const auto& ev : basis.eigenvalues) {
+    if (std::abs(ev.real()) <= basis.axis) ++n_axis;
     if (ev.real() < 0.0) ++n_stable;
   }
   auto fail = [&](CareStatus st, std::string msg) {
@@ -188,51 +199,74 @@ CareResult SolveSchurScaled(const MatrixXd& A, const MatrixXd& B, const MatrixXd
     }
     return result;
   };
+  if (!basis.failure.empty()) return fail(CareStatus::kIllConditioned, basis.failure);
   if (n_stable != n) {
     std::ostringstream os;
-    os << "care: the Hamiltonian has " << n_axis << " eigenvalue(s) on the imaginary axis (|Re| <= "
-       << axis << ") and " << n_stable << " stable of the " << n << " needed";
+    os << "care: the " << (method == CareMethod::kPencil ? "extended pencil" : "Hamiltonian") << " has " << n_axis
+       << " eigenvalue(s) on the imaginary axis (|Re| <= " << basis.axis << ") and " << n_stable
+       << " stable of the " << n << " needed";
     return fail(CareStatus::kImaginaryAxisEigenvalues, os.str());
   }
 
-  const MatrixXd U11 = schur.U.topLeftCorner(n, n);
-  const MatrixXd U21 = schur.U.bottomLeftCorner(n, n);
   // X = U21 U11^-1, solved from U11' X' = U21'.
-  Eigen::PartialPivLU<MatrixXd> lu(U11.transpose());
+  Eigen::PartialPivLU<MatrixXd> lu(basis.U11.transpose());
   result.rcond = lu.rcond();
   if (!(result.rcond >= options.min_rcond)) {
     std::ostringstream os;
-    os << "care: the basis of the stable invariant subspace is singular to working precision "
-          "(rcond(U11) = " << result.rcond << " < " << options.min_rcond << ")";
+    os << "care: the basis of the stable " << (method == CareMethod::kPencil ? "deflating" : "invariant")
+       << " subspace is singular to working precision (rcond(U11) = " << result.rcond << " < "
+       << options.min_rcond << ")";
     return fail(CareStatus::kIllConditioned, os.str());
   }
-  MatrixXd X = lu.solve(U21.transpose()).transpose();
+  MatrixXd X = lu.solve(basis.U21.transpose()).transpose();
   X = 0.5 * (X + X.transpose()).eval();
   result.P = s * X;
-  result.residual = detail::RelativeResidual(A, G, Q, result.P);
-  // Newton step: (A - GP)' D + D (A - GP) + Res(P) = 0, P <- P + D. Converges quadratically from
-  // the Schur solution and repairs the accuracy lost in ill-conditioned bases.
+
+  // Newton step: (A - BK)' D + D (A - BK) + Res(P) = 0, P <- P + D. Converges quadratically from
+  // the subspace solution and repairs the accuracy lost in ill-conditioned bases.
+  auto evaluate = [&](const MatrixXd& P, MatrixXd* K, MatrixXd* res) {
+    if (accurate) {
+      detail::AccurateResidual e = detail::EvaluateResidual(A, B, Q, R, r_chol, P);
+      if (K != nullptr) *K = std::move(e.K);
+      if (res != nullptr) *res = std::move(e.residual);
+      return e.relative;
+    }
+    if (K != nullptr) *K = r_chol.solve(B.transpose() * P);
+    if (res != nullptr) {
+      const MatrixXd AtP = A.transpose() * P;
+      *res = AtP + AtP.transpose() - P * G * P + Q;
+    }
+    return detail::RelativeResidual(A, G, Q, P);
+  };
+  MatrixXd K, res;
+  result.residual = evaluate(result.P, &K, &res);
   for (int it = 0; it < options.max_refinement_steps && result.residual > options.refine_above; ++it) {
-    const MatrixXd AtP = A.transpose() * result.P;
-    const MatrixXd res = AtP + AtP.transpose() - result.P * G * result.P + Q;
-    MatrixXd D = SolveLyapunov(A - G * result.P, res);
+    MatrixXd D = SolveLyapunov(A - B * K, res);
     if (!D.allFinite()) break;
     D = 0.5 * (D + D.transpose()).eval();
     const MatrixXd P_new = result.P + D;
-    const double r_new = detail::RelativeResidual(A, G, Q, P_new);
+    MatrixXd K_new, res_new;
+    const double r_new = evaluate(P_new, &K_new, &res_new);
     if (!(r_new < result.residual)) break;
     result.P = P_new;
     result.residual = r_new;
+    K = std::move(K_new);
+    res = std::move(res_new);
     ++result.refinement_steps;
   }
-  result.K = r_chol.solve(B.transpose() * result.P);
-  result.closed_loop_abscissa = SpectralAbscissa(A - B * result.K);
+  result.K = std::move(K);
+  const MatrixXd Acl = A - B * result.K;
+  result.closed_loop_abscissa = SpectralAbscissa(Acl);
+  const double margin = options.stability_margin * Acl.norm();
 
-  if (!std::isfinite(result.residual) || !(result.closed_loop_abscissa < 0.0)) {
+  if (!std::isfinite(result.residual) || !(result.closed_loop_abscissa < -margin)) {
     std::ostringstream os;
     os << "care: no stabilizing solution: max Re eig(A - BK) = " << result.closed_loop_abscissa;
+    if (result.closed_loop_abscissa < 0.0)
+      os << ", not below -" << options.stability_margin << " ||A - BK||_F = " << -margin
+         << " (stable only to rounding)";
     const CareResult partial = result;
-    if (n_axis > 0) os << "; the Hamiltonian has " << n_axis << " eigenvalue(s) with |Re| <= " << axis;
+    if (n_axis > 0) os << "; " << n_axis << " eigenvalue(s) with |Re| <= " << basis.axis;
     fail(n_axis > 0 ? CareStatus::kImaginaryAxisEigenvalues : CareStatus::kNoStabilizingSolution, os.str());
     result.P = partial.P;  // kept for inspection; the status says it is not to be used
     result.K = partial.K;
@@ -248,6 +282,65 @@ CareResult SolveSchurScaled(const MatrixXd& A, const MatrixXd& B, const MatrixXd
   }
   result.status = CareStatus::kSolved;
   return result;
+}
+
+// The Schur method with the equation scaled by s: P = s X where X solves it with Q/s and s G.
+CareResult SolveSchurScaled(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                            const MatrixXd& G, const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options,
+                            double s, bool accurate) {
+  const Eigen::Index n = A.rows();
+  MatrixXd H(2 * n, 2 * n);
+  H.topLeftCorner(n, n) = A;
+  H.topRightCorner(n, n) = -s * G;
+  H.bottomLeftCorner(n, n) = -Q / s;
+  H.bottomRightCorner(n, n) = -A.transpose();
+
+  detail::OrderedSchur schur = detail::StableFirstSchur(H);
+  StableBasis basis;
+  basis.axis = options.imaginary_axis_tolerance * std::max(1.0, H.cwiseAbs().colwise().sum().maxCoeff());
+  basis.eigenvalues = std::move(schur.eigenvalues);
+  basis.U11 = schur.U.topLeftCorner(n, n);
+  basis.U21 = schur.U.bottomLeftCorner(n, n);
+  return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kSchur);
+}
+
+// The extended pencil (as SLICOT's SB02OD with JOBB = 'B', L = 0): with P = s X,
+//
+//   [ A     0    B  ]            [ I 0 0 ]
+//   [ -Q/s  -A'  0  ]  - lambda  [ 0 I 0 ]
+//   [ 0     B'   R/s]            [ 0 0 0 ]
+//
+// R enters as it is, never inverted. A QR factorization of the last block column [B; 0; R/s]
+// compresses it to a 2n x 2n pencil with the same finite eigenvalues, whose ordered generalized
+// Schur form gives the stable deflating subspace [U11; U21], and X = U21 U11^-1.
+CareResult SolvePencilScaled(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                             const MatrixXd& G, const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options,
+                             double s, bool accurate) {
+  const Eigen::Index n = A.rows(), m = B.cols(), N = 2 * n + m;
+  MatrixXd L = MatrixXd::Zero(N, 2 * n);
+  L.topLeftCorner(n, n) = A;
+  L.block(n, 0, n, n) = -Q / s;
+  L.block(n, n, n, n) = -A.transpose();
+  L.bottomRightCorner(m, n) = B.transpose();
+  MatrixXd W = MatrixXd::Zero(N, m);
+  W.topRows(n) = B;
+  W.bottomRows(m) = R / s;
+  Eigen::HouseholderQR<MatrixXd> qr(W);
+  // Rows m.. of Qw' annihilate W; applied to the first 2n columns of both pencil matrices.
+  const MatrixXd Qt = qr.householderQ().transpose() * MatrixXd::Identity(N, N);
+  const MatrixXd Ar = Qt.bottomRows(2 * n) * L;
+  const MatrixXd Er = Qt.bottomRows(2 * n).leftCols(2 * n);
+
+  detail::OrderedQz qz = detail::StableFirstQz(Ar, Er);
+  StableBasis basis;
+  if (!qz.converged) basis.failure = "care: the QZ iteration on the extended pencil did not converge";
+  // The axis tolerance is relative to the size of the finite eigenvalues' pencil, ||Ar|| / ||Er||
+  // with ||Er|| <= 1 (rows of an orthogonal matrix).
+  basis.axis = options.imaginary_axis_tolerance * std::max(1.0, Ar.cwiseAbs().colwise().sum().maxCoeff());
+  basis.eigenvalues = std::move(qz.eigenvalues);
+  basis.U11 = qz.Z.topLeftCorner(n, n);
+  basis.U21 = qz.Z.block(n, 0, n, n);
+  return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kPencil);
 }
 
 // The scale factors to try, best first. s = sqrt(||Q|| / ||G||) balances the off-diagonal blocks
@@ -269,13 +362,18 @@ std::vector<double> ScaleFactors(const MatrixXd& Q, const MatrixXd& G, const Car
   return out;
 }
 
-CareResult SolveSchur(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& G,
-                      const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options) {
+using SubspaceMethod = CareResult (*)(const MatrixXd&, const MatrixXd&, const MatrixXd&, const MatrixXd&,
+                                       const MatrixXd&, const Eigen::LLT<MatrixXd>&, const CareOptions&, double,
+                                       bool);
+
+CareResult SolveLadder(SubspaceMethod method, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                       const MatrixXd& R, const MatrixXd& G, const Eigen::LLT<MatrixXd>& r_chol,
+                       const CareOptions& options, bool accurate) {
   const std::vector<double> scales = ScaleFactors(Q, G, options);
-  CareResult first = SolveSchurScaled(A, B, Q, G, r_chol, options, scales.front());
+  CareResult first = method(A, B, Q, R, G, r_chol, options, scales.front(), accurate);
   if (first.ok()) return first;
   for (std::size_t i = 1; i < scales.size(); ++i) {
-    CareResult again = SolveSchurScaled(A, B, Q, G, r_chol, options, scales[i]);
+    CareResult again = method(A, B, Q, R, G, r_chol, options, scales[i], accurate);
     if (again.ok()) return again;
   }
   return first;
@@ -292,7 +390,21 @@ Eigen::LLT<MatrixXd> CheckedCholesky(const char* who, const MatrixXd& A, const M
   return r_chol;
 }
 
+// Below this reciprocal condition number of R, G = B R^-1 B' is not accurate to rounding (its
+// relative error grows as u / rcond(R)), so residuals, K and the refinement are evaluated with
+// detail::EvaluateResidual instead, and the closed forms and Newton-Kleinman (which use G) are
+// skipped.
+constexpr double kAccurateResidualBelowRcond = 1e-2;
+
+// rcond(R) by the Cholesky estimate; 1 for m = 1, where G = b b' / r is accurate.
+double ConditionOfR(const MatrixXd& B, const Eigen::LLT<MatrixXd>& r_chol) {
+  return B.cols() > 1 ? r_chol.rcond() : 1.0;
+}
+
 // G = B R^-1 B' is formed only where it is used: the 2 x 2 closed form builds its own.
+// An ill-conditioned R (rcond below options.pencil_below_rcond) goes to the extended pencil, with
+// the residual evaluated without G; otherwise the closed forms, then the Schur method, and the
+// extended pencil when the Schur method finds no acceptable solution.
 CareResult Dispatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                     const MatrixXd* G_given, const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options) {
   MatrixXd G_formed;
@@ -301,13 +413,21 @@ CareResult Dispatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
     if (G_formed.size() == 0) G_formed = InputWeight(B, r_chol);
     return G_formed;
   };
+  const double rcond_r = ConditionOfR(B, r_chol);
+  const bool ill_r = rcond_r < options.pencil_below_rcond;
+  const bool accurate = rcond_r < kAccurateResidualBelowRcond;
+  if (options.method == CareMethod::kPencil || (options.method == CareMethod::kAuto && ill_r))
+    return SolveLadder(&SolvePencilScaled, A, B, Q, R, G(), r_chol, options, accurate);
   if (options.method == CareMethod::kAuto || options.method == CareMethod::kClosedForm) {
     std::optional<CareResult> fast;
-    if (A.rows() == 1) fast = detail::SolveCareScalar(A(0, 0), G()(0, 0), Q(0, 0), B, r_chol, options);
+    if (!accurate && A.rows() == 1) fast = detail::SolveCareScalar(A(0, 0), G()(0, 0), Q(0, 0), B, r_chol, options);
     else if (A.rows() == 2 && B.cols() == 1) fast = detail::SolveCare2x1(A, B, Q, R(0, 0), options);
     if (fast) return *std::move(fast);
   }
-  return SolveSchur(A, B, Q, G(), r_chol, options);
+  CareResult schur = SolveLadder(&SolveSchurScaled, A, B, Q, R, G(), r_chol, options, accurate);
+  if (schur.ok() || options.method == CareMethod::kSchur) return schur;
+  CareResult pencil = SolveLadder(&SolvePencilScaled, A, B, Q, R, G(), r_chol, options, accurate);
+  return pencil.ok() ? pencil : schur;
 }
 
 }  // namespace
@@ -324,7 +444,9 @@ CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
   detail::CheckSquare("SolveCareNewton: P0", P0, A.rows());
   detail::CheckFinite("SolveCareNewton: P0", P0);
   const MatrixXd G = InputWeight(B, r_chol);
-  if (std::optional<CareResult> r = detail::NewtonKleinman(A, B, Q, G, r_chol, P0, options)) return *std::move(r);
+  // Newton-Kleinman works with G, which is accurate only for a well-conditioned R.
+  if (ConditionOfR(B, r_chol) >= kAccurateResidualBelowRcond)
+    if (std::optional<CareResult> r = detail::NewtonKleinman(A, B, Q, G, r_chol, P0, options)) return *std::move(r);
   CareOptions fallback = options;
   fallback.method = CareMethod::kAuto;
   return Dispatch(A, B, Q, R, &G, r_chol, fallback);

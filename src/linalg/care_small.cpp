@@ -43,6 +43,79 @@ double Abscissa2(const M2& M) {
 
 }  // namespace
 
+namespace {
+
+// Error-free transformations: s + e = a + b exactly (Knuth), h + r = x * y exactly (with fma).
+inline void TwoSum(double a, double b, double& s, double& e) {
+  s = a + b;
+  const double z = s - a;
+  e = (a - (s - z)) + (b - z);
+}
+
+// Sum of x_i * y_i as if accumulated in twice the working precision, then rounded (Dot2).
+class Dot2 {
+ public:
+  void Add(double x, double y) {
+    const double h = x * y;
+    const double r = std::fma(x, y, -h);
+    double q;
+    TwoSum(p_, h, p_, q);
+    c_ += q + r;
+  }
+  double Value() const { return p_ + c_; }
+
+ private:
+  double p_ = 0.0, c_ = 0.0;
+};
+
+}  // namespace
+
+AccurateResidual EvaluateResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                                  const Eigen::MatrixXd& R, const Eigen::LLT<Eigen::MatrixXd>& r_chol,
+                                  const Eigen::MatrixXd& P) {
+  const Eigen::Index n = A.rows(), m = B.cols();
+  AccurateResidual out;
+  // r = B'P - R K, each entry one compensated dot product of length n + m.
+  auto defect = [&](const Eigen::MatrixXd& K) {
+    Eigen::MatrixXd r(m, n);
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index a = 0; a < m; ++a) {
+        Dot2 d;
+        for (Eigen::Index k = 0; k < n; ++k) d.Add(B(k, a), P(k, j));
+        for (Eigen::Index k = 0; k < m; ++k) d.Add(-R(a, k), K(k, j));
+        r(a, j) = d.Value();
+      }
+    return r;
+  };
+  out.K = r_chol.solve(B.transpose() * P);
+  for (int it = 0; it < 3; ++it) {
+    const Eigen::MatrixXd step = r_chol.solve(defect(out.K));
+    out.K += step;
+    if (!(step.norm() > 1e-17 * out.K.norm())) break;
+  }
+  // P B K = Y' K with Y = B'P, both products as compensated sums.
+  Eigen::MatrixXd Y(m, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index a = 0; a < m; ++a) {
+      Dot2 d;
+      for (Eigen::Index k = 0; k < n; ++k) d.Add(B(k, a), P(k, j));
+      Y(a, j) = d.Value();
+    }
+  Eigen::MatrixXd PGP(n, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Dot2 d;
+      for (Eigen::Index a = 0; a < m; ++a) d.Add(Y(a, i), out.K(a, j));
+      PGP(i, j) = d.Value();
+    }
+  const Eigen::MatrixXd AtP = A.transpose() * P;
+  out.residual = AtP + AtP.transpose() - 0.5 * (PGP + PGP.transpose()) + Q;
+  out.residual = 0.5 * (out.residual + out.residual.transpose()).eval();
+  const double scale = 2.0 * AtP.norm() + PGP.norm() + Q.norm();
+  out.relative = scale > 0.0 ? out.residual.norm() / scale : out.residual.norm();
+  return out;
+}
+
 double RelativeResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& Q,
                         const Eigen::MatrixXd& P) {
   const Eigen::MatrixXd AtP = A.transpose() * P;
@@ -77,7 +150,9 @@ std::optional<CareResult> SolveCareScalar(double a, double g, double q, const Ei
   r.closed_loop_abscissa = a - g * p;
   r.rcond = 1.0;
   r.method = CareMethod::kClosedForm;
-  if (!(r.closed_loop_abscissa < 0.0) || r.residual > options.fast_path_residual) return std::nullopt;
+  if (!(r.closed_loop_abscissa < -options.stability_margin * std::abs(r.closed_loop_abscissa)) ||
+      r.residual > options.fast_path_residual)
+    return std::nullopt;
   r.status = CareStatus::kSolved;
   return r;
 }
@@ -141,7 +216,9 @@ std::optional<CareResult> SolveCare2x1(const Eigen::MatrixXd& Ad, const Eigen::M
     res = rn;
   }
   const M2 Acl = A - G * P;
-  if (!(res <= options.fast_path_residual) || !Hurwitz2(Acl) || !P.allFinite()) return std::nullopt;
+  if (!(res <= options.fast_path_residual) || !Hurwitz2(Acl) || !P.allFinite() ||
+      !(Abscissa2(Acl) < -options.stability_margin * Acl.norm()))
+    return std::nullopt;
   CareResult out;
   out.status = CareStatus::kSolved;
   out.P = P;
@@ -176,7 +253,7 @@ std::optional<CareResult> NewtonKleinman(const Eigen::MatrixXd& A, const Eigen::
   if (!(res <= options.fast_path_residual)) return std::nullopt;
   const Eigen::MatrixXd Acl = A - G * P;
   const double abscissa = Eigen::EigenSolver<Eigen::MatrixXd>(Acl, false).eigenvalues().real().maxCoeff();
-  if (!(abscissa < 0.0)) return std::nullopt;
+  if (!(abscissa < -options.stability_margin * Acl.norm())) return std::nullopt;
   CareResult out;
   out.status = CareStatus::kSolved;
   out.P = P;

@@ -28,6 +28,20 @@ std::optional<CareResult> NewtonKleinman(const Eigen::MatrixXd& A, const Eigen::
                                          const Eigen::LLT<Eigen::MatrixXd>& r_chol,
                                          const Eigen::MatrixXd& P0, const CareOptions& options);
 
+/// The residual of P evaluated without G = B R^-1 B', for an ill-conditioned R: K = R^-1 B' P is
+/// solved through the Cholesky factor and refined with residuals B'P - R K in twice the working
+/// precision (compensated dot products, Ogita, Rump & Oishi 2005), and P B K is summed the same
+/// way. Forming G instead costs a relative error up to u / rcond(R) in P G P, which for R close to
+/// singular (CAREX 2.2) is larger than any residual tolerance.
+struct AccurateResidual {
+  Eigen::MatrixXd K;         ///< R^-1 B' P, m x n
+  Eigen::MatrixXd residual;  ///< A'P + P A - P B K + Q, symmetrized
+  double relative = 0.0;     ///< as CareResult::residual
+};
+AccurateResidual EvaluateResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                                  const Eigen::MatrixXd& R, const Eigen::LLT<Eigen::MatrixXd>& r_chol,
+                                  const Eigen::MatrixXd& P);
+
 /// Relative residual of P (see CareResult::residual) with G = B R^-1 B' given.
 double RelativeResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& Q,
                         const Eigen::MatrixXd& P);

@@ -18,6 +18,10 @@
 // links it; without it this file only registers a skipped test.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <limits>
+
 #ifdef SDRE_HAVE_SLICOT
 
 #include <sdre/linalg/care.hpp>
@@ -57,8 +61,14 @@ TEST_P(Carex, AcceptanceAgainstSb02md) {
 
   if (solved) {  // 3.
     EXPECT_LT(o.ours_abscissa, 0.0) << "kSolved with A - BK not Hurwitz";
-    EXPECT_NEAR(o.ours.residual, CareResidual(p.A, p.B, p.Q, p.R, o.ours.P),
-                1e-12 * std::max(1e-15, o.ours.residual));
+    // SolveCare forms G = B R^-1 B' when rcond(R) >= 1e-2; CareResidual never does (it refines
+    // R^-1 B'P in twice the precision). They agree to 1%, or to the rounding of a residual, or
+    // to G's own error, eps / rcond(R).
+    const double recomputed = CareResidual(p.A, p.B, p.Q, p.R, o.ours.P);
+    const Eigen::VectorXd r_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(p.R).eigenvalues();
+    const double g_error = 4.0 * std::numeric_limits<double>::epsilon() * r_eig.maxCoeff() / r_eig.minCoeff();
+    EXPECT_NEAR(o.ours.residual, recomputed,
+                std::max({1e-2 * recomputed, 1e-15 * static_cast<double>(p.A.rows()), g_error}));
   }
   if (peer_stabilizing) {  // 1.
     const double bound =

@@ -26,6 +26,16 @@ void sb02md_(const char* dico, const char* hinv, const char* uplo, const char* s
              const int* ldwork, int* bwork, int* info, std::size_t dico_len,
              std::size_t hinv_len, std::size_t uplo_len, std::size_t scal_len,
              std::size_t sort_len);
+
+void sb02od_(const char* dico, const char* jobb, const char* fact, const char* uplo,
+             const char* jobl, const char* sort, const int* n, const int* m, const int* p,
+             double* a, const int* lda, double* b, const int* ldb, double* q, const int* ldq,
+             double* r, const int* ldr, double* l, const int* ldl, double* rcond, double* x,
+             const int* ldx, double* alfar, double* alfai, double* beta, double* s,
+             const int* lds, double* t, const int* ldt, double* u, const int* ldu,
+             const double* tol, int* iwork, double* dwork, const int* ldwork, int* bwork,
+             int* info, std::size_t dico_len, std::size_t jobb_len, std::size_t fact_len,
+             std::size_t uplo_len, std::size_t jobl_len, std::size_t sort_len);
 }
 
 namespace sdre::peer {
@@ -286,6 +296,102 @@ PeerResult SolveWithSb02md(const MatrixXd& A, const MatrixXd& G, const MatrixXd&
   out.stabilizing = out.closed_loop_abscissa < 0.0;
   if (!out.stabilizing)
     out.message = "solution formed but A - G X is not Hurwitz (max Re eig = " +
+                  ShortNumber(out.closed_loop_abscissa) + ")";
+  return out;
+}
+
+PeerResult SolveWithSb02od(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                           const MatrixXd& R) {
+  const Eigen::Index n = A.rows();
+  const Eigen::Index m = B.cols();
+  if (A.cols() != n || B.rows() != n || Q.rows() != n || Q.cols() != n || R.rows() != m ||
+      R.cols() != m)
+    throw std::invalid_argument(
+        "SolveWithSb02od: need A n x n, B n x m, Q n x n, R m x m, got A " +
+        std::to_string(A.rows()) + "x" + std::to_string(A.cols()) + ", B " +
+        std::to_string(B.rows()) + "x" + std::to_string(B.cols()) + ", Q " +
+        std::to_string(Q.rows()) + "x" + std::to_string(Q.cols()) + ", R " +
+        std::to_string(R.rows()) + "x" + std::to_string(R.cols()));
+  PeerResult out;
+  const int ni = static_cast<int>(n);
+  const int mi = static_cast<int>(m);
+  const int pi = 0;  // FACT = 'N': P is not used
+  const int n2 = 2 * ni;
+  const int nnm = n2 + mi;
+  const int lda = std::max(1, ni), ldb = lda, ldq = lda, ldx = lda;
+  const int ldr = std::max(1, mi);
+  const int ldl = 1;                 // JOBL = 'Z': L is not referenced
+  const int lds = std::max(1, nnm);  // 2N + M for JOBB = 'B'
+  const int ldt = lds;
+  const int ldu = std::max(1, n2);
+  MatrixXd a = A, b = B, q = Q, r = R;  // SB02OD restores Q and R on exit; copies all the same
+  MatrixXd x = MatrixXd::Zero(std::max<Eigen::Index>(1, n), std::max<Eigen::Index>(1, n));
+  double l_dummy = 0.0;
+  const std::size_t n2s = static_cast<std::size_t>(std::max(1, n2));
+  std::vector<double> alfar(n2s), alfai(n2s), beta(n2s);
+  // S must have 2N + M columns for JOBB = 'B'; T is documented with 2N, given 2N + M as well.
+  const std::size_t cols = static_cast<std::size_t>(std::max(1, nnm));
+  std::vector<double> s(static_cast<std::size_t>(lds) * cols);
+  std::vector<double> t(static_cast<std::size_t>(ldt) * cols);
+  std::vector<double> u(static_cast<std::size_t>(ldu) * n2s);
+  std::vector<int> iwork(static_cast<std::size_t>(std::max({1, mi, n2})));
+  std::vector<int> bwork(n2s);
+  // Minimum for JOBB = 'B': max(7(2N+1)+16, 16N, 2N+M, 3M) (and max(3, 6N)); more lets DGGES
+  // and the QL compression of the extended pencil block.
+  const int ldwork = std::max({3, 6 * ni, 7 * (n2 + 1) + 16, 16 * ni, nnm, 3 * mi}) +
+                     64 * std::max(1, nnm);
+  std::vector<double> dwork(static_cast<std::size_t>(ldwork));
+  double rcond = 0.0;
+  const double tol = 0.0;  // default: EPS
+  int info = 0;
+  const char dico = 'C', jobb = 'B', fact = 'N', uplo = 'U', jobl = 'Z', sort = 'S';
+  sb02od_(&dico, &jobb, &fact, &uplo, &jobl, &sort, &ni, &mi, &pi, a.data(), &lda, b.data(),
+          &ldb, q.data(), &ldq, r.data(), &ldr, &l_dummy, &ldl, &rcond, x.data(), &ldx,
+          alfar.data(), alfai.data(), beta.data(), s.data(), &lds, t.data(), &ldt, u.data(),
+          &ldu, &tol, iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1, 1, 1, 1, 1,
+          1);
+  out.info = info;
+  out.rcond = rcond;
+  switch (info) {
+    case 0: out.message = "solution formed"; break;
+    case 1:
+      out.message = "the extended matrix pencil is singular (possibly by rounding)"; break;
+    case 2: out.message = "the QZ algorithm failed"; break;
+    case 3: out.message = "the generalized eigenvalues could not be reordered"; break;
+    case 4:
+      out.message = "after reordering, rounding moved some leading eigenvalues out of the "
+                    "stable half-plane";
+      break;
+    case 5: out.message = "the stable deflating subspace does not have dimension N"; break;
+    case 6:
+      out.message = "U11 is singular to working precision (RCOND < eps) in forming X"; break;
+    default:
+      out.message = info < 0 ? "argument " + std::to_string(-info) + " had an illegal value"
+                             : "INFO = " + std::to_string(info);
+  }
+  out.closed_loop_abscissa = std::numeric_limits<double>::quiet_NaN();
+  if (info != 0) return out;
+  out.X = x.topLeftCorner(n, n);
+  if (!out.X.allFinite()) {
+    out.message = "solution formed but not finite";
+    return out;
+  }
+  if (n == 0) {
+    out.closed_loop_abscissa = -std::numeric_limits<double>::infinity();
+    out.stabilizing = true;
+    return out;
+  }
+  const Eigen::LLT<MatrixXd> llt(0.5 * (R + R.transpose()));
+  if (llt.info() != Eigen::Success) {
+    out.message = "solution formed but R is not positive definite: closed loop not evaluated";
+    return out;
+  }
+  const MatrixXd F = A - B * llt.solve(B.transpose() * out.X);
+  out.closed_loop_abscissa =
+      Eigen::EigenSolver<MatrixXd>(F, /*computeEigenvectors=*/false).eigenvalues().real().maxCoeff();
+  out.stabilizing = out.closed_loop_abscissa < 0.0;
+  if (!out.stabilizing)
+    out.message = "solution formed but A - B R^-1 B' X is not Hurwitz (max Re eig = " +
                   ShortNumber(out.closed_loop_abscissa) + ")";
   return out;
 }

@@ -1,12 +1,14 @@
 #pragma once
 /// @file
-/// A small C++ face on two SLICOT routines (Debian's libslicot, release 5.0), used only as an
-/// independent peer in the CARE verification (tests/linalg/carex_test.cpp, tools/carex_report):
+/// A small C++ face on three SLICOT routines (Debian's libslicot, release 5.0), used only as
+/// independent peers in the CARE verification (tests/linalg/carex_test.cpp, tools/carex_report):
 ///
 ///  - BB01AD generates the CAREX benchmark collection (Benner, Laub & Mehrmann 1995; Abels &
 ///    Benner, SLICOT Working Note 1999-14) of equations 0 = Q + A'X + XA - XGX, G = B R^-1 B'.
 ///  - SB02MD solves Q + A'X + XA - XGX = 0 by Laub's Schur method on the Hamiltonian, here with
 ///    SCAL = 'G' (the ||Q|| / ||G|| scaling that SolveCare also applies).
+///  - SB02OD solves Q + A'X + XA - XB R^-1 B'X = 0 by van Dooren's generalized Schur method on
+///    the extended (2n + m) pencil: it works with B and R directly and never forms R^-1 or G.
 ///
 /// Both are Fortran 77: every argument goes by pointer, and each CHARACTER argument adds a
 /// hidden length (size_t with gfortran) after the regular arguments.
@@ -55,12 +57,12 @@ struct CarexProblem {
 /// @throws std::invalid_argument when BB01AD rejects the example or its parameters (INFO != 0).
 CarexProblem GenerateCarex(int group, int number, const CarexParams& params = {});
 
-/// What SB02MD returned.
+/// What SB02MD (or SB02OD) returned.
 struct PeerResult {
-  int info = 0;              ///< SB02MD's INFO (0: a solution was formed)
+  int info = 0;              ///< the routine's INFO (0: a solution was formed)
   Eigen::MatrixXd X;         ///< n x n solution (empty unless info == 0)
-  double rcond = 0.0;        ///< SB02MD's RCOND estimate of U11
-  /// max Re eig(A - G X), computed here (Eigen), not taken from SB02MD's WR
+  double rcond = 0.0;        ///< the routine's RCOND estimate of U11
+  /// max Re eig(A - G X), computed here (Eigen), not taken from the routine's eigenvalues
   double closed_loop_abscissa = 0.0;
   bool stabilizing = false;  ///< info == 0, X finite and A - G X Hurwitz (abscissa < 0)
   std::string message;       ///< what INFO means
@@ -73,6 +75,16 @@ struct PeerResult {
 /// @throws std::invalid_argument on wrong sizes.
 PeerResult SolveWithSb02md(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G,
                            const Eigen::MatrixXd& Q);
+
+/// Solves Q + A'X + XA - X B R^-1 B' X = 0 with SB02OD (DICO = 'C', JOBB = 'B', FACT = 'N',
+/// UPLO = 'U', JOBL = 'Z', SORT = 'S', TOL = 0: the default EPS), the generalized Schur method
+/// on the extended pencil of order 2n + m, which uses R itself and never R^-1. LDS = LDT = 2n + m
+/// as SB02OD requires for JOBB = 'B'. The closed-loop abscissa is max Re eig(A - B R^-1 B' X)
+/// with R^-1 B' X solved through the Cholesky factor of R (NaN, and not stabilizing, when R is
+/// not positive definite). A, Q are n x n, B is n x m, R is m x m; Q and R symmetric.
+/// @throws std::invalid_argument on wrong sizes.
+PeerResult SolveWithSb02od(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                           const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R);
 
 /// "1e-6", "0.01", "4", "1e9": %g without the exponent's padding.
 std::string ShortNumber(double v);

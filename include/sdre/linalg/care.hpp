@@ -5,10 +5,12 @@
 ///     A'P + P A - P B R^-1 B' P + Q = 0,
 ///
 /// its stabilizing solution P = P' (A - B K Hurwitz, K = R^-1 B' P) by the Schur method on the
-/// Hamiltonian matrix (Laub 1979), with norm scaling and Newton refinement (Kleinman 1968), and
-/// every way it can fail as a status.
+/// Hamiltonian matrix (Laub 1979) or, for an ill-conditioned R, the generalized Schur method on the
+/// extended pencil (Van Dooren 1981; Arnold & Laub 1984), with norm scaling and Newton refinement
+/// (Kleinman 1968), and every way it can fail as a status.
 
 #include <Eigen/Dense>
+#include <limits>
 #include <string>
 
 namespace sdre {
@@ -35,9 +37,12 @@ enum class CareMethod {
   kSchur,       ///< ordered Schur decomposition of the Hamiltonian (Laub 1979)
   kClosedForm,  ///< n = 1, or n = 2 with m = 1; falls back to kSchur when it cannot be used
   kNewton,      ///< Newton-Kleinman from a warm start (SolveCareNewton); falls back to kSchur
+  /// ordered generalized Schur form of the extended (2n + m) pencil, with R never inverted (as
+  /// SLICOT's SB02OD); kAuto uses it when R is ill-conditioned and when the Schur method fails
+  kPencil,
 };
 
-/// "auto", "schur", "closed_form", "newton".
+/// "auto", "schur", "closed_form", "newton", "pencil".
 const char* ToString(CareMethod method);
 
 /// Options of SolveCare(). Every tolerance has a documented default.
@@ -49,6 +54,11 @@ struct CareOptions {
   double imaginary_axis_tolerance = 1e-10;
   /// kIllConditioned when the reciprocal condition number of U11 is below this.
   double min_rcond = 1e-13;
+  /// A - BK counts as Hurwitz only when max Re eig(A - BK) < -stability_margin ||A - BK||_F.
+  /// The default, 2 machine epsilons, is the rounding error of a well-conditioned computed
+  /// eigenvalue: a closed loop that is stable only to rounding (CAREX 2.8 with eps = 1e-8, where
+  /// max Re eig = -5.6e-17 with ||A - BK||_F = 4.5) is not accepted as stabilizing.
+  double stability_margin = 2.0 * std::numeric_limits<double>::epsilon();
   /// kResidualTooLarge when the relative residual exceeds this.
   double residual_tolerance = 1e-8;
   /// Scale the equation (P = s X with Q/s and s G) before the Schur decomposition:
@@ -62,6 +72,9 @@ struct CareOptions {
   /// The closed forms and Newton-Kleinman must reach this relative residual, or the Schur method
   /// is used instead.
   double fast_path_residual = 1e-13;
+  /// kAuto solves with the extended pencil, and evaluates the residual without forming
+  /// G = B R^-1 B', when the reciprocal condition number of R (Cholesky estimate) is below this.
+  double pencil_below_rcond = 1e-6;
   /// Iterations of SolveCareNewton() before it falls back.
   int max_newton_iterations = 8;
 
@@ -75,6 +88,9 @@ struct CareResult {
   Eigen::MatrixXd P;                 ///< n x n symmetric (empty unless a solution was formed)
   Eigen::MatrixXd K;                 ///< m x n, K = R^-1 B' P
   /// ||A'P + PA - PGP + Q||_F / (||A'P||_F + ||PA||_F + ||PGP||_F + ||Q||_F), G = B R^-1 B'
+  /// (when rcond(R) < 1e-2, PGP = (B'P)' K with K = R^-1 B'P solved and refined in twice the
+  /// working precision, as CareResidual() always does: G itself has a relative error up to
+  /// u / rcond(R))
   /// (the absolute residual when the denominator is 0)
   double residual = 0.0;
   double closed_loop_abscissa = 0.0; ///< max Re eig(A - B K)
