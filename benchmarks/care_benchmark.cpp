@@ -1,5 +1,6 @@
 // Per-solve time of SolveCare against SLICOT's SB02MD (Schur method, SCAL = 'G') on random
-// stabilizable problems (fixed seed), and the fast paths for n = 1 and n = 2.
+// stabilizable problems (fixed seed), and the fast paths for n = 1 and n = 2. The extended-pencil
+// method (CareMethod::kPencil) against SLICOT's SB02OD on the same problems.
 //
 //   build/benchmarks/care_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
@@ -52,6 +53,26 @@ void BM_Sb02md(benchmark::State& state) {
   }
 }
 
+void BM_SolveCarePencil(benchmark::State& state) {
+  const Problem p = RandomProblem(static_cast<int>(state.range(0)));
+  sdre::CareOptions o;
+  o.method = sdre::CareMethod::kPencil;
+  for (auto _ : state) {
+    sdre::CareResult r = sdre::SolveCare(p.A, p.B, p.Q, p.R, o);
+    if (!r.ok()) state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.P.data());
+  }
+}
+
+void BM_Sb02od(benchmark::State& state) {
+  const Problem p = RandomProblem(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    sdre::peer::PeerResult r = sdre::peer::SolveWithSb02od(p.A, p.B, p.Q, p.R);
+    if (!r.stabilizing) state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.X.data());
+  }
+}
+
 void BM_SolveCareFastPath(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Problem p = RandomProblem(n);
@@ -64,6 +85,8 @@ void BM_SolveCareFastPath(benchmark::State& state) {
 
 BENCHMARK(BM_SolveCareSchur)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Sb02md)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SolveCarePencil)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Sb02od)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveCareFastPath)->Arg(1)->Arg(2);
 
 }  // namespace

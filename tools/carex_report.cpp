@@ -85,6 +85,10 @@ int main(int argc, char** argv) {
     const std::string method = o.ours_threw ? "–" : sdre::ToString(o.ours.method);
     const double ours_residual =
         o.ours_threw || o.ours.P.size() == 0 ? std::nan("") : o.ours.residual;
+    const std::string warning =
+        !o.ours_threw && !o.ours.warning.empty()
+            ? "; SolveCare warns: small stability margin (max Re eig(A - BK) = " + Sci(o.ours.closed_loop_abscissa) + ")"
+            : "";
     // The second peer, shown beside SB02MD; the verdict is defined against SB02MD only.
     const sdre::peer::PeerResult od = sdre::peer::SolveWithSb02od(p.A, p.B, p.Q, p.R);
     double od_residual = std::nan(""), od_error = std::nan("");
@@ -100,7 +104,7 @@ int main(int argc, char** argv) {
                    " | " + status + " | " + method + " | " + Sci(ours_residual) + " | " + Sci(o.ours_error) +
                    " | " + PeerInfo(o.peer) + " | " + Sci(o.peer_residual) + " | " +
                    Sci(o.peer_error) + " | " + PeerInfo(od) + " | " + Sci(od_residual) + " | " +
-                   Sci(od_error) + " | " + Cell(v.text) + " |");
+                   Sci(od_error) + " | " + Cell(v.text + warning) + " |");
   }
 
   out << "# CAREX: SolveCare against SLICOT SB02MD (and SB02OD)\n\n"
@@ -159,7 +163,11 @@ int main(int argc, char** argv) {
          "    machine epsilon: CAREX 2.8 at eps = 1e-8 is stable only to rounding);\n"
          "  - \"FAIL: ...\": the rule is broken (these are the failing cases of the test).\n"
          "  A note is appended where BB01AD's exact X is itself not stabilizing: no stabilizing\n"
-         "  solution exists, and a \"stabilizing\" X exists only by rounding.\n\n"
+         "  solution exists, and a \"stabilizing\" X exists only by rounding. Another is appended\n"
+         "  where SolveCare's result carries a warning (CareResult::warning: max Re eig(A - BK) >\n"
+         "  -1e-6 ||A - BK||_F, a stability margin small for the closed loop's size). It marks the\n"
+         "  collection's ill-conditioned ends: 2.3 as eps grows, 2.4, 2.5 and 2.8 as eps -> 0, the\n"
+         "  stiff 2.7, 2.2 with R near singular, 4.1.\n\n"
       << "Result: " << n_pass << " of " << cases.size() << " cases pass"
       << (failures.empty() ? "." : "; failing:") << "\n\n";
   for (const auto& f : failures) out << "- " << f << "\n";

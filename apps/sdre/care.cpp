@@ -115,6 +115,7 @@ Command RegisterCare(CLI::App& app) {
     nlohmann::json out;
     out["status"] = ToString(r.status);
     out["message"] = r.message;
+    if (!r.warning.empty()) out["warning"] = r.warning;
     out["P"] = r.P.size() ? ToJson(r.P) : nlohmann::json(nullptr);
     out["K"] = r.K.size() ? ToJson(r.K) : nlohmann::json(nullptr);
     out["residual"] = r.P.size() ? nlohmann::json(r.residual) : nlohmann::json(nullptr);

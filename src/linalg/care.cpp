@@ -64,6 +64,8 @@ bool CareOptions::IsValid(std::string* why) const {
     return fail("CareOptions::max_newton_iterations must be >= 1, got " + std::to_string(max_newton_iterations));
   if (!(pencil_below_rcond >= 0.0) || !(pencil_below_rcond <= 1.0))
     return fail("CareOptions::pencil_below_rcond must be in [0, 1], got " + std::to_string(pencil_below_rcond));
+  if (!(warn_margin >= 0.0) || !(warn_margin < 1.0))
+    return fail("CareOptions::warn_margin must be in [0, 1), got " + std::to_string(warn_margin));
   if (!(stability_margin >= 0.0) || !(stability_margin < 1.0))
     return fail("CareOptions::stability_margin must be in [0, 1), got " + std::to_string(stability_margin));
   if (!(residual_tolerance > 0.0) || !std::isfinite(residual_tolerance))
@@ -427,7 +429,25 @@ CareResult Dispatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   CareResult schur = SolveLadder(&SolveSchurScaled, A, B, Q, R, G(), r_chol, options, accurate);
   if (schur.ok() || options.method == CareMethod::kSchur) return schur;
   CareResult pencil = SolveLadder(&SolvePencilScaled, A, B, Q, R, G(), r_chol, options, accurate);
-  return pencil.ok() ? pencil : schur;
+  if (pencil.ok()) return pencil;
+  schur.message += std::string("; the extended pencil gives no acceptable solution either (") +
+                   ToString(pencil.status) + ")";
+  return schur;
+}
+
+// Sets CareResult::warning for a solved equation with a barely stable closed loop.
+CareResult WithWarning(CareResult r, const MatrixXd& A, const MatrixXd& B, const CareOptions& options) {
+  if (!r.ok()) return r;
+  const double acl_norm = (A - B * r.K).norm();
+  const double limit = options.warn_margin * acl_norm;
+  if (r.closed_loop_abscissa > -limit) {
+    std::ostringstream os;
+    os << "care: small stability margin relative to the closed loop's size (max Re eig(A - BK) = "
+       << r.closed_loop_abscissa << " > -" << options.warn_margin << " ||A - BK||_F = " << -limit
+       << "): P is ill-conditioned, and near a boundary case the stabilizing solution may exist only by rounding";
+    r.warning = os.str();
+  }
+  return r;
 }
 
 }  // namespace
@@ -435,7 +455,7 @@ CareResult Dispatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
 CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                      const CareOptions& options) {
   const Eigen::LLT<MatrixXd> r_chol = CheckedCholesky("SolveCare", A, B, Q, R, options);
-  return Dispatch(A, B, Q, R, nullptr, r_chol, options);
+  return WithWarning(Dispatch(A, B, Q, R, nullptr, r_chol, options), A, B, options);
 }
 
 CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
@@ -446,10 +466,11 @@ CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
   const MatrixXd G = InputWeight(B, r_chol);
   // Newton-Kleinman works with G, which is accurate only for a well-conditioned R.
   if (ConditionOfR(B, r_chol) >= kAccurateResidualBelowRcond)
-    if (std::optional<CareResult> r = detail::NewtonKleinman(A, B, Q, G, r_chol, P0, options)) return *std::move(r);
+    if (std::optional<CareResult> r = detail::NewtonKleinman(A, B, Q, G, r_chol, P0, options))
+      return WithWarning(*std::move(r), A, B, options);
   CareOptions fallback = options;
   fallback.method = CareMethod::kAuto;
-  return Dispatch(A, B, Q, R, &G, r_chol, fallback);
+  return WithWarning(Dispatch(A, B, Q, R, &G, r_chol, fallback), A, B, options);
 }
 
 }  // namespace sdre

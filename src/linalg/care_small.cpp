@@ -45,24 +45,44 @@ double Abscissa2(const M2& M) {
 
 namespace {
 
-// Error-free transformations: s + e = a + b exactly (Knuth), h + r = x * y exactly (with fma).
+// Error-free transformations: s + e = a + b exactly (Knuth), h + r = x * y exactly (with a fused
+// multiply-add where the hardware has one, otherwise Dekker's splitting: no overflow below 1e290).
 inline void TwoSum(double a, double b, double& s, double& e) {
   s = a + b;
   const double z = s - a;
   e = (a - (s - z)) + (b - z);
 }
 
-// Sum of x_i * y_i as if accumulated in twice the working precision, then rounded (Dot2).
+inline void TwoProduct(double x, double y, double& h, double& r) {
+  h = x * y;
+#ifdef FP_FAST_FMA
+  r = std::fma(x, y, -h);
+#else
+  constexpr double kSplit = 134217729.0;  // 2^27 + 1
+  const double cx = kSplit * x, cy = kSplit * y;
+  const double xh = cx - (cx - x), xl = x - xh;
+  const double yh = cy - (cy - y), yl = y - yh;
+  r = ((xh * yh - h) + xh * yl + xl * yh) + xl * yl;
+#endif
+}
+
+// Sum of x_i * y_i as if accumulated in twice the working precision (Dot2 of Ogita, Rump &
+// Oishi), available rounded (Value) or as an unevaluated sum hi + lo (Split).
 class Dot2 {
  public:
   void Add(double x, double y) {
-    const double h = x * y;
-    const double r = std::fma(x, y, -h);
-    double q;
+    double h, r, q;
+    TwoProduct(x, y, h, r);
     TwoSum(p_, h, p_, q);
     c_ += q + r;
   }
+  void AddValue(double v) {
+    double q;
+    TwoSum(p_, v, p_, q);
+    c_ += q;
+  }
   double Value() const { return p_ + c_; }
+  void Split(double& hi, double& lo) const { TwoSum(p_, c_, hi, lo); }
 
  private:
   double p_ = 0.0, c_ = 0.0;
@@ -75,42 +95,62 @@ AccurateResidual EvaluateResidual(const Eigen::MatrixXd& A, const Eigen::MatrixX
                                   const Eigen::MatrixXd& P) {
   const Eigen::Index n = A.rows(), m = B.cols();
   AccurateResidual out;
-  // r = B'P - R K, each entry one compensated dot product of length n + m.
-  auto defect = [&](const Eigen::MatrixXd& K) {
-    Eigen::MatrixXd r(m, n);
-    for (Eigen::Index j = 0; j < n; ++j)
-      for (Eigen::Index a = 0; a < m; ++a) {
-        Dot2 d;
-        for (Eigen::Index k = 0; k < n; ++k) d.Add(B(k, a), P(k, j));
-        for (Eigen::Index k = 0; k < m; ++k) d.Add(-R(a, k), K(k, j));
-        r(a, j) = d.Value();
-      }
-    return r;
-  };
-  out.K = r_chol.solve(B.transpose() * P);
-  for (int it = 0; it < 3; ++it) {
-    const Eigen::MatrixXd step = r_chol.solve(defect(out.K));
-    out.K += step;
-    if (!(step.norm() > 1e-17 * out.K.norm())) break;
-  }
-  // P B K = Y' K with Y = B'P, both products as compensated sums.
-  Eigen::MatrixXd Y(m, n);
+  // Y = B'P as hi + lo: its rounding error, amplified by R^-1, would otherwise dominate.
+  Eigen::MatrixXd Yh(m, n), Yl(m, n);
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index a = 0; a < m; ++a) {
       Dot2 d;
       for (Eigen::Index k = 0; k < n; ++k) d.Add(B(k, a), P(k, j));
-      Y(a, j) = d.Value();
+      d.Split(Yh(a, j), Yl(a, j));
     }
+  // K = R^-1 Y by Cholesky, refined with defects Y - R K summed in twice the precision; each step
+  // gains a factor of about u / rcond(R), so R close to singular takes many. The last correction
+  // is kept apart as Kl, so that K + Kl carries about twice the working precision: Y'K cancels
+  // heavily when R^-1 is large.
+  auto defect = [&](const Eigen::MatrixXd& K) {
+    Eigen::MatrixXd d(m, n);
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index a = 0; a < m; ++a) {
+        Dot2 s;
+        s.AddValue(Yh(a, j));
+        s.AddValue(Yl(a, j));
+        for (Eigen::Index k = 0; k < m; ++k) s.Add(-R(a, k), K(k, j));
+        d(a, j) = s.Value();
+      }
+    return d;
+  };
+  out.K = r_chol.solve(Yh);
+  Eigen::MatrixXd Kl = r_chol.solve(defect(out.K));
+  for (int it = 0; it < 30 && Kl.allFinite() && Kl.norm() > 1e-17 * out.K.norm(); ++it) {
+    out.K += Kl;
+    Kl = r_chol.solve(defect(out.K));
+  }
+  if (!Kl.allFinite()) Kl.setZero();
+  // Each entry of A'P + PA - Y'K + Q as one compensated sum; the norms of the terms plainly.
+  out.residual.resize(n, n);
   Eigen::MatrixXd PGP(n, n);
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index i = 0; i < n; ++i) {
-      Dot2 d;
-      for (Eigen::Index a = 0; a < m; ++a) d.Add(Y(a, i), out.K(a, j));
-      PGP(i, j) = d.Value();
+      Dot2 d, g;
+      for (Eigen::Index k = 0; k < n; ++k) {
+        d.Add(A(k, i), P(k, j));
+        d.Add(P(i, k), A(k, j));
+      }
+      for (Eigen::Index a = 0; a < m; ++a) {
+        g.Add(Yh(a, i), out.K(a, j));
+        g.Add(Yh(a, i), Kl(a, j));
+        g.Add(Yl(a, i), out.K(a, j));
+      }
+      double gh, gl;
+      g.Split(gh, gl);
+      d.AddValue(-gh);
+      d.AddValue(-gl);
+      d.AddValue(Q(i, j));
+      out.residual(i, j) = d.Value();
+      PGP(i, j) = gh;
     }
-  const Eigen::MatrixXd AtP = A.transpose() * P;
-  out.residual = AtP + AtP.transpose() - 0.5 * (PGP + PGP.transpose()) + Q;
   out.residual = 0.5 * (out.residual + out.residual.transpose()).eval();
+  const Eigen::MatrixXd AtP = A.transpose() * P;
   const double scale = 2.0 * AtP.norm() + PGP.norm() + Q.norm();
   out.relative = scale > 0.0 ? out.residual.norm() / scale : out.residual.norm();
   return out;

@@ -168,7 +168,7 @@ fs::path WriteJsonFile(const std::string& name, const std::string& text) {
 // The double integrator: P = [[sqrt 3, 1], [1, sqrt 3]] (derived in tests/linalg/care_test.cpp).
 TEST(CliCare, SolvesAndPrintsJson) {
   const fs::path f = WriteJsonFile("care_ok", R"({"A": [[0, 1], [0, 0]], "B": [[0], [1]], "Q": [[1, 0], [0, 1]], "R": [[1]]})");
-  for (const std::string method : {"auto", "schur", "closed-form", "newton"}) {
+  for (const std::string method : {"auto", "schur", "closed-form", "newton", "pencil"}) {
     const Outcome r = RunCli("care " + f.string() + " --method " + method + " --repeat 5");
     ASSERT_EQ(r.code, 0) << r.output;
     const nlohmann::json j = nlohmann::json::parse(r.output);
@@ -180,7 +180,22 @@ TEST(CliCare, SolvesAndPrintsJson) {
     EXPECT_LT(j["closed_loop_abscissa"].get<double>(), 0.0);
     EXPECT_GT(j["time_ns"].get<double>(), 0.0);
     EXPECT_TRUE(j["method"].is_string());
+    if (method == "pencil") EXPECT_EQ(j["method"], "pencil");
+    EXPECT_FALSE(j.contains("warning")) << method;
   }
+  fs::remove(f);
+}
+
+// CAREX 2.5 at eps = 0: the Hamiltonian's eigenvalues +-i are double, so the stabilizing solution
+// exists only by rounding; the result is solved, with a warning in the JSON.
+TEST(CliCare, SmallStabilityMarginIsWarned) {
+  const fs::path f = WriteJsonFile("care_warn", R"({"A": [[3, 1], [4, 2]], "B": [[1], [1]], "Q": [[-11, -5], [-5, -2]], "R": [[1]]})");
+  const Outcome r = RunCli("care " + f.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["status"], "solved");
+  ASSERT_TRUE(j.contains("warning")) << r.output;
+  EXPECT_THAT(j["warning"].get<std::string>(), HasSubstr("small stability margin"));
   fs::remove(f);
 }
 

@@ -127,6 +127,48 @@ TEST(CarePencil, StructuralFailuresKeepTheirStatus) {
   EXPECT_LT((A.transpose() * ly.P + ly.P * A + MatrixXd::Identity(2, 2)).norm(), 1e-14);
 }
 
+// The structural cases, through the pencil (closed forms from tests/linalg/care_test.cpp).
+TEST(CarePencil, StructuralCasesThroughThePencil) {
+  const CareOptions o = With(CareMethod::kPencil);
+  {  // stabilizable but uncontrollable: eigenvalues +1 (eigenvector B) and -1 (uncontrollable)
+    const MatrixXd A = M({{-11, 30}, {-4, 11}}), B = M({{10}, {4}});
+    const CareResult r = SolveCare(A, B, MatrixXd::Identity(2, 2), M({{1}}), o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_LT(r.closed_loop_abscissa, 0.0);
+    EXPECT_LT(r.residual, 1e-13);
+  }
+  {  // detectable but unobservable: P = diag(0, 1 + sqrt 2)
+    const CareResult r = SolveCare(M({{-1, 0}, {0, 1}}), MatrixXd::Identity(2, 2), M({{0, 0}, {0, 1}}),
+                                   MatrixXd::Identity(2, 2), o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_LT((r.P - M({{0, 0}, {0, 1 + std::sqrt(2.0)}})).norm(), 1e-13);
+  }
+  {  // indefinite Q: P = diag(-1 + sqrt .5, 3)
+    const CareResult r = SolveCare(M({{-1, 0}, {0, 1}}), MatrixXd::Identity(2, 2), M({{-0.5, 0}, {0, 3}}),
+                                   MatrixXd::Identity(2, 2), o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_LT((r.P - M({{-1.0 + std::sqrt(0.5), 0}, {0, 3}})).norm(), 1e-13);
+  }
+  // H = [0 -1; 1 0] has eigenvalues +-i.
+  EXPECT_EQ(SolveCare(M({{0}}), M({{1}}), M({{-1}}), M({{1}}), o).status, CareStatus::kImaginaryAxisEigenvalues);
+  EXPECT_EQ(SolveCare(M({{0, 0}, {0, -1}}), M({{1}, {1}}), M({{0, 0}, {0, 1}}), M({{1}}), o).status,
+            CareStatus::kNotDetectable);
+}
+
+TEST(CareWarning, SmallStabilityMarginOnlyWhereItIsSmall) {
+  // CAREX 2.5 at eps = 0: Hamiltonian eigenvalues +-i double; the computed closed loop has
+  // max Re eig about -3e-8.
+  const CareResult w = SolveCare(M({{3, 1}, {4, 2}}), M({{1}, {1}}), M({{-11, -5}, {-5, -2}}), M({{1}}));
+  ASSERT_TRUE(w.ok()) << w.message;
+  EXPECT_GT(w.closed_loop_abscissa, -1e-6);
+  EXPECT_NE(w.warning, "");
+  // The double integrator: closed-loop eigenvalues (-sqrt 3 +- i) / 2.
+  const CareResult d = SolveCare(M({{0, 1}, {0, 0}}), M({{0}, {1}}), MatrixXd::Identity(2, 2), M({{1}}));
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d.warning, "");
+  EXPECT_NEAR(d.closed_loop_abscissa, -std::sqrt(3.0) / 2.0, 1e-12);
+}
+
 struct Carex22Row {
   double eps, r11;
   MatrixXd X;
@@ -170,6 +212,63 @@ TEST(CarePencil, Carex22ForwardErrorAgainstAnEightyDigitReference) {
     EXPECT_NEAR(r.residual, CareResidual(A, B, Q, R, r.P), 1e-2 * r.residual + 1e-16);
     EXPECT_LT(r.residual, 1e-9);
   }
+}
+
+// CareResidual never forms G. Checked against the same formula evaluated in binary128 (GCC's
+// __float128), with R^-1 = [1 -1; -1 r11] / (r11 - 1) exact for the 2 x 2 R of CAREX 2.2, on
+// our solutions and on the rounded reference solutions.
+TEST(CareResidual, AccurateForNearlySingularR) {
+#if defined(__SIZEOF_FLOAT128__)
+  using Quad = __float128;
+  const MatrixXd A = M({{-0.1, 0}, {0, -0.02}}), B = M({{0.1, 0}, {0.001, 0.01}});
+  const MatrixXd C = M({{10, 100}}), Q = C.transpose() * C;
+  auto quad_residual = [&](const MatrixXd& R, const MatrixXd& P) {
+    Quad Ri[2][2];
+    const Quad det = Quad(R(0, 0)) - Quad(1);  // R = [r11 1; 1 1]: det = r11 - 1, exact
+    Ri[0][0] = Quad(1) / det;
+    Ri[0][1] = Ri[1][0] = Quad(-1) / det;
+    Ri[1][1] = Quad(R(0, 0)) / det;
+    Quad G[2][2], PGP[2][2], res[2][2];
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) {
+        G[i][j] = 0;
+        for (int a = 0; a < 2; ++a)
+          for (int b = 0; b < 2; ++b) G[i][j] += Quad(B(i, a)) * Ri[a][b] * Quad(B(j, b));
+      }
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) {
+        PGP[i][j] = 0;
+        for (int k = 0; k < 2; ++k)
+          for (int l = 0; l < 2; ++l) PGP[i][j] += Quad(P(i, k)) * G[k][l] * Quad(P(l, j));
+      }
+    double n_res = 0, n_atp = 0, n_pgp = 0;
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) {
+        Quad atp = 0, pa = 0;
+        for (int k = 0; k < 2; ++k) {
+          atp += Quad(A(k, i)) * Quad(P(k, j));
+          pa += Quad(P(i, k)) * Quad(A(k, j));
+        }
+        res[i][j] = atp + pa - PGP[i][j] + Quad(Q(i, j));
+        n_res += static_cast<double>(res[i][j] * res[i][j]);
+        n_atp += static_cast<double>(atp * atp);
+        n_pgp += static_cast<double>(PGP[i][j] * PGP[i][j]);
+      }
+    return std::sqrt(n_res) / (2.0 * std::sqrt(n_atp) + std::sqrt(n_pgp) + Q.norm());
+  };
+  for (const Carex22Row& row : ReadCarex22Reference()) {
+    SCOPED_TRACE("eps = " + std::to_string(row.eps));
+    const MatrixXd R = M({{row.r11, 1}, {1, 1}});
+    const CareResult r = SolveCare(A, B, Q, R);
+    ASSERT_TRUE(r.ok()) << r.message;
+    for (const MatrixXd& P : {r.P, row.X}) {
+      const double quad = quad_residual(R, P), ours = CareResidual(A, B, Q, R, P);
+      EXPECT_NEAR(ours, quad, 0.05 * quad + 1e-16) << "CareResidual " << ours << ", binary128 " << quad;
+    }
+  }
+#else
+  GTEST_SKIP() << "no __float128 on this compiler";
+#endif
 }
 
 // CAREX 2.8: A = diag([-eps 1; -1 -eps], [eps 1; -1 eps]), B = ones, Q = ones, R = 1. The closed

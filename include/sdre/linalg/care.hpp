@@ -59,6 +59,9 @@ struct CareOptions {
   /// eigenvalue: a closed loop that is stable only to rounding (CAREX 2.8 with eps = 1e-8, where
   /// max Re eig = -5.6e-17 with ||A - BK||_F = 4.5) is not accepted as stabilizing.
   double stability_margin = 2.0 * std::numeric_limits<double>::epsilon();
+  /// CareResult::warning is set for a solved equation with
+  /// max Re eig(A - BK) > -warn_margin ||A - BK||_F.
+  double warn_margin = 1e-6;
   /// kResidualTooLarge when the relative residual exceeds this.
   double residual_tolerance = 1e-8;
   /// Scale the equation (P = s X with Q/s and s G) before the Schur decomposition:
@@ -98,6 +101,13 @@ struct CareResult {
   int refinement_steps = 0;          ///< Newton refinement steps kept (Newton iterations for kNewton)
   CareMethod method = CareMethod::kSchur;  ///< the algorithm that produced P
   std::string message;               ///< one line; says why when status != kSolved
+  /// One line, set only for a solved equation whose stability margin is small for the closed
+  /// loop's size, max Re eig(A - BK) > -CareOptions::warn_margin ||A - BK||_F: the Hamiltonian
+  /// then has eigenvalues close to the imaginary axis relative to its norm and P is
+  /// ill-conditioned; at a boundary case the stabilizing solution may exist only by rounding
+  /// (CAREX 2.5 with eps = 0, where rounding splits the double eigenvalues +-i of the
+  /// Hamiltonian to about -3e-8 +- i). Stiff closed loops (CAREX 2.7) also get it. Empty otherwise.
+  std::string warning;
   bool ok() const { return status == CareStatus::kSolved; }
 };
 
