@@ -250,11 +250,13 @@ CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const
     MatrixXd K_new, res_new;
     const double r_new = evaluate(P_new, &K_new, &res_new);
     if (!(r_new < result.residual)) break;
+    const bool stalling = r_new > 0.5 * result.residual;  // at the rounding floor: stop
     result.P = P_new;
     result.residual = r_new;
     K = std::move(K_new);
     res = std::move(res_new);
     ++result.refinement_steps;
+    if (stalling) break;
   }
   result.K = std::move(K);
   const MatrixXd Acl = A - B * result.K;

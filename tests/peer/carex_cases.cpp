@@ -51,8 +51,8 @@ std::vector<CarexCase> CarexCases() {
   for (double e : {1.0, 1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}) add(2, 4, {e});
   // 2.5 Laub 1992: Hamiltonian eigenvalues +-eps +-i, on the axis at eps = 0 (the default).
   for (double e : {1.0, 1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}) add(2, 5, {e});
-  // 2.6 Petkov et al.: increasingly badly scaled as eps -> oo (default 1e6), up to 1e9.
-  for (double e : {1.0, 1e3, 1e7, 1e8, 1e9}) add(2, 6, {e});
+  // 2.6 Petkov et al.: increasingly badly scaled as eps -> oo (default 1e6), to 1e9 and beyond.
+  for (double e : {1.0, 1e3, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14}) add(2, 6, {e});
   // 2.7 Chow/Kokotovic: singularly perturbed as eps -> 0 (default 1e-6).
   for (double e : {1.0, 1e-2, 1e-4, 1e-8, 1e-10}) add(2, 7, {e});
   // 2.8 Arnold/Laub Ex.2: closed-loop eigenvalues -eps^2/2 +- i as eps -> 0 (default 1e-6).

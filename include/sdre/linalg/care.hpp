@@ -68,9 +68,11 @@ struct CareOptions {
   /// s = sqrt(||Q||_F / ||G||_F) first; if that solve fails, s = 1 and SB02MD's ||Q||_1 / ||G||_1.
   /// false: s = 1 only.
   bool scale = true;
-  /// Newton (Kleinman) refinement steps applied to the Schur solution while its relative
-  /// residual exceeds refine_above; a step is kept only if it lowers the residual.
-  int max_refinement_steps = 2;
+  /// Newton (Kleinman) refinement steps applied to the Schur or pencil solution while its
+  /// relative residual exceeds refine_above; a step is kept only if it lowers the residual, and
+  /// the refinement stops after a step that gains less than a factor 2 (the rounding floor).
+  /// Badly scaled problems need several (CAREX 2.6 with eps = 1e13: 4).
+  int max_refinement_steps = 8;
   double refine_above = 1e-14;
   /// The closed forms and Newton-Kleinman must reach this relative residual, or the Schur method
   /// is used instead.
