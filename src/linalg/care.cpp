@@ -438,18 +438,25 @@ CareResult Dispatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
 }
 
 // Sets CareResult::warning for a solved equation with a barely stable closed loop.
-CareResult WithWarning(CareResult r, const MatrixXd& A, const MatrixXd& B, const CareOptions& options) {
-  if (!r.ok()) return r;
-  const double acl_norm = (A - B * r.K).norm();
-  const double limit = options.warn_margin * acl_norm;
-  if (r.closed_loop_abscissa > -limit) {
+void SetWarning(CareResult& r, const MatrixXd& A, const MatrixXd& B, const CareOptions& options) {
+  if (!r.ok()) return;
+  // ||A - BK||_F entry by entry: no temporaries on the fast paths' hot loop.
+  double sq = 0.0;
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = 0; i < A.rows(); ++i) {
+      double v = A(i, j);
+      for (Eigen::Index k = 0; k < B.cols(); ++k) v -= B(i, k) * r.K(k, j);
+      sq += v * v;
+    }
+  const double a = r.closed_loop_abscissa;  // < 0 for a solved equation
+  if (!(a * a > options.warn_margin * options.warn_margin * sq)) {
+    const double limit = options.warn_margin * std::sqrt(sq);
     std::ostringstream os;
     os << "care: small stability margin relative to the closed loop's size (max Re eig(A - BK) = "
        << r.closed_loop_abscissa << " > -" << options.warn_margin << " ||A - BK||_F = " << -limit
        << "): P is ill-conditioned, and near a boundary case the stabilizing solution may exist only by rounding";
     r.warning = os.str();
   }
-  return r;
 }
 
 }  // namespace
@@ -457,7 +464,9 @@ CareResult WithWarning(CareResult r, const MatrixXd& A, const MatrixXd& B, const
 CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                      const CareOptions& options) {
   const Eigen::LLT<MatrixXd> r_chol = CheckedCholesky("SolveCare", A, B, Q, R, options);
-  return WithWarning(Dispatch(A, B, Q, R, nullptr, r_chol, options), A, B, options);
+  CareResult r = Dispatch(A, B, Q, R, nullptr, r_chol, options);
+  SetWarning(r, A, B, options);
+  return r;
 }
 
 CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
@@ -468,11 +477,15 @@ CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
   const MatrixXd G = InputWeight(B, r_chol);
   // Newton-Kleinman works with G, which is accurate only for a well-conditioned R.
   if (ConditionOfR(B, r_chol) >= kAccurateResidualBelowRcond)
-    if (std::optional<CareResult> r = detail::NewtonKleinman(A, B, Q, G, r_chol, P0, options))
-      return WithWarning(*std::move(r), A, B, options);
+    if (std::optional<CareResult> r = detail::NewtonKleinman(A, B, Q, G, r_chol, P0, options)) {
+      SetWarning(*r, A, B, options);
+      return *std::move(r);
+    }
   CareOptions fallback = options;
   fallback.method = CareMethod::kAuto;
-  return WithWarning(Dispatch(A, B, Q, R, &G, r_chol, fallback), A, B, options);
+  CareResult r = Dispatch(A, B, Q, R, &G, r_chol, fallback);
+  SetWarning(r, A, B, options);
+  return r;
 }
 
 }  // namespace sdre

@@ -211,7 +211,8 @@ std::optional<CareResult> SolveCare2x1(const Eigen::MatrixXd& Ad, const Eigen::M
   const double h_norm = H.cwiseAbs().colwise().sum().maxCoeff();
   // pc > 0 and 2 sqrt(pc) - pa > 0 hold when no eigenvalue is on the imaginary axis; margins keep
   // the square roots away from cancellation.
-  if (!(pc > 1e-12 * std::pow(std::max(h_norm, 1e-300), 4))) return std::nullopt;
+  const double h2 = std::max(h_norm, 1e-300) * std::max(h_norm, 1e-300);
+  if (!(pc > 1e-12 * h2 * h2)) return std::nullopt;
   const double c0 = std::sqrt(pc);
   const double c1sq = 2.0 * c0 - pa;
   if (!(c1sq > 0.0)) return std::nullopt;
@@ -256,15 +257,16 @@ std::optional<CareResult> SolveCare2x1(const Eigen::MatrixXd& Ad, const Eigen::M
     res = rn;
   }
   const M2 Acl = A - G * P;
-  if (!(res <= options.fast_path_residual) || !Hurwitz2(Acl) || !P.allFinite() ||
-      !(Abscissa2(Acl) < -options.stability_margin * Acl.norm()))
+  if (!(res <= options.fast_path_residual) || !Hurwitz2(Acl) || !P.allFinite()) return std::nullopt;
+  const double abscissa = Abscissa2(Acl);  // < 0 here
+  if (!(abscissa * abscissa > options.stability_margin * options.stability_margin * Acl.squaredNorm()))
     return std::nullopt;
   CareResult out;
   out.status = CareStatus::kSolved;
   out.P = P;
   out.K = (b.transpose() * P / r).eval();
   out.residual = res;
-  out.closed_loop_abscissa = Abscissa2(Acl);
+  out.closed_loop_abscissa = abscissa;
   out.rcond = rcond;
   out.refinement_steps = steps;
   out.method = CareMethod::kClosedForm;
