@@ -1,5 +1,7 @@
 #include "linalg/qz_reorder.hpp"
 
+#include "linalg/schur_reorder.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
@@ -10,21 +12,6 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 using Cplx = std::complex<double>;
-
-std::vector<int> BlockSizes(const MatrixXd& S) {
-  std::vector<int> sizes;
-  const Index n = S.rows();
-  for (Index i = 0; i < n;) {
-    if (i + 1 < n && S(i + 1, i) != 0.0) {
-      sizes.push_back(2);
-      i += 2;
-    } else {
-      sizes.push_back(1);
-      i += 1;
-    }
-  }
-  return sizes;
-}
 
 // The eigenvalues of the diagonal block pair (S_jj, T_jj) of size p: alpha / beta for p = 1, the
 // roots of det(S_jj - lambda T_jj) = a lambda^2 + b lambda + c for p = 2.
@@ -147,7 +134,7 @@ OrderedQz StableFirstQz(const MatrixXd& M, const MatrixXd& E) {
 
   Index lead = 0;  // rows [0, lead) hold selected blocks
   for (;;) {
-    const std::vector<int> sizes = BlockSizes(out.S);
+    const std::vector<int> sizes = QuasiTriangularBlockSizes(out.S);
     Index pos = 0, found = -1;
     int found_size = 0;
     for (int p : sizes) {
@@ -160,7 +147,7 @@ OrderedQz StableFirstQz(const MatrixXd& M, const MatrixXd& E) {
     }
     if (found < 0) break;
     while (found > lead) {
-      const std::vector<int> cur = BlockSizes(out.S);
+      const std::vector<int> cur = QuasiTriangularBlockSizes(out.S);
       Index start = 0;
       std::size_t idx = 0;
       while (start + cur[idx] < found) start += cur[idx++];
@@ -173,7 +160,7 @@ OrderedQz StableFirstQz(const MatrixXd& M, const MatrixXd& E) {
   }
 
   Index pos = 0;
-  for (int p : BlockSizes(out.S)) {
+  for (int p : QuasiTriangularBlockSizes(out.S)) {
     BlockEigenvalues(out.S, out.T, pos, p, out.eigenvalues);
     if (pos < lead && Selected(out.S, out.T, pos, p)) out.n_selected += p;
     pos += p;

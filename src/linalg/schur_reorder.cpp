@@ -9,22 +9,6 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 
-// Sizes of the diagonal blocks of a quasi-triangular T (1 or 2), read off the subdiagonal.
-std::vector<int> BlockSizes(const MatrixXd& T) {
-  std::vector<int> sizes;
-  const Index n = T.rows();
-  for (Index i = 0; i < n;) {
-    if (i + 1 < n && T(i + 1, i) != 0.0) {
-      sizes.push_back(2);
-      i += 2;
-    } else {
-      sizes.push_back(1);
-      i += 1;
-    }
-  }
-  return sizes;
-}
-
 double BlockRealPart(const MatrixXd& T, Index j, int p) {
   return p == 1 ? T(j, j) : 0.5 * (T(j, j) + T(j + 1, j + 1));
 }
@@ -66,6 +50,17 @@ double SwapBlocks(MatrixXd& T, MatrixXd& U, Index j, int p, int q) {
 
 }  // namespace
 
+std::vector<int> QuasiTriangularBlockSizes(const MatrixXd& T) {
+  std::vector<int> sizes;
+  const Index n = T.rows();
+  for (Index i = 0; i < n;) {
+    const int p = (i + 1 < n && T(i + 1, i) != 0.0) ? 2 : 1;
+    sizes.push_back(p);
+    i += p;
+  }
+  return sizes;
+}
+
 OrderedSchur StableFirstSchur(const MatrixXd& M) {
   OrderedSchur out;
   Eigen::RealSchur<MatrixXd> rs(M, /*computeU=*/true);
@@ -79,7 +74,7 @@ OrderedSchur StableFirstSchur(const MatrixXd& M) {
   // Bubble every selected block up to just below the already ordered leading part.
   Index lead = 0;  // rows [0, lead) hold selected blocks
   for (;;) {
-    std::vector<int> sizes = BlockSizes(out.T);
+    std::vector<int> sizes = QuasiTriangularBlockSizes(out.T);
     // position of the first selected block at or after lead
     Index pos = 0, found = -1;
     std::size_t b = 0;
@@ -93,7 +88,7 @@ OrderedSchur StableFirstSchur(const MatrixXd& M) {
     if (found < 0) break;
     // swap with each preceding block until it reaches lead
     while (found > lead) {
-      std::vector<int> cur = BlockSizes(out.T);
+      std::vector<int> cur = QuasiTriangularBlockSizes(out.T);
       Index start = 0;
       std::size_t idx = 0;
       while (start + cur[idx] < found) start += cur[idx++];
@@ -105,7 +100,7 @@ OrderedSchur StableFirstSchur(const MatrixXd& M) {
     lead = found + sizes[b];
   }
 
-  std::vector<int> sizes = BlockSizes(out.T);
+  std::vector<int> sizes = QuasiTriangularBlockSizes(out.T);
   Index pos = 0;
   for (int p : sizes) {
     if (p == 1) {

@@ -18,6 +18,9 @@ struct OrderedSchur {
   double max_swap_residual = 0.0;  ///< largest discarded entry (relative to ||M||) in a swap
 };
 
+/// Sizes (1 or 2) of the diagonal blocks of a quasi upper triangular T, read off its subdiagonal.
+std::vector<int> QuasiTriangularBlockSizes(const Eigen::MatrixXd& T);
+
 /// Orders the real Schur form of M so that the eigenvalues with Re < 0 come first.
 OrderedSchur StableFirstSchur(const Eigen::MatrixXd& M);
 

@@ -153,6 +153,32 @@ std::string Bb01adError(int info) {
   }
 }
 
+// Takes X into out when it is finite; an empty X (n = 0) is trivially stabilizing. True when the
+// closed loop is still to be checked.
+bool AcceptSolution(PeerResult& out, const MatrixXd& X) {
+  out.X = X;
+  if (!out.X.allFinite()) {
+    out.message = "solution formed but not finite";
+    return false;
+  }
+  if (X.rows() == 0) {
+    out.closed_loop_abscissa = -std::numeric_limits<double>::infinity();
+    out.stabilizing = true;
+    return false;
+  }
+  return true;
+}
+
+// max Re eig(F) by Eigen, and whether F (named `what` in the message) is Hurwitz.
+void CheckClosedLoop(PeerResult& out, const MatrixXd& F, const std::string& what) {
+  out.closed_loop_abscissa =
+      Eigen::EigenSolver<MatrixXd>(F, /*computeEigenvectors=*/false).eigenvalues().real().maxCoeff();
+  out.stabilizing = out.closed_loop_abscissa < 0.0;
+  if (!out.stabilizing)
+    out.message = "solution formed but " + what + " is not Hurwitz (max Re eig = " +
+                  ShortNumber(out.closed_loop_abscissa) + ")";
+}
+
 }  // namespace
 
 std::string ShortNumber(double v) {
@@ -280,23 +306,7 @@ PeerResult SolveWithSb02md(const MatrixXd& A, const MatrixXd& G, const MatrixXd&
   }
   out.closed_loop_abscissa = std::numeric_limits<double>::quiet_NaN();
   if (info != 0) return out;
-  out.X = q;
-  if (!out.X.allFinite()) {
-    out.message = "solution formed but not finite";
-    return out;
-  }
-  if (n == 0) {
-    out.closed_loop_abscissa = -std::numeric_limits<double>::infinity();
-    out.stabilizing = true;
-    return out;
-  }
-  const MatrixXd F = A - G * out.X;
-  out.closed_loop_abscissa =
-      Eigen::EigenSolver<MatrixXd>(F, /*computeEigenvectors=*/false).eigenvalues().real().maxCoeff();
-  out.stabilizing = out.closed_loop_abscissa < 0.0;
-  if (!out.stabilizing)
-    out.message = "solution formed but A - G X is not Hurwitz (max Re eig = " +
-                  ShortNumber(out.closed_loop_abscissa) + ")";
+  if (AcceptSolution(out, q)) CheckClosedLoop(out, A - G * out.X, "A - G X");
   return out;
 }
 
@@ -370,29 +380,13 @@ PeerResult SolveWithSb02od(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
                              : "INFO = " + std::to_string(info);
   }
   out.closed_loop_abscissa = std::numeric_limits<double>::quiet_NaN();
-  if (info != 0) return out;
-  out.X = x.topLeftCorner(n, n);
-  if (!out.X.allFinite()) {
-    out.message = "solution formed but not finite";
-    return out;
-  }
-  if (n == 0) {
-    out.closed_loop_abscissa = -std::numeric_limits<double>::infinity();
-    out.stabilizing = true;
-    return out;
-  }
+  if (info != 0 || !AcceptSolution(out, x.topLeftCorner(n, n))) return out;
   const Eigen::LLT<MatrixXd> llt(0.5 * (R + R.transpose()));
   if (llt.info() != Eigen::Success) {
     out.message = "solution formed but R is not positive definite: closed loop not evaluated";
     return out;
   }
-  const MatrixXd F = A - B * llt.solve(B.transpose() * out.X);
-  out.closed_loop_abscissa =
-      Eigen::EigenSolver<MatrixXd>(F, /*computeEigenvectors=*/false).eigenvalues().real().maxCoeff();
-  out.stabilizing = out.closed_loop_abscissa < 0.0;
-  if (!out.stabilizing)
-    out.message = "solution formed but A - B R^-1 B' X is not Hurwitz (max Re eig = " +
-                  ShortNumber(out.closed_loop_abscissa) + ")";
+  CheckClosedLoop(out, A - B * llt.solve(B.transpose() * out.X), "A - B R^-1 B' X");
   return out;
 }
 
