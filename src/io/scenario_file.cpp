@@ -308,7 +308,7 @@ const std::vector<std::string> kSimulationKeys = {"x0",       "t0",           "t
                                                   "initial_step", "step",     "regulation_tolerance",
                                                   "divergence_ratio", "max_rhs_evaluations", "true_cost"};
 const std::vector<std::string> kControllers = {"sdre", "irl_sdre", "uncontrolled"};
-const std::vector<std::string> kSdreKeys = {"residual_tolerance"};
+const std::vector<std::string> kSdreKeys = {"residual_tolerance", "care_method", "warm_start"};
 const std::vector<std::string> kIrlKeys = {"variant", "max_iterations", "rollouts", "sample_time", "window",
                                            "noise",   "tolerance",      "initial_poles", "seed"};
 
@@ -431,6 +431,19 @@ SdreSpec ReadSdre(Reader& r, const Table& t) {
   SdreSpec s;
   if (const toml::node* v = t.Get("residual_tolerance"))
     s.care.residual_tolerance = r.Number(*v, t.Path("residual_tolerance"));
+  if (const toml::node* v = t.Get("care_method")) {
+    const std::string m = r.String(*v, t.Path("care_method"));
+    if (m == "auto") s.care.method = CareMethod::kAuto;
+    else if (m == "schur") s.care.method = CareMethod::kSchur;
+    else if (m == "closed_form") s.care.method = CareMethod::kClosedForm;
+    else if (m == "pencil") s.care.method = CareMethod::kPencil;
+    else
+      r.Fail(*v, t.Path("care_method"),
+             "unknown CARE method " + Quote(m) +
+                 "; known: \"auto\", \"schur\", \"closed_form\", \"pencil\" (Newton-Kleinman is warm_start = true)");
+  }
+  if (const toml::node* v = t.Get("warm_start"))
+    s.warm_start = r.Bool(*v, t.Path("warm_start")) ? CareWarmStart::kPreviousSolution : CareWarmStart::kNone;
   std::string why;
   if (!s.care.IsValid(&why)) r.FailOptions(t, kSdreKeys, why);
   return s;

@@ -482,7 +482,7 @@ CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
       return *std::move(r);
     }
   CareOptions fallback = options;
-  fallback.method = CareMethod::kAuto;
+  if (fallback.method == CareMethod::kNewton) fallback.method = CareMethod::kAuto;
   CareResult r = Dispatch(A, B, Q, R, &G, r_chol, fallback);
   SetWarning(r, A, B, options);
   return r;

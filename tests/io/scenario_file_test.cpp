@@ -188,6 +188,38 @@ TEST(ScenarioFile, ControllersRunInTheCanonicalOrderAndEmptyTablesMeanDefaults) 
   EXPECT_EQ(std::get<SdreSpec>(s.controllers[0]).care.residual_tolerance, CareOptions{}.residual_tolerance);
 }
 
+// care_method and warm_start reach the controller, and every choice gives the default's
+// trajectory (the CARE has one stabilizing solution) on the 3-state, 3-input shipped scenario.
+TEST(ScenarioFile, SdreCareMethodAndWarmStart) {
+  const Scenario s = ParseScenario(With("[controllers.sdre]\n", "[controllers.sdre]\ncare_method = \"pencil\"\n"
+                                                               "warm_start = true\n"),
+                                   "care.toml");
+  const auto& spec = std::get<SdreSpec>(s.controllers[0]);
+  EXPECT_EQ(spec.care.method, CareMethod::kPencil);
+  EXPECT_EQ(spec.warm_start, CareWarmStart::kPreviousSolution);
+  EXPECT_THAT(ErrorOf(With("[controllers.sdre]\n", "[controllers.sdre]\ncare_method = \"qz\"\n")),
+              HasSubstr("[controllers.sdre].care_method: unknown CARE method \"qz\""));
+  EXPECT_THAT(ErrorOf(With("[controllers.sdre]\n", "[controllers.sdre]\nwarm_start = 1\n")),
+              HasSubstr("[controllers.sdre].warm_start"));
+
+  const Scenario sc = LoadScenario(std::filesystem::path(SDRE_SCENARIO_DIR) / "spacecraft_detumbling.toml");
+  const SdreSpec base = std::get<SdreSpec>(sc.controllers[0]);
+  const sdre::Run ref = Simulate(sc.model, base, sc.sim);
+  ASSERT_EQ(ref.status, RunStatus::kRegulated) << ref.message;
+  for (const char* method : {"schur", "pencil"})
+    for (bool warm : {false, true}) {
+      SCOPED_TRACE(std::string(method) + (warm ? ", warm start" : ""));
+      SdreSpec spec2 = base;
+      spec2.care.method = std::string(method) == "pencil" ? CareMethod::kPencil : CareMethod::kSchur;
+      spec2.warm_start = warm ? CareWarmStart::kPreviousSolution : CareWarmStart::kNone;
+      const sdre::Run run = Simulate(sc.model, spec2, sc.sim);
+      ASSERT_EQ(run.status, RunStatus::kRegulated) << run.message;
+      ASSERT_EQ(run.x.size(), ref.x.size());
+      EXPECT_NEAR(run.cost_trapz, ref.cost_trapz, 1e-9 * ref.cost_trapz);
+      EXPECT_LT((run.x.back() - ref.x.back()).norm(), 1e-9);
+    }
+}
+
 TEST(ScenarioFile, SimulationOptions) {
   Scenario s = ParseScenario(With("t_final = 10.0\n", "t_final = 5\nt0 = 1\nrel_tol = 1e-6\nabs_tol = [1e-8, 1e-9]\n"
                                                       "refine = 1\nmax_step = 0.5\nregulation_tolerance = 0.1\n"

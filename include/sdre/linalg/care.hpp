@@ -125,7 +125,8 @@ CareResult SolveCare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const E
 /// SDRE trajectory where the previous state's P is close: K_j = R^-1 B' P_j, P_{j+1} solves
 /// (A - B K_j)' P + P (A - B K_j) + Q + K_j' R K_j = 0. It is used when A - B R^-1 B' P0 is
 /// Hurwitz and converges to the residual tolerance within max_newton_iterations; otherwise the
-/// result comes from SolveCare() with options.method = kAuto (result.method says which).
+/// result comes from SolveCare() with options.method (kAuto when that is kNewton; result.method
+/// says which).
 /// @throws std::invalid_argument as SolveCare(), and when P0 is not n x n or not finite.
 CareResult SolveCareNewton(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                            const Eigen::MatrixXd& R, const Eigen::MatrixXd& P0, const CareOptions& options = {});
