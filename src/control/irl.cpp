@@ -120,6 +120,8 @@ IrlResult SolveIrl(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eig
   detail::CheckFinite("SolveIrl: Q", Q);
   detail::CheckFinite("SolveIrl: R", R);
   detail::CheckFinite("SolveIrl: K0", K0);
+  detail::CheckSymmetric("SolveIrl: Q", Q);
+  detail::CheckSymmetric("SolveIrl: R", R);
   const Eigen::LLT<Eigen::MatrixXd> r_chol(R);
   if (r_chol.info() != Eigen::Success)
     throw std::invalid_argument("SolveIrl: R must be positive definite, got R = " + detail::Show(R));

@@ -22,7 +22,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using testing::HasSubstr;
 
-double RelErr(const MatrixXd& K, const MatrixXd& K_ref) { return (K - K_ref).norm() / K_ref.norm(); }
+using test::RelErr;
 
 MatrixXd CareGain(const Model& model, const VectorXd& x) {
   const SdcMatrices s = model.Evaluate(x);

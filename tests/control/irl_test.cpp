@@ -31,7 +31,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using testing::HasSubstr;
 
-double RelErr(const MatrixXd& P, const MatrixXd& P_ref) { return (P - P_ref).norm() / P_ref.norm(); }
+using test::RelErr;
 
 bool Identical(const MatrixXd& a, const MatrixXd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
@@ -372,6 +372,20 @@ TEST(Irl, InvalidArgumentsThrowNamingTheOption) {
   EXPECT_THAT(solve(IrlOptions{}, p.K0, MatrixXd::Zero(1, 1)), HasSubstr("R must be positive definite"));
   EXPECT_THAT(solve(IrlOptions{}, p.K0, -MatrixXd::Identity(1, 1)), HasSubstr("R must be positive definite"));
   EXPECT_THAT(solve(IrlOptions{}, p.K0, MatrixXd::Identity(2, 2)), HasSubstr("R"));
+  EXPECT_THAT(ThrownMessage([&] {
+                NormalRng rng(1);
+                SolveIrl(p.B, MatrixXd({{1.0, 2.0}, {0.0, 1.0}}), p.R, p.K0, euler, IrlOptions{}, rng);
+              }),
+              HasSubstr("SolveIrl: Q must be symmetric"));
+  {  // two inputs: R must be symmetric (LLT reads only its lower triangle and would not notice)
+    const MatrixXd B2 = MatrixXd::Identity(2, 2), R2 = MatrixXd({{1.0, 0.5}, {0.0, 1.0}});
+    const EulerLocalModel euler2(p.A, B2);
+    EXPECT_THAT(ThrownMessage([&] {
+                  NormalRng rng(1);
+                  SolveIrl(B2, p.Q, R2, MatrixXd::Identity(2, 2), euler2, IrlOptions{}, rng);
+                }),
+                HasSubstr("SolveIrl: R must be symmetric"));
+  }
   MatrixXd K_nan = p.K0;
   K_nan(0, 1) = std::nan("");
   EXPECT_THAT(solve(IrlOptions{}, K_nan, p.R), HasSubstr("K0"));

@@ -206,8 +206,10 @@ TEST(CarePencil, Carex22ForwardErrorAgainstAnEightyDigitReference) {
     ASSERT_TRUE(r.ok()) << r.message;
     if (row.eps <= 1e-8) EXPECT_EQ(r.method, CareMethod::kPencil);
     const double error = (r.P - row.X).norm() / row.X.norm();
-    // Measured: 1.4e-12 at eps = 1e-8 up to 6.0e-10 at 1e-14 (SB02MD: 3.0e-10 to 1.0e-2).
-    EXPECT_LT(error, 1e-8) << "relative error " << error;
+    // Measured: 0, the reference rounded to double, at every eps: Newton refinement on a residual
+    // evaluated in twice the precision is iterative refinement with an accurate residual. SLICOT
+    // on the same data: SB02MD 3.0e-10 (eps = 1e-8) to 1.0e-2 (1e-14), SB02OD 1.4e-9 to 3.4e-7.
+    EXPECT_LT(error, 1e-12) << "relative error " << error;
     // The reported residual is the accurate one (CareResidual), and it is small.
     EXPECT_NEAR(r.residual, CareResidual(A, B, Q, R, r.P), 1e-2 * r.residual + 1e-16);
     EXPECT_LT(r.residual, 1e-9);

@@ -21,6 +21,11 @@ inline Eigen::MatrixXd M(std::initializer_list<std::initializer_list<double>> ro
   return out;
 }
 
+/// ||X - X_ref||_F / ||X_ref||_F.
+inline double RelErr(const Eigen::MatrixXd& X, const Eigen::MatrixXd& X_ref) {
+  return (X - X_ref).norm() / X_ref.norm();
+}
+
 /// The message of the std::invalid_argument that f throws, or "<no exception>" /
 /// "<other exception>".
 template <typename F>
