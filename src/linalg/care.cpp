@@ -226,29 +226,25 @@ CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const
 
   // Newton step: (A - BK)' D + D (A - BK) + Res(P) = 0, P <- P + D. Converges quadratically from
   // the subspace solution and repairs the accuracy lost in ill-conditioned bases.
-  auto evaluate = [&](const MatrixXd& P, MatrixXd* K, MatrixXd* res) {
+  auto evaluate = [&](const MatrixXd& P, MatrixXd& K, MatrixXd& res) {
     if (accurate) {
       detail::AccurateResidual e = detail::EvaluateResidual(A, B, Q, R, r_chol, P);
-      if (K != nullptr) *K = std::move(e.K);
-      if (res != nullptr) *res = std::move(e.residual);
+      K = std::move(e.K);
+      res = std::move(e.residual);
       return e.relative;
     }
-    if (K != nullptr) *K = r_chol.solve(B.transpose() * P);
-    if (res != nullptr) {
-      const MatrixXd AtP = A.transpose() * P;
-      *res = AtP + AtP.transpose() - P * G * P + Q;
-    }
-    return detail::RelativeResidual(A, G, Q, P);
+    K = r_chol.solve(B.transpose() * P);
+    return detail::RelativeResidual(A, G, Q, P, &res);
   };
   MatrixXd K, res;
-  result.residual = evaluate(result.P, &K, &res);
+  result.residual = evaluate(result.P, K, res);
   for (int it = 0; it < options.max_refinement_steps && result.residual > options.refine_above; ++it) {
     MatrixXd D = SolveLyapunov(A - B * K, res);
     if (!D.allFinite()) break;
     D = 0.5 * (D + D.transpose()).eval();
     const MatrixXd P_new = result.P + D;
     MatrixXd K_new, res_new;
-    const double r_new = evaluate(P_new, &K_new, &res_new);
+    const double r_new = evaluate(P_new, K_new, res_new);
     if (!(r_new < result.residual)) break;
     const bool stalling = r_new > 0.5 * result.residual;  // at the rounding floor: stop
     result.P = P_new;

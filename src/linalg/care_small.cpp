@@ -157,12 +157,14 @@ AccurateResidual EvaluateResidual(const Eigen::MatrixXd& A, const Eigen::MatrixX
 }
 
 double RelativeResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& Q,
-                        const Eigen::MatrixXd& P) {
+                        const Eigen::MatrixXd& P, Eigen::MatrixXd* residual) {
   const Eigen::MatrixXd AtP = A.transpose() * P;
   const Eigen::MatrixXd PGP = P * G * P;
-  const Eigen::MatrixXd res = AtP + AtP.transpose() - PGP + Q;
+  Eigen::MatrixXd res = AtP + AtP.transpose() - PGP + Q;
   const double scale = 2.0 * AtP.norm() + PGP.norm() + Q.norm();
-  return scale > 0.0 ? res.norm() / scale : res.norm();
+  const double relative = scale > 0.0 ? res.norm() / scale : res.norm();
+  if (residual != nullptr) *residual = std::move(res);
+  return relative;
 }
 
 std::optional<CareResult> SolveCareScalar(double a, double g, double q, const Eigen::MatrixXd& B,

@@ -42,8 +42,9 @@ AccurateResidual EvaluateResidual(const Eigen::MatrixXd& A, const Eigen::MatrixX
                                   const Eigen::MatrixXd& R, const Eigen::LLT<Eigen::MatrixXd>& r_chol,
                                   const Eigen::MatrixXd& P);
 
-/// Relative residual of P (see CareResult::residual) with G = B R^-1 B' given.
+/// Relative residual of P (see CareResult::residual) with G = B R^-1 B' given; the residual
+/// matrix A'P + PA - PGP + Q in *residual when that is not null.
 double RelativeResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& Q,
-                        const Eigen::MatrixXd& P);
+                        const Eigen::MatrixXd& P, Eigen::MatrixXd* residual = nullptr);
 
 }  // namespace sdre::detail

@@ -30,20 +30,12 @@ namespace {
 using Eigen::MatrixXd;
 using test::M;
 
-MatrixXd Random(std::mt19937_64& g, Eigen::Index r, Eigen::Index c) {
-  std::normal_distribution<double> nd;
-  MatrixXd out(r, c);
-  for (Eigen::Index i = 0; i < r; ++i)
-    for (Eigen::Index j = 0; j < c; ++j) out(i, j) = nd(g);
-  return out;
-}
-
 TEST(StableFirstQz, GeneralizedSchurFormWithTheFiniteStableEigenvaluesFirst) {
-  std::mt19937_64 g(20261212);
+  test::NormalMatrices rnd(20261212);
   for (int trial = 0; trial < 200; ++trial) {
     const Eigen::Index n = 1 + trial % 13;
-    const MatrixXd Mx = Random(g, n, n);
-    MatrixXd E = Random(g, n, n);
+    const MatrixXd Mx = rnd.Next(n, n);
+    MatrixXd E = rnd.Next(n, n);
     if (trial % 4 == 0) E.col(trial % n).setZero();  // an infinite eigenvalue
     SCOPED_TRACE("trial " + std::to_string(trial) + ", n = " + std::to_string(n));
     const detail::OrderedQz qz = detail::StableFirstQz(Mx, E);
@@ -94,10 +86,10 @@ TEST(CarePencil, ScalarAndDoubleIntegratorClosedForms) {
 }
 
 TEST(CarePencil, AgreesWithTheSchurMethodOnRandomProblems) {
-  std::mt19937_64 g(7);
+  test::NormalMatrices rnd(7);
   for (int trial = 0; trial < 60; ++trial) {
     const Eigen::Index n = 1 + trial % 8, m = 1 + trial % 3;
-    const MatrixXd A = Random(g, n, n), B = Random(g, n, m), C = Random(g, n, n), D = Random(g, m, m);
+    const MatrixXd A = rnd.Next(n, n), B = rnd.Next(n, m), C = rnd.Next(n, n), D = rnd.Next(m, m);
     const MatrixXd Q = C.transpose() * C + 1e-2 * MatrixXd::Identity(n, n);
     const MatrixXd R = D.transpose() * D + 0.5 * MatrixXd::Identity(m, m);
     SCOPED_TRACE("trial " + std::to_string(trial));
@@ -210,8 +202,8 @@ TEST(CarePencil, Carex22ForwardErrorAgainstAnEightyDigitReference) {
     // evaluated in twice the precision is iterative refinement with an accurate residual. SLICOT
     // on the same data: SB02MD 3.0e-10 (eps = 1e-8) to 1.0e-2 (1e-14), SB02OD 1.4e-9 to 3.4e-7.
     EXPECT_LT(error, 1e-12) << "relative error " << error;
-    // The reported residual is the accurate one (CareResidual), and it is small.
-    EXPECT_NEAR(r.residual, CareResidual(A, B, Q, R, r.P), 1e-2 * r.residual + 1e-16);
+    // The reported residual is small; that it is accurate is CareResidual.AccurateForNearlySingularR's
+    // check against binary128.
     EXPECT_LT(r.residual, 1e-9);
   }
 }

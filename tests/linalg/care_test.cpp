@@ -168,13 +168,10 @@ TEST(Care, NotDetectableOnAxis) {
 // Random, reasonably conditioned problems (at least one input per three states, so that the
 // pair is far from uncontrollable; ill-conditioned problems are the CAREX collection's job).
 TEST(Care, RandomProblemsHaveStabilizingSolutions) {
-  std::mt19937_64 gen(42);
-  std::normal_distribution<double> nd;
+  test::NormalMatrices rnd(42);
   for (int trial = 0; trial < 200; ++trial) {
     const int n = 1 + trial % 8, m = (n + 2) / 3 + trial % 2;
-    MatrixXd A(n, n), B(n, m), C(n, n), D(m, m);
-    for (auto* X : {&A, &B, &C, &D})
-      for (Eigen::Index i = 0; i < X->size(); ++i) X->data()[i] = nd(gen);
+    const MatrixXd A = rnd.Next(n, n), B = rnd.Next(n, m), C = rnd.Next(n, n), D = rnd.Next(m, m);
     const MatrixXd Q = C * C.transpose() + 1e-3 * MatrixXd::Identity(n, n);
     const MatrixXd R = D * D.transpose() + 0.1 * MatrixXd::Identity(m, m);
     const CareResult res = SolveCare(A, B, Q, R);
@@ -216,16 +213,13 @@ TEST(Care, BadArgumentsThrowWithNames) {
 // The fast paths against the general solver on many random problems (a property test): same P,
 // and the method field says which path produced it.
 TEST(CareFastPath, ClosedFormsAgreeWithSchur) {
-  std::mt19937_64 gen(7);
-  std::normal_distribution<double> nd;
+  test::NormalMatrices rnd(7);
   CareOptions schur;
   schur.method = CareMethod::kSchur;
   int closed_form_used = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     const int n = 1 + trial % 2, m = n == 1 ? 1 + trial % 3 : 1;
-    MatrixXd A(n, n), B(n, m), C(n, n), D(m, m);
-    for (auto* X : {&A, &B, &C, &D})
-      for (Eigen::Index i = 0; i < X->size(); ++i) X->data()[i] = nd(gen);
+    const MatrixXd A = rnd.Next(n, n), B = rnd.Next(n, m), C = rnd.Next(n, n), D = rnd.Next(m, m);
     const MatrixXd Q = C * C.transpose() + 1e-2 * MatrixXd::Identity(n, n);
     const MatrixXd R = D * D.transpose() + 0.1 * MatrixXd::Identity(m, m);
     const CareResult fast = SolveCare(A, B, Q, R);
@@ -264,16 +258,13 @@ TEST(CareFastPath, FallsBackWhenPreconditionsFail) {
 }
 
 TEST(CareNewton, WarmStartConvergesToTheSchurSolution) {
-  std::mt19937_64 gen(11);
-  std::normal_distribution<double> nd;
+  test::NormalMatrices rnd(11);
   CareOptions schur;
   schur.method = CareMethod::kSchur;
   int newton_used = 0;
   for (int trial = 0; trial < 50; ++trial) {
     const int n = 2 + trial % 5, m = 1 + trial % 2;
-    MatrixXd A(n, n), B(n, m), E(n, n);
-    for (auto* X : {&A, &B, &E})
-      for (Eigen::Index i = 0; i < X->size(); ++i) X->data()[i] = nd(gen);
+    const MatrixXd A = rnd.Next(n, n), B = rnd.Next(n, m), E = rnd.Next(n, n);
     const MatrixXd Q = MatrixXd::Identity(n, n), R = MatrixXd::Identity(m, m);
     const CareResult ref = SolveCare(A, B, Q, R, schur);
     ASSERT_TRUE(ref.ok());

@@ -3,7 +3,9 @@
 
 #include <Eigen/Dense>
 
+#include <cstdint>
 #include <initializer_list>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -20,6 +22,22 @@ inline Eigen::MatrixXd M(std::initializer_list<std::initializer_list<double>> ro
   }
   return out;
 }
+
+/// Matrices of independent standard normal entries from one seeded stream, filled in storage
+/// (column-major) order.
+class NormalMatrices {
+ public:
+  explicit NormalMatrices(std::uint64_t seed) : gen_(seed) {}
+  Eigen::MatrixXd Next(Eigen::Index rows, Eigen::Index cols) {
+    Eigen::MatrixXd out(rows, cols);
+    for (Eigen::Index i = 0; i < out.size(); ++i) out.data()[i] = nd_(gen_);
+    return out;
+  }
+
+ private:
+  std::mt19937_64 gen_;
+  std::normal_distribution<double> nd_;
+};
 
 /// ||X - X_ref||_F / ||X_ref||_F.
 inline double RelErr(const Eigen::MatrixXd& X, const Eigen::MatrixXd& X_ref) {
