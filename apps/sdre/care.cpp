@@ -56,12 +56,8 @@ nlohmann::json ToJson(const Eigen::MatrixXd& M) {
 }
 
 CareMethod ParseMethod(const std::string& s) {
-  if (s == "auto") return CareMethod::kAuto;
-  if (s == "schur") return CareMethod::kSchur;
-  if (s == "closed-form") return CareMethod::kClosedForm;
-  if (s == "newton") return CareMethod::kNewton;
-  if (s == "pencil") return CareMethod::kPencil;
-  throw std::invalid_argument("--method must be auto, schur, closed-form, newton or pencil, got '" + s + "'");
+  if (const auto m = EnumFromName<CareMethod>(s)) return *m;
+  throw std::invalid_argument("--method: unknown CARE method '" + s + "'; known: " + EnumNameList<CareMethod>());
 }
 
 }  // namespace
@@ -70,7 +66,7 @@ Command RegisterCare(CLI::App& app) {
   auto a = std::make_shared<CareArgs>();
   CLI::App* sub = app.add_subcommand("care", "Solve A'P + PA - PBR^-1B'P + Q = 0 for the stabilizing P; JSON out");
   sub->add_option("file", a->file, "JSON file {\"A\": [[...]], \"B\": [[...]], \"Q\": [[...]], \"R\": [[...]]}")->required();
-  sub->add_option("--method", a->method, "auto | schur | closed-form | newton | pencil")->capture_default_str();
+  sub->add_option("--method", a->method, EnumNameList<CareMethod>(" | "))->capture_default_str();
   sub->add_option("--repeat", a->repeat, "Report the median time of N solves")->capture_default_str()->check(CLI::Range(1, 100000000));
   return [a]() {
     std::ifstream in(a->file);

@@ -50,20 +50,85 @@ std::vector<ControllerSpec> SelectControllers(const std::vector<ControllerSpec>&
         found = true;
       }
     if (found) continue;
-    if (name == "sdre") out.push_back(SdreSpec{});
-    else if (name == "irl_sdre") out.push_back(IrlSdreSpec{});
-    else if (name == "uncontrolled") out.push_back(UncontrolledSpec{});
-    else
-      throw std::invalid_argument("--controller: unknown controller '" + name +
-                                  "'; known: sdre, irl_sdre, uncontrolled");
+    const ControllerEntry* entry = FindController(name);
+    if (entry == nullptr)
+      throw std::invalid_argument("--controller: unknown controller '" + name + "'; known: " + ControllerNameList());
+    out.push_back(entry->defaults);
   }
   return out;
+}
+
+std::string Show(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+// The command line's control flags over the scenario's [simulation] settings. Choosing another
+// mode drops the scenario's settings of the old one; --trigger replaces the scenario's triggers.
+ControlOptions MergeControl(ControlOptions c, const ScenarioArgs& a) {
+  if (a.control) {
+    const auto mode = EnumFromName<ControlMode>(*a.control);
+    if (!mode)
+      throw std::invalid_argument("--control: unknown control mode '" + *a.control + "'; known: " +
+                                  EnumNameList<ControlMode>());
+    if (*mode != c.mode) c = ControlOptions{};
+    c.mode = *mode;
+  }
+  if (a.control_period) {
+    if (!(*a.control_period > 0.0 && std::isfinite(*a.control_period)))
+      throw std::invalid_argument("--control-period: must be finite and > 0, got " + Show(*a.control_period));
+    c.period = *a.control_period;
+  }
+  if (a.hold) {
+    const auto hold = EnumFromName<Hold>(*a.hold);
+    if (!hold) throw std::invalid_argument("--hold: unknown hold '" + *a.hold + "'; known: " + EnumNameList<Hold>());
+    c.hold = *hold;
+  }
+  if (!a.triggers.empty()) {
+    c.triggers = Triggers{};
+    for (const std::string& t : a.triggers) {
+      const auto eq = t.find('=');
+      const std::string name = t.substr(0, eq);
+      const auto kind = EnumFromName<TriggerKind>(name);
+      if (!kind)
+        throw std::invalid_argument("--trigger: unknown trigger '" + name + "' in '" + t + "'; known: " +
+                                    EnumNameList<TriggerKind>() + " (write NAME=VALUE, e.g. --trigger sdc=0.1)");
+      if (eq == std::string::npos)
+        throw std::invalid_argument("--trigger: '" + t + "' has no value; write " + name + "=VALUE");
+      const std::string text = t.substr(eq + 1);
+      std::size_t used = 0;
+      double v = 0.0;
+      try {
+        v = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (text.empty() || used != text.size() || !std::isfinite(v))
+        throw std::invalid_argument("--trigger: the value of " + name + " in '" + t + "' is not a finite number");
+      c.triggers.Set(*kind, v);
+    }
+  }
+  if (a.min_update_gap) c.min_update_gap = *a.min_update_gap;
+  std::string why;
+  if (!c.IsValid(&why)) {
+    // Name the flag the message is about.
+    const std::pair<const char*, const char*> flags[] = {{"control_period", "--control-period"},
+                                                         {"hold", "--hold"},
+                                                         {"triggers", "--trigger"},
+                                                         {"min_update_gap", "--min-update-gap"}};
+    for (const auto& [option, flag] : flags)
+      if (why.compare(0, std::string(option).size(), option) == 0) throw std::invalid_argument(std::string(flag) + ": " + why);
+    throw std::invalid_argument("--control: " + why);
+  }
+  return c;
 }
 
 }  // namespace
 
 void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
-  sub->add_option("--controller", a.controllers, "Run only these controllers (repeatable): sdre, irl_sdre, uncontrolled");
+  sub->add_option("--controller", a.controllers, "Run only these controllers (repeatable): " + ControllerNameList());
   sub->add_option("--out", a.out, "Write summary.json, one CSV per controller and the figures into this directory");
   sub->add_flag("--json", a.json, "Print summary.json on stdout instead of the table");
   sub->add_option("--seed", a.seed, "Seed of the IRL-SDRE random stream");
@@ -72,6 +137,12 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
   sub->add_option("--t-final", a.t_final, "Final time");
   sub->add_option("--x0", a.x0, "Initial state a,b,...");
   sub->add_option("--repeat", a.repeat, "Report the median time of K runs")->capture_default_str()->check(CLI::Range(1, 1000000));
+  sub->add_option("--control", a.control, "How the loop is closed: " + EnumNameList<ControlMode>(" | "));
+  sub->add_option("--control-period", a.control_period, "Sampled: the control period h_c > 0");
+  sub->add_option("--hold", a.hold, "Sampled: what is held between samples: " + EnumNameList<Hold>(" | "));
+  sub->add_option("--trigger", a.triggers,
+                  "Triggered: NAME=VALUE, repeatable (sdc=delta_A, state=delta, lyapunov=sigma, periodic=h)");
+  sub->add_option("--min-update-gap", a.min_update_gap, "Triggered: the least time between two gain updates (>= 0)");
 }
 
 int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
@@ -83,8 +154,15 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
   if (a.abs_tol) sc.sim.ode45.abs_tol = Eigen::VectorXd::Constant(1, *a.abs_tol);
   if (a.t_final) sc.sim.t_final = *a.t_final;
   if (!a.x0.empty()) sc.sim.x0 = ParseVector(a.x0, n);
+  sc.sim.control = MergeControl(sc.sim.control, a);
   std::string why;
   if (!sc.sim.IsValid(n, &why)) throw std::invalid_argument(why);
+  if (sc.sim.control.mode == ControlMode::kTriggered && sc.sim.control.triggers.lyapunov)
+    for (const ControllerSpec& spec : sc.controllers)
+      if (!FindController(ControllerName(spec))->has_P)
+        throw std::invalid_argument("--trigger lyapunov: the " + ControllerName(spec) +
+                                    " controller has no P for the Lyapunov trigger (sdre and irl_sdre have one; "
+                                    "leave it out with --controller)");
 
   ReportHeader header;
   header.scenario = sc.name;

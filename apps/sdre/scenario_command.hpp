@@ -19,6 +19,11 @@ struct ScenarioArgs {
   std::optional<double> rel_tol, abs_tol, t_final;
   std::string x0;                        // --x0 a,b,...
   int repeat = 1;
+  std::optional<std::string> control;    // --control continuous|sampled|triggered
+  std::optional<double> control_period;  // --control-period H
+  std::optional<std::string> hold;       // --hold input|gain
+  std::vector<std::string> triggers;     // --trigger NAME=VALUE, repeatable
+  std::optional<double> min_update_gap;  // --min-update-gap T
 };
 
 /// Registers the options shared by `run` and `paper` on sub.

@@ -8,16 +8,6 @@
 
 namespace sdre {
 
-const char* ToString(IrlStatus status) {
-  switch (status) {
-    case IrlStatus::kConverged: return "converged";
-    case IrlStatus::kMaxIterations: return "max_iterations";
-    case IrlStatus::kRankDeficient: return "rank_deficient";
-    case IrlStatus::kNonFinite: return "non_finite";
-  }
-  return "unknown";
-}
-
 int IrlOptions::Samples() const { return static_cast<int>(std::lround(window / sample_time)) + 1; }
 
 bool IrlOptions::IsValid(int n, std::string* why) const {

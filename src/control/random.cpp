@@ -1,6 +1,7 @@
 #include <sdre/control/random.hpp>
 
 #include <cmath>
+#include <cstring>
 
 namespace sdre {
 
@@ -21,6 +22,30 @@ double NormalRng::operator()() {
   spare_ = v * factor;
   has_spare_ = true;
   return u * factor;
+}
+
+namespace {
+
+std::uint64_t SplitMix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t Bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+}  // namespace
+
+std::uint64_t SeedAt(std::uint64_t seed, double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  std::uint64_t h = SplitMix(seed);
+  h = SplitMix(h ^ Bits(t));
+  for (Eigen::Index i = 0; i < x.size(); ++i) h = SplitMix(h ^ Bits(x(i)));
+  return h;
 }
 
 }  // namespace sdre

@@ -208,7 +208,7 @@ std::string GainName(const Model& model, int i, int j) {
 
 std::string Status(const RunData& d) {
   const Run& r = *d.run;
-  std::string s = r.status_name.empty() ? ToString(r.status) : r.status_name;
+  std::string s(NameOf(r.status));
   if (r.status == RunStatus::kRegulated || r.status == RunStatus::kNotRegulated) {
     if (std::isfinite(r.cost_trapz)) s += fmt::format(", cost {:.5g}", r.cost_trapz);
   } else {
@@ -460,12 +460,16 @@ std::vector<double> AccumulatedCost(const Model& model, const Run& run) {
                                             run.controller, points, run.x.size(), run.u.size()));
   std::vector<double> cost(points, kNaN);
   double previous_rate = kNaN;
+  ModelEvaluator evaluator(model);
   for (std::size_t k = 0; k < points; ++k) {
-    const Eigen::VectorXd& x = run.x[k];
-    const Eigen::VectorXd& u = run.u[k];
+    const auto x = run.x[k];
+    const auto u = run.u[k];
     double rate = kNaN;
+    if (x.size() != model.num_states)
+      throw std::invalid_argument(fmt::format("AccumulatedCost: run '{}' point {}: x has {} entries, the model {}",
+                                              run.controller, k, x.size(), model.num_states));
     if (x.allFinite() && u.allFinite()) {
-      const SdcMatrices s = model.Evaluate(x);
+      const SdcMatrices& s = evaluator.Sdc(run.t[k], x);
       if (u.size() != s.R.rows())
         throw std::invalid_argument(fmt::format("AccumulatedCost: run '{}' point {}: u has {} entries, R(x) is {}x{}",
                                                 run.controller, k, u.size(), s.R.rows(), s.R.cols()));

@@ -18,6 +18,11 @@ std::string Num(double v, const char* spec = "{:.6g}") {
 
 nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+nlohmann::json DiagnosticValue(const Diagnostic& d) {
+  if (d.integer && std::isfinite(d.value)) return nlohmann::json(static_cast<long long>(std::llround(d.value)));
+  return NumberOrNull(d.value);
+}
+
 void WriteAtomically(const std::filesystem::path& path, const std::string& text) {
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
@@ -32,27 +37,63 @@ void WriteAtomically(const std::filesystem::path& path, const std::string& text)
   if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
 }
 
+// The table's work column: the controller's headline numbers, "care_solves=224".
+std::string Work(const Run& r) {
+  std::string out;
+  for (const Diagnostic& d : r.diagnostics)
+    if (d.headline) out += (out.empty() ? "" : " ") + d.name + "=" + (d.integer ? fmt::format("{:.0f}", d.value) : Num(d.value));
+  return out.empty() ? "-" : out;
+}
+
+std::string StatusText(const Run& r) {
+  std::string s(NameOf(r.status));
+  if (!r.cause.none()) s += " (" + r.cause.Name() + ")";
+  return s;
+}
+
+// How the loop was closed, in one phrase: "continuous", "sampled h_c = 0.01 (input hold)",
+// "triggered sdc = 0.1 + lyapunov = 0.5".
+std::string ControlText(const ControlOptions& c) {
+  switch (c.mode) {
+    case ControlMode::kContinuous: return "continuous";
+    case ControlMode::kSampled:
+      return fmt::format("sampled h_c = {:g} ({} hold)", c.period, NameOf(c.hold));
+    case ControlMode::kTriggered: {
+      std::string s = "triggered";
+      const char* sep = " ";
+      for (const auto& entry : EnumNames<TriggerKind>::kNames)
+        if (const auto v = c.triggers.Get(entry.first)) {
+          s += fmt::format("{}{} = {:g}", sep, entry.second, *v);
+          sep = " + ";
+        }
+      if (c.min_update_gap > 0.0) s += fmt::format(", min gap {:g}", c.min_update_gap);
+      return s;
+    }
+  }
+  return "unknown";
+}
+
 }  // namespace
 
 std::string FormatTable(const ReportHeader& h, const std::vector<Run>& runs) {
-  std::string out = fmt::format("scenario {}  seed {}  RelTol {:g}  AbsTol {:g}  time: median of {} run(s)\n\n",
-                                h.scenario, h.seed, h.rel_tol, h.abs_tol, h.repeats);
-  out += fmt::format("{:<14}{:>14}{:>14}{:>12}{:>8}{:>8}{:>10}{:>10}  {}\n", "approach", "cost(trapz)",
-                     "cost(true)", "time[s]", "points", "rhs", "riccati", "irl_it", "status");
+  std::string out = fmt::format("scenario {}  seed {}  RelTol {:g}  AbsTol {:g}  time: median of {} run(s)\n", h.scenario,
+                                h.seed, h.rel_tol, h.abs_tol, h.repeats);
+  if (!runs.empty()) out += "control: " + ControlText(runs.front().control) + "\n";
+  out += "\n";
+  out += fmt::format("{:<14}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}  {:<22}{}\n", "approach", "cost(trapz)", "cost(true)",
+                     "time[s]", "points", "rhs", "updates", "work", "status");
   for (const Run& r : runs) {
-    out += fmt::format("{:<14}{:>14}{:>14}{:>12}{:>8}{:>8}{:>10}{:>10}  {}\n", r.controller,
-                       Num(r.cost_trapz, "{:.7f}"), Num(r.cost, "{:.7f}"), Num(r.time_s, "{:.3e}"),
-                       r.stats.output_points, r.stats.rhs_evaluations, r.stats.riccati_solves,
-                       r.stats.irl_iterations, r.status_name);
+    out += fmt::format("{:<14}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}  {:<22}{}\n", r.controller, Num(r.cost_trapz, "{:.7f}"),
+                       Num(r.cost, "{:.7f}"), Num(r.time_s, "{:.3e}"), r.stats.output_points, r.stats.rhs_evaluations,
+                       r.stats.gain_updates, Work(r), StatusText(r));
   }
-  out += "\ncost(trapz): the paper's figure, trapz of x'Qx + u'Ru over the output points (u recomputed there).\n"
-         "cost(true):  the running cost integrated as an extra state by the same integrator (a second pass).\n"
-         "time:        integration plus the trapz post-processing, the work the paper timed.\n";
+  out += "\ncost(trapz): the paper's figure, trapz of x'Qx + u'Ru over the output points (with the u applied there).\n"
+         "cost(true):  the running cost integrated with the integrator's own stages along the same trajectory.\n"
+         "time:        the whole simulation (set-up, integration, post-processing).\n"
+         "updates:     gains computed to drive the loop (per rhs evaluation, sample instant or trigger).\n";
   for (const Run& r : runs) {
     if (!r.message.empty()) out += fmt::format("{}: {}\n", r.controller, r.message);
-    if (r.stats.irl_not_converged > 0)
-      out += fmt::format("{}: warning: {} of {} IRL calls stopped at max_iterations without converging\n",
-                         r.controller, r.stats.irl_not_converged, r.stats.irl_calls);
+    for (const std::string& w : r.warnings) out += fmt::format("{}: warning: {}\n", r.controller, w);
   }
   return out;
 }
@@ -68,22 +109,45 @@ std::string SummaryJson(const ReportHeader& h, const std::vector<Run>& runs) {
   for (const Run& r : runs) {
     nlohmann::json e;
     e["approach"] = r.controller;
-    e["status"] = r.status_name;
+    e["control"] = NameOf(r.control.mode);
+    // The options of the mode, with the keys of a scenario's [simulation] table.
+    nlohmann::json options = nlohmann::json::object();
+    if (r.control.mode == ControlMode::kSampled) {
+      options["control_period"] = r.control.period;
+      options["hold"] = NameOf(r.control.hold);
+    }
+    e["status"] = NameOf(r.status);
+    e["cause"] = r.cause.Name();
     e["message"] = r.message;
     e["cost_trapz"] = NumberOrNull(r.cost_trapz);
     e["cost"] = NumberOrNull(r.cost);
-    e["cost_status"] = r.cost_status;
+    e["cost_status"] = NameOf(r.cost_status);
     e["time_s"] = r.time_s;
     e["output_points"] = r.stats.output_points;
     e["rhs_evaluations"] = r.stats.rhs_evaluations;
     e["accepted_steps"] = r.stats.accepted_steps;
     e["rejected_steps"] = r.stats.rejected_steps;
-    e["riccati_solves"] = r.stats.riccati_solves;
-    e["irl_calls"] = r.stats.irl_calls;
-    e["irl_iterations"] = r.stats.irl_iterations;
-    e["irl_not_converged"] = r.stats.irl_not_converged;
-    e["irl_min_rank"] = r.stats.irl_min_rank;
-    e["irl_max_condition"] = r.stats.irl_max_condition;
+    e["gain_updates"] = r.stats.gain_updates;
+    e["last_update_t"] = NumberOrNull(r.stats.last_update_t);
+    e["min_update_gap"] = NumberOrNull(r.stats.min_update_gap);
+    if (r.control.mode == ControlMode::kTriggered) {
+      nlohmann::json triggers = nlohmann::json::object(), fired = nlohmann::json::object();
+      for (const auto& entry : EnumNames<TriggerKind>::kNames)
+        if (const auto v = r.control.triggers.Get(entry.first)) {
+          triggers[std::string(entry.second)] = *v;
+          fired[std::string(entry.second)] = r.stats.trigger_fired[static_cast<int>(entry.first)];
+        }
+      options["triggers"] = triggers;
+      options["min_update_gap"] = r.control.min_update_gap;
+      e["trigger_fired"] = fired;
+      e["deferred_updates"] = r.stats.deferred_updates;
+      if (r.control.triggers.lyapunov) e["guard_fired"] = r.stats.guard_fired();
+    }
+    e["control_options"] = options;
+    nlohmann::json diagnostics = nlohmann::json::object();
+    for (const Diagnostic& d : r.diagnostics) diagnostics[d.name] = DiagnosticValue(d);
+    e["diagnostics"] = diagnostics;
+    e["warnings"] = r.warnings;
     e["t_end"] = r.t_end;
     e["x_end"] = nlohmann::json::array();
     for (Eigen::Index i = 0; i < r.x_end.size(); ++i) e["x_end"].push_back(NumberOrNull(r.x_end(i)));

@@ -266,32 +266,6 @@ class Reader {
     Fail(*it->second.node, it->second.path, why);
   }
 
-  // An options struct rejected the value of one of the table's keys: point at the first key the
-  // message names (IsValid messages start with or contain the option's name), else the table.
-  [[noreturn]] void FailOptions(const Table& table, const std::vector<std::string>& keys, std::string why) const {
-    for (const std::string prefix : {"irl: ", "CareOptions::"})
-      if (why.compare(0, prefix.size(), prefix) == 0) why.erase(0, prefix.size());
-    std::size_t first = std::string::npos;
-    std::string named;
-    const auto is_name_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; };
-    for (const std::string& key : keys) {
-      if (table.Get(key) == nullptr) continue;
-      for (std::size_t pos = why.find(key); pos != std::string::npos; pos = why.find(key, pos + 1)) {
-        const bool starts = pos == 0 || !is_name_char(why[pos - 1]);
-        const bool ends = pos + key.size() == why.size() || !is_name_char(why[pos + key.size()]);
-        if (starts && ends) {
-          if (pos < first) {
-            first = pos;
-            named = key;
-          }
-          break;
-        }
-      }
-    }
-    if (named.empty()) Fail(table, why);
-    Fail(*table.Get(named), table.Path(named), why);
-  }
-
  private:
   std::string source_;
 };
@@ -306,11 +280,42 @@ const std::vector<std::string> kFixedStepKeys = {"step"};
 const std::vector<std::string> kSimulationKeys = {"x0",       "t0",           "t_final", "integrator",
                                                   "rel_tol",  "abs_tol",      "refine",  "max_step",
                                                   "initial_step", "step",     "regulation_tolerance",
-                                                  "divergence_ratio", "max_rhs_evaluations", "true_cost"};
-const std::vector<std::string> kControllers = {"sdre", "irl_sdre", "uncontrolled"};
-const std::vector<std::string> kSdreKeys = {"residual_tolerance", "care_method", "warm_start"};
-const std::vector<std::string> kIrlKeys = {"variant", "max_iterations", "rollouts", "sample_time", "window",
-                                           "noise",   "tolerance",      "initial_poles", "seed"};
+                                                  "divergence_ratio", "max_rhs_evaluations", "true_cost",
+                                                  "control",  "control_period", "hold", "triggers",
+                                                  "min_update_gap"};
+
+// A table of the file as the SettingsTable a controller's reader asks (registry.hpp): values come
+// with their location, and errors are ScenarioErrors that point at them.
+class TomlSettings final : public SettingsTable {
+ public:
+  TomlSettings(const Reader& r, const Table& t) : r_(r), t_(t) {}
+  bool Has(std::string_view key) const override { return t_.Get(key) != nullptr; }
+  double Number(std::string_view key) const override { return r_.Number(At(key), t_.Path(key)); }
+  long long Integer(std::string_view key, long long min, long long max) const override {
+    return r_.Integer(At(key), t_.Path(key), min, max);
+  }
+  bool Bool(std::string_view key) const override { return r_.Bool(At(key), t_.Path(key)); }
+  std::string String(std::string_view key) const override { return r_.String(At(key), t_.Path(key)); }
+  std::vector<double> Numbers(std::string_view key) const override { return r_.Numbers(At(key), t_.Path(key)); }
+  [[noreturn]] void Fail(std::string_view key, const std::string& message) const override {
+    if (key.empty() || t_.Get(key) == nullptr) r_.Fail(t_, message);
+    r_.Fail(At(key), t_.Path(key), message);
+  }
+  [[noreturn]] void FailAt(std::string_view key, std::size_t index, const std::string& message) const override {
+    const toml::array* a = At(key).as_array();
+    if (a == nullptr || index >= a->size()) Fail(key, message);
+    r_.Fail((*a)[index], t_.Path(key) + Index(index), message);
+  }
+
+ private:
+  const toml::node& At(std::string_view key) const {
+    const toml::node* n = t_.Get(key);
+    if (n == nullptr) r_.Fail(t_, "missing key '" + std::string(key) + "'");
+    return *n;
+  }
+  const Reader& r_;
+  const Table& t_;
+};
 
 Model ReadModel(Reader& r, const std::string& name, const std::optional<Table>& constants, const Table& model,
                 const Table& cost) {
@@ -359,6 +364,38 @@ Model ReadModel(Reader& r, const std::string& name, const std::optional<Table>& 
   }
 }
 
+// control, control_period, hold, triggers = {sdc = 0.1, ...}, min_update_gap.
+void ReadControl(Reader& r, const Table& sim, ControlOptions& c) {
+  if (const toml::node* v = sim.Get("control")) {
+    const std::string mode = r.String(*v, sim.Path("control"));
+    const auto m = EnumFromName<ControlMode>(mode);
+    if (!m) r.Fail(*v, sim.Path("control"), "unknown control mode " + Quote(mode) + "; known: " + EnumNameList<ControlMode>());
+    c.mode = *m;
+  }
+  if (const toml::node* v = sim.Get("control_period")) c.period = r.Number(*v, sim.Path("control_period"));
+  if (const toml::node* v = sim.Get("hold")) {
+    const std::string hold = r.String(*v, sim.Path("hold"));
+    const auto h = EnumFromName<Hold>(hold);
+    if (!h) r.Fail(*v, sim.Path("hold"), "unknown hold " + Quote(hold) + "; known: " + EnumNameList<Hold>());
+    c.hold = *h;
+  }
+  if (const toml::node* v = sim.Get("triggers")) {
+    const toml::table* t = v->as_table();
+    if (t == nullptr)
+      r.Fail(*v, sim.Path("triggers"), "expected a table of triggers, e.g. triggers = {sdc = 0.1, lyapunov = 0.5}, got " +
+                                           Describe(*v));
+    for (const auto& [key, node] : *t) {
+      const std::string k(key.str());
+      const auto kind = EnumFromName<TriggerKind>(k);
+      if (!kind)
+        r.Fail(&key.source(), sim.Path("triggers") + "." + k,
+               "unknown trigger '" + k + "'; known: " + EnumNameList<TriggerKind>());
+      c.triggers.Set(*kind, r.Number(node, sim.Path("triggers") + "." + k));
+    }
+  }
+  if (const toml::node* v = sim.Get("min_update_gap")) c.min_update_gap = r.Number(*v, sim.Path("min_update_gap"));
+}
+
 SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
   r.CheckKeys(sim, kSimulationKeys);
   SimOptions o;
@@ -375,16 +412,13 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
   number("t0", o.t0);
 
   std::string integrator = "ode45";
-  if (const toml::node* v = sim.Get("integrator")) integrator = r.String(*v, sim.Path("integrator"));
-  if (integrator == "ode45") {
-    o.integrator = IntegratorKind::kOde45;
-  } else if (integrator == "rk4") {
-    o.integrator = IntegratorKind::kRk4;
-  } else if (integrator == "euler") {
-    o.integrator = IntegratorKind::kEuler;
-  } else {
-    r.Fail(*sim.Get("integrator"), sim.Path("integrator"),
-           "unknown integrator " + Quote(integrator) + "; known: ode45, rk4, euler");
+  if (const toml::node* v = sim.Get("integrator")) {
+    integrator = r.String(*v, sim.Path("integrator"));
+    const auto kind = EnumFromName<IntegratorKind>(integrator);
+    if (!kind)
+      r.Fail(*v, sim.Path("integrator"),
+             "unknown integrator " + Quote(integrator) + "; known: " + EnumNameList<IntegratorKind>());
+    o.integrator = *kind;
   }
   // Keys of the other integrator are errors rather than silently unused settings.
   const bool ode45 = o.integrator == IntegratorKind::kOde45;
@@ -420,99 +454,44 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
   if (const toml::node* v = sim.Get("max_rhs_evaluations"))
     o.max_rhs_evaluations = static_cast<long>(r.Integer(*v, sim.Path("max_rhs_evaluations"), 1, LONG_MAX));
   if (const toml::node* v = sim.Get("true_cost")) o.true_cost = r.Bool(*v, sim.Path("true_cost"));
+  ReadControl(r, sim, o.control);
 
   std::string why;
-  if (!o.IsValid(n, &why)) r.FailOptions(sim, kSimulationKeys, why);
+  if (!o.IsValid(n, &why)) {
+    // A trigger's value out of range: point at the value inside the triggers table.
+    if (why.compare(0, 9, "triggers.") == 0)
+      if (const toml::table* tt = sim.Get("triggers")->as_table())
+        for (const auto& [key, node] : *tt)
+          if (why.compare(9, key.str().size() + 2, std::string(key.str()) + ": ") == 0)
+            r.Fail(node, sim.Path("triggers") + "." + std::string(key.str()), why.substr(11 + key.str().size()));
+    TomlSettings(r, sim).FailOptions(kSimulationKeys, why);
+  }
   return o;
-}
-
-SdreSpec ReadSdre(Reader& r, const Table& t) {
-  r.CheckKeys(t, kSdreKeys);
-  SdreSpec s;
-  if (const toml::node* v = t.Get("residual_tolerance"))
-    s.care.residual_tolerance = r.Number(*v, t.Path("residual_tolerance"));
-  if (const toml::node* v = t.Get("care_method")) {
-    const std::string m = r.String(*v, t.Path("care_method"));
-    if (m == "auto") s.care.method = CareMethod::kAuto;
-    else if (m == "schur") s.care.method = CareMethod::kSchur;
-    else if (m == "closed_form") s.care.method = CareMethod::kClosedForm;
-    else if (m == "pencil") s.care.method = CareMethod::kPencil;
-    else
-      r.Fail(*v, t.Path("care_method"),
-             "unknown CARE method " + Quote(m) +
-                 "; known: \"auto\", \"schur\", \"closed_form\", \"pencil\" (Newton-Kleinman is warm_start = true)");
-  }
-  if (const toml::node* v = t.Get("warm_start"))
-    s.warm_start = r.Bool(*v, t.Path("warm_start")) ? CareWarmStart::kPreviousSolution : CareWarmStart::kNone;
-  std::string why;
-  if (!s.care.IsValid(&why)) r.FailOptions(t, kSdreKeys, why);
-  return s;
-}
-
-IrlSdreSpec ReadIrlSdre(Reader& r, const Table& t, int n) {
-  r.CheckKeys(t, kIrlKeys);
-  IrlSdreSpec s;
-  if (const toml::node* v = t.Get("variant")) {
-    const std::string variant = r.String(*v, t.Path("variant"));
-    if (variant == "rk4")
-      s = IrlSdreSpec::Rk4Variant();
-    else if (variant != "paper")
-      r.Fail(*v, t.Path("variant"), "unknown variant " + Quote(variant) +
-                                        "; known: \"paper\" (Euler data, the paper's trapz), \"rk4\" (RK4 data)");
-  }
-  const auto number = [&](const std::string& key, double& into) {
-    if (const toml::node* v = t.Get(key)) into = r.Number(*v, t.Path(key));
-  };
-  const auto integer = [&](const std::string& key, int& into) {
-    if (const toml::node* v = t.Get(key)) into = static_cast<int>(r.Integer(*v, t.Path(key), INT_MIN, INT_MAX));
-  };
-  integer("max_iterations", s.irl.max_iterations);
-  integer("rollouts", s.irl.rollouts);
-  number("sample_time", s.irl.sample_time);
-  number("window", s.irl.window);
-  number("noise", s.irl.noise);
-  number("tolerance", s.irl.tolerance);
-  if (const toml::node* v = t.Get("seed")) s.seed = static_cast<std::uint64_t>(r.Integer(*v, t.Path("seed"), 0, LLONG_MAX));
-  if (const toml::node* v = t.Get("initial_poles")) {
-    s.initial_poles = r.Numbers(*v, t.Path("initial_poles"));
-    if (static_cast<int>(s.initial_poles.size()) != n)
-      r.Fail(*v, t.Path("initial_poles"), "must have one pole per state (" + std::to_string(n) + "), got " +
-                                              std::to_string(s.initial_poles.size()));
-    for (std::size_t i = 0; i < s.initial_poles.size(); ++i)
-      if (!(s.initial_poles[i] < 0.0))
-        r.Fail((*v->as_array())[i], t.Path("initial_poles") + Index(i),
-               "the poles of the initial gain must be < 0 (stable), got " + ShowNumber(s.initial_poles[i]));
-  }
-  std::string why;
-  if (!s.irl.IsValid(n, &why)) r.FailOptions(t, kIrlKeys, why);
-  return s;
 }
 
 std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers, int n) {
   for (const auto& [key, node] : *controllers.t) {
     const std::string k(key.str());
-    if (std::find(kControllers.begin(), kControllers.end(), k) == kControllers.end())
-      r.Fail(&key.source(), controllers.Path(k), "unknown controller '" + k + "'; known: " + Join(kControllers));
+    if (FindController(k) == nullptr)
+      r.Fail(&key.source(), controllers.Path(k), "unknown controller '" + k + "'; known: " + ControllerNameList());
     if (!node.is_table())
       r.Fail(node, controllers.Path(k), "expected a table ([controllers." + k + "], empty for the defaults), got " +
                                             Describe(node));
   }
-  // A fixed order whatever the file's: the order of the paper's Table I.
+  // A fixed order whatever the file's: the registry's, which is the order of the paper's Table I.
   std::vector<ControllerSpec> out;
-  for (const std::string& k : kControllers) {
-    const toml::node* node = controllers.Get(k);
+  for (const ControllerEntry& entry : Controllers()) {
+    const toml::node* node = controllers.Get(entry.name);
     if (node == nullptr) continue;
-    const Table t{node->as_table(), "controllers." + k};
-    if (k == "sdre") out.emplace_back(ReadSdre(r, t));
-    if (k == "irl_sdre") out.emplace_back(ReadIrlSdre(r, t, n));
-    if (k == "uncontrolled") {
-      r.CheckKeys(t, {});
-      out.emplace_back(UncontrolledSpec{});
-    }
+    const Table t{node->as_table(), "controllers." + entry.name};
+    r.CheckKeys(t, entry.keys);
+    out.push_back(entry.read(TomlSettings(r, t), n));
   }
-  if (out.empty())
-    r.Fail(controllers, "no controller; add at least one of the tables [controllers.sdre], "
-                        "[controllers.irl_sdre], [controllers.uncontrolled]");
+  if (out.empty()) {
+    std::string tables;
+    for (const ControllerEntry& entry : Controllers()) tables += (tables.empty() ? "" : ", ") + ("[controllers." + entry.name + "]");
+    r.Fail(controllers, "no controller; add at least one of the tables " + tables);
+  }
   return out;
 }
 

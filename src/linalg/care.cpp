@@ -19,30 +19,6 @@
 
 namespace sdre {
 
-const char* ToString(CareStatus status) {
-  switch (status) {
-    case CareStatus::kSolved: return "solved";
-    case CareStatus::kNotStabilizable: return "not_stabilizable";
-    case CareStatus::kNotDetectable: return "not_detectable";
-    case CareStatus::kImaginaryAxisEigenvalues: return "imaginary_axis_eigenvalues";
-    case CareStatus::kIllConditioned: return "ill_conditioned";
-    case CareStatus::kNoStabilizingSolution: return "no_stabilizing_solution";
-    case CareStatus::kResidualTooLarge: return "residual_too_large";
-  }
-  return "unknown";
-}
-
-const char* ToString(CareMethod method) {
-  switch (method) {
-    case CareMethod::kAuto: return "auto";
-    case CareMethod::kSchur: return "schur";
-    case CareMethod::kClosedForm: return "closed_form";
-    case CareMethod::kNewton: return "newton";
-    case CareMethod::kPencil: return "pencil";
-  }
-  return "unknown";
-}
-
 bool CareOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& msg) {
     if (why != nullptr) *why = msg;

@@ -20,15 +20,6 @@
 
 namespace sdre {
 
-const char* ToString(PlaceStatus status) {
-  switch (status) {
-    case PlaceStatus::kPlaced: return "placed";
-    case PlaceStatus::kNotControllable: return "not_controllable";
-    case PlaceStatus::kInaccurate: return "inaccurate";
-  }
-  return "unknown";
-}
-
 namespace {
 
 using Complex = std::complex<double>;
@@ -394,6 +385,7 @@ PlaceResult Place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const std:
     // Nothing to place; the minimum over an empty set of modes is +infinity.
     result.K = Eigen::MatrixXd::Zero(m, 0);
     result.controllability_measure = kInf;
+    result.status = PlaceStatus::kPlaced;
     return result;
   }
 
@@ -418,6 +410,7 @@ PlaceResult Place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const std:
   const Accuracy accuracy = MeasureAccuracy(A - B * result.K, canonical);
   result.achieved = accuracy.achieved;
   result.max_pole_error = accuracy.max_error;
+  result.status = PlaceStatus::kPlaced;
   if (!(accuracy.max_error <= options.pole_tolerance)) {
     result.status = PlaceStatus::kInaccurate;
     std::ostringstream out;

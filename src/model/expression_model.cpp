@@ -73,55 +73,88 @@ bool HasAssignment(const std::string& e) {
   return false;
 }
 
-// All parsers of one model read the state from the same buffer; it lives in the shared
-// Evaluator, whose address never changes, so the pointers given to DefineVar stay valid.
-struct Program {
-  Eigen::MatrixXd base;                // the constant entries; the others are overwritten
-  std::unique_ptr<mu::Parser> parser;  // the non-constant entries, comma-separated; null if none
-  std::vector<Eigen::Index> slots;     // column-major index of each result of the parser
-};
-
-struct Evaluator {
-  int n = 0;
-  std::vector<double> state;
+// The immutable description every parser of a model is built from.
+struct Context {
   std::map<std::string, double> constants;
   std::vector<std::string> state_names;
-  Program A, B, Q, R, f, g;
 
-  std::unique_ptr<mu::Parser> NewParser() {
+  std::unique_ptr<mu::Parser> NewParser(std::vector<double>* state) const {
     auto p = std::make_unique<mu::Parser>();
     p->DefineConst("pi", kPi);
     for (const auto& [name, value] : constants) p->DefineConst(name, value);
-    for (int i = 0; i < n; ++i) p->DefineVar(state_names[static_cast<std::size_t>(i)], &state[static_cast<std::size_t>(i)]);
+    if (state != nullptr)
+      for (std::size_t i = 0; i < state_names.size(); ++i) p->DefineVar(state_names[i], &(*state)[i]);
     return p;
-  }
-
-  void Fill(const Program& p, const Eigen::VectorXd& x, double* out) {
-    if (x.size() != n)
-      throw std::invalid_argument("expression model: the state x must have " + std::to_string(n) +
-                                  " entries, got " + std::to_string(x.size()));
-    for (int i = 0; i < n; ++i) state[static_cast<std::size_t>(i)] = x(i);
-    int count = 0;
-    const double* r = p.parser->Eval(count);
-    for (std::size_t k = 0; k < p.slots.size(); ++k) out[p.slots[k]] = r[k];
-  }
-
-  Eigen::MatrixXd Matrix(const Program& p, const Eigen::VectorXd& x) {
-    Eigen::MatrixXd M = p.base;
-    if (p.parser) Fill(p, x, M.data());
-    return M;
-  }
-
-  Eigen::VectorXd Vector(const Program& p, const Eigen::VectorXd& x) {
-    Eigen::VectorXd v = p.base.col(0);
-    if (p.parser) Fill(p, x, v.data());
-    return v;
   }
 };
 
+// One matrix (or vector) of the model, compiled: the constant entries in `base`, the others as
+// one comma-separated muParser expression whose results go to `slots` (column-major indices).
+struct Program {
+  Eigen::MatrixXd base;
+  std::string joined;               // empty when every entry is constant
+  std::vector<Eigen::Index> slots;
+};
+
+// A muParser object is not reentrant (it evaluates on an internal stack and reads the state
+// from the addresses given to DefineVar), so every binding, that is every evaluator and thread,
+// parses the matrix into its own parser reading its own state buffer. The Program itself is
+// shared and never changes.
+template <typename Value>
+class ProgramSource final : public detail::FunctionSource<Value> {
+ public:
+  ProgramSource(std::shared_ptr<const Context> context, Program program)
+      : context_(std::move(context)), program_(std::move(program)) {}
+
+  std::unique_ptr<detail::BoundFunction<Value>> Bind(const std::string&, Eigen::Index, Eigen::Index) const override {
+    return std::make_unique<Bound>(*context_, program_);
+  }
+
+ private:
+  class Bound final : public detail::BoundFunction<Value> {
+   public:
+    Bound(const Context& context, const Program& program)
+        : state_(context.state_names.size(), 0.0), base_(program.base), slots_(program.slots) {
+      parser_ = context.NewParser(&state_);
+      parser_->SetExpr(program.joined);
+      int count = 0;
+      parser_->Eval(count);  // compiles to bytecode now, not at the first evaluation
+      if (count != static_cast<int>(slots_.size()))
+        throw std::logic_error("expression model: " + std::to_string(slots_.size()) + " expressions gave " +
+                               std::to_string(count) + " results");
+    }
+    void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out) override {
+      for (std::size_t i = 0; i < state_.size(); ++i) state_[i] = x(static_cast<Eigen::Index>(i));
+      int count = 0;
+      const double* r = parser_->Eval(count);
+      for (Eigen::Index k = 0; k < base_.size(); ++k) out.data()[k] = base_.data()[k];
+      for (std::size_t k = 0; k < slots_.size(); ++k) out.data()[slots_[k]] = r[k];
+    }
+
+   private:
+    std::vector<double> state_;  // the parser's variables point here: never resized
+    Eigen::MatrixXd base_;
+    std::vector<Eigen::Index> slots_;
+    std::unique_ptr<mu::Parser> parser_;
+  };
+
+  std::shared_ptr<const Context> context_;
+  Program program_;
+};
+
+template <typename Value>
+ModelFunction<Value> MakeFunction(const std::shared_ptr<const Context>& context, Program program) {
+  if (program.slots.empty()) {
+    Value value = program.base;
+    return ModelFunction<Value>::Constant(std::move(value));
+  }
+  return ModelFunction<Value>::FromSource(std::make_shared<ProgramSource<Value>>(context, std::move(program)));
+}
+
 class Compiler {
  public:
-  explicit Compiler(Evaluator& ev) : ev_(ev), checker_(ev.NewParser()) {
+  explicit Compiler(const Context& context) : context_(context), state_(context.state_names.size(), 0.0),
+                                              checker_(context.NewParser(&state_)) {
     for (const auto& [name, cb] : checker_->GetFunDef()) functions_.insert(name);
   }
 
@@ -173,15 +206,7 @@ class Compiler {
       joined += (joined.empty() ? "(" : ", (") + text + ")";
       p.slots.push_back(static_cast<Eigen::Index>(k));
     }
-    if (!p.slots.empty()) {
-      p.parser = ev_.NewParser();
-      p.parser->SetExpr(joined);
-      int count = 0;
-      p.parser->Eval(count);  // compiles to bytecode now, not at the first call
-      if (count != static_cast<int>(p.slots.size()))
-        throw std::logic_error("expression model: " + std::to_string(p.slots.size()) + " expressions gave " +
-                               std::to_string(count) + " results");
-    }
+    p.joined = std::move(joined);
     return p;
   }
 
@@ -219,8 +244,8 @@ class Compiler {
         return "unknown function '" + token + "' in '" + text + "' (the functions are " +
                JoinNames({functions_.begin(), functions_.end()}) + ")";
       std::vector<std::string> constants = {"pi"};
-      for (const auto& [name, v] : ev_.constants) constants.push_back(name);
-      return "unknown variable '" + token + "' in '" + text + "' (the states are " + JoinNames(ev_.state_names) +
+      for (const auto& [name, v] : context_.constants) constants.push_back(name);
+      return "unknown variable '" + token + "' in '" + text + "' (the states are " + JoinNames(context_.state_names) +
              "; the constants are " + JoinNames(constants) + ")";
     }
     // muParser's messages mostly say where ("... found at position 4"); add it when one does not.
@@ -230,7 +255,8 @@ class Compiler {
            (add_position ? " (at position " + std::to_string(e.GetPos()) + ")" : "");
   }
 
-  Evaluator& ev_;
+  const Context& context_;
+  std::vector<double> state_;  // what the checker's state variables point to
   std::unique_ptr<mu::Parser> checker_;
   std::set<std::string> functions_;
 };
@@ -273,33 +299,22 @@ Model MakeExpressionModel(const ExpressionModelSpec& spec) {
     if (!std::isfinite(value)) throw ExpressionError(entry, "must be finite, got " + Show(value));
   }
 
-  auto ev = std::make_shared<Evaluator>();
-  ev->n = static_cast<int>(n);
-  ev->state.assign(n, 0.0);
-  ev->constants = spec.constants;
-  ev->state_names = spec.states;
-  Compiler c(*ev);
-  ev->A = c.Compile("A", spec.A, n, n);
-  ev->B = c.Compile("B", spec.B, n, m);
-  ev->Q = c.Compile("Q", spec.Q, n, n);
-  ev->R = c.Compile("R", spec.R, m, m);
-  const bool has_f = !spec.f.empty();
-  const bool has_g = !spec.g.empty();
-  if (has_f) ev->f = c.CompileVector("f", spec.f, n);
-  if (has_g) ev->g = c.Compile("g", spec.g, n, m);
-
+  auto context = std::make_shared<Context>();
+  context->constants = spec.constants;
+  context->state_names = spec.states;
+  Compiler c(*context);
   Model model;
   model.name = spec.name;
   model.num_states = static_cast<int>(n);
   model.num_inputs = static_cast<int>(m);
   model.state_names = spec.states;
   model.input_names = spec.inputs;
-  model.A = [ev](const Eigen::VectorXd& x) { return ev->Matrix(ev->A, x); };
-  model.B = [ev](const Eigen::VectorXd& x) { return ev->Matrix(ev->B, x); };
-  model.Q = [ev](const Eigen::VectorXd& x) { return ev->Matrix(ev->Q, x); };
-  model.R = [ev](const Eigen::VectorXd& x) { return ev->Matrix(ev->R, x); };
-  if (has_f) model.f = [ev](const Eigen::VectorXd& x) { return ev->Vector(ev->f, x); };
-  if (has_g) model.g = [ev](const Eigen::VectorXd& x) { return ev->Matrix(ev->g, x); };
+  model.A = MakeFunction<Eigen::MatrixXd>(context, c.Compile("A", spec.A, n, n));
+  model.B = MakeFunction<Eigen::MatrixXd>(context, c.Compile("B", spec.B, n, m));
+  model.Q = MakeFunction<Eigen::MatrixXd>(context, c.Compile("Q", spec.Q, n, n));
+  model.R = MakeFunction<Eigen::MatrixXd>(context, c.Compile("R", spec.R, m, m));
+  if (!spec.f.empty()) model.f = MakeFunction<Eigen::VectorXd>(context, c.CompileVector("f", spec.f, n));
+  if (!spec.g.empty()) model.g = MakeFunction<Eigen::MatrixXd>(context, c.Compile("g", spec.g, n, m));
   return model;
 }
 

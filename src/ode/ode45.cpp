@@ -61,21 +61,6 @@ std::string FormatShort(double value, int precision) {
   return out.str();
 }
 
-// Evaluates the right-hand side into column `col` of the stage matrix; false when the result
-// is not finite. A wrong size is a programming error in the caller, not numerical trouble.
-bool EvaluateStage(const OdeRhs& rhs, double t, const Eigen::VectorXd& x, Eigen::MatrixXd& f,
-                   int col, long& evaluations) {
-  ++evaluations;
-  const Eigen::VectorXd dx = rhs(t, x);
-  if (dx.size() != f.rows()) {
-    throw std::invalid_argument("Ode45: rhs returned a vector of size " + std::to_string(dx.size()) +
-                                " at t = " + Format(t) + "; expected the state size " +
-                                std::to_string(f.rows()));
-  }
-  f.col(col) = dx;
-  return dx.allFinite();
-}
-
 }  // namespace
 
 bool Ode45Options::IsValid(int n, std::string* why) const {
@@ -106,199 +91,229 @@ bool Ode45Options::IsValid(int n, std::string* why) const {
                 " must be finite and >= 0 (0 means automatic)");
   }
   if (max_steps < 1) return fail("max_steps = " + std::to_string(max_steps) + " must be >= 1");
+  if (max_evaluations < 0)
+    return fail("max_evaluations = " + std::to_string(max_evaluations) + " must be >= 0 (0 means no limit)");
   return true;
 }
 
-IntegrationResult Ode45(const OdeRhs& rhs, double t0, double t_final, const Eigen::VectorXd& x0,
-                        const Ode45Options& options) {
-  if (x0.size() == 0) throw std::invalid_argument("Ode45: x0 is empty");
-  if (!x0.allFinite()) {
-    for (Eigen::Index i = 0; i < x0.size(); ++i) {
-      if (!std::isfinite(x0(i))) {
-        throw std::invalid_argument("Ode45: x0(" + std::to_string(i) + ") = " + Format(x0(i)) +
-                                    " is not finite");
-      }
-    }
-  }
-  if (!std::isfinite(t0) || !std::isfinite(t_final) || !(t_final > t0)) {
-    throw std::invalid_argument("Ode45: t_final = " + Format(t_final) +
-                                " must be finite and greater than t0 = " + Format(t0));
-  }
-  if (!rhs) throw std::invalid_argument("Ode45: rhs is empty");
-  const int n = static_cast<int>(x0.size());
+Ode45Stepper::Ode45Stepper(const Ode45Options& options, Eigen::Index n, Eigen::Index error_components, double t0,
+                           double t_final)
+    : Stepper(n, error_components, options.max_evaluations) {
   std::string why;
-  if (!options.IsValid(n, &why)) throw std::invalid_argument("Ode45: options." + why);
-
+  if (!options.IsValid(static_cast<int>(error_components), &why)) throw std::invalid_argument("Ode45: options." + why);
+  if (!std::isfinite(t0) || !std::isfinite(t_final) || !(t_final > t0))
+    throw std::invalid_argument("Ode45: t_final = " + Format(t_final) + " must be finite and greater than t0 = " +
+                                Format(t0));
   // MATLAB raises a tiny RelTol (with a warning) because below 100 eps the error estimate is
   // dominated by rounding; the threshold is formed from the raised value, as MATLAB does.
-  const double rtol = std::max(options.rel_tol, 100.0 * std::numeric_limits<double>::epsilon());
-  Eigen::VectorXd threshold(n);
-  for (int i = 0; i < n; ++i) {
-    threshold(i) = (options.abs_tol.size() == 1 ? options.abs_tol(0) : options.abs_tol(i)) / rtol;
+  rtol_ = std::max(options.rel_tol, 100.0 * std::numeric_limits<double>::epsilon());
+  threshold_.resize(error_components);
+  for (Eigen::Index i = 0; i < error_components; ++i)
+    threshold_(i) = (options.abs_tol.size() == 1 ? options.abs_tol(0) : options.abs_tol(i)) / rtol_;
+  span_ = t_final - t0;
+  hmax_ = std::min(span_, options.max_step > 0.0 ? options.max_step : 0.1 * span_);
+  initial_step_ = options.initial_step;
+  refine_ = options.refine;
+  max_steps_ = options.max_steps;
+  f_ = Eigen::MatrixXd::Zero(n, 7);
+  q_ = Eigen::MatrixXd::Zero(n, 4);
+  y_stage_.resize(n);
+  y_new_.resize(n);
+  dx_.resize(n);
+}
+
+// Evaluates the right-hand side into column `col` of the stage matrix; false when it could not
+// be evaluated or the result is not finite.
+bool Ode45Stepper::Stage(OdeSystem& f, double t, const Eigen::VectorXd& y, int col) {
+  ++evaluations_;
+  auto column = f_.col(col);
+  if (!f.Evaluate(t, y, column)) return false;
+  return column.allFinite();
+}
+
+IntegrationStatus Ode45Stepper::Start(OdeSystem& f, double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (x.size() != n_)
+    throw std::invalid_argument("Ode45: the state has " + std::to_string(x.size()) + " entries, expected " +
+                                std::to_string(n_));
+  t_ = t;
+  t_prev_ = t;
+  x_ = x;
+  x_prev_ = x;
+  started_ = false;
+  message_.clear();
+  if (max_evaluations_ > 0 && evaluations_ + 1 > max_evaluations_) {
+    message_ = "ode45: the evaluation budget max_evaluations = " + std::to_string(max_evaluations_) +
+               " is used up at t = " + FormatShort(t, 6);
+    return IntegrationStatus::kMaxEvaluations;
   }
-  const double tspan = t_final - t0;
-  const double hmax = std::min(tspan, options.max_step > 0.0 ? options.max_step : 0.1 * tspan);
-  const int refine = options.refine;
-
-  IntegrationResult result;
-  result.t_reached = t0;
-  Trajectory& out = result.trajectory;
-  out.t.push_back(t0);
-  out.x.push_back(x0);
-
-  // Stage storage, allocated once: f holds f1..f7 as columns.
-  Eigen::MatrixXd f = Eigen::MatrixXd::Zero(n, 7);
-  Eigen::VectorXd y = x0;
-  Eigen::VectorXd y_stage(n);
-  Eigen::VectorXd y_new(n);
-  Eigen::MatrixXd q(n, 4);  // F * (h * BI), the continuous extension of the accepted step
-  Eigen::VectorXd y_interp(n);
-
-  auto mark_non_finite = [&result](double t_bad, double t_good) {
-    result.status = IntegrationStatus::kNonFiniteDerivative;
-    result.t_reached = t_good;
-    result.message = "ode45: the right-hand side returned a non-finite value at t = " +
-                     FormatShort(t_bad, 6) + " (last good point t = " + FormatShort(t_good, 6) + ")";
-  };
-
-  double t = t0;
-  if (!EvaluateStage(rhs, t, y, f, 0, result.rhs_evaluations)) {
-    mark_non_finite(t, t);
-    return result;
+  if (!Stage(f, t_, x_, 0)) {
+    message_ = "ode45: the right-hand side returned a non-finite value at t = " + FormatShort(t, 6) +
+               " (last good point t = " + FormatShort(t, 6) + ")";
+    return IntegrationStatus::kNonFiniteDerivative;
   }
+  if (!have_absh_) {
+    const double hmin = 16.0 * Eps(t_);
+    absh_ = std::min(hmax_, span_);
+    if (initial_step_ == 0.0) {
+      double rh = 0.0;
+      for (Eigen::Index i = 0; i < n_error_; ++i)
+        rh = std::max(rh, std::abs(f_(i, 0)) / std::max(std::abs(x_(i)), threshold_(i)));
+      rh /= 0.8 * std::pow(rtol_, kPow);
+      if (absh_ * rh > 1.0) absh_ = 1.0 / rh;
+      absh_ = std::max(absh_, hmin);
+    } else {
+      absh_ = std::min(hmax_, std::max(hmin, initial_step_));
+    }
+    have_absh_ = true;
+  }
+  started_ = true;
+  return IntegrationStatus::kSuccess;
+}
 
+IntegrationStatus Ode45Stepper::Step(OdeSystem& f, double t_stop) {
+  if (!started_) throw std::logic_error("Ode45Stepper::Step: Start() must come first (after a cut, too)");
+  if (!(t_stop > t_)) throw std::logic_error("Ode45Stepper::Step: t_stop must lie ahead of t()");
+  message_.clear();
+  const double t = t_;
+  const Eigen::VectorXd& y = x_;
   double hmin = 16.0 * Eps(t);
-  double absh = std::min(hmax, tspan);
-  if (options.initial_step == 0.0) {
-    double rh = 0.0;
-    for (int i = 0; i < n; ++i) {
-      rh = std::max(rh, std::abs(f(i, 0)) / std::max(std::abs(y(i)), threshold(i)));
-    }
-    rh /= 0.8 * std::pow(rtol, kPow);
-    if (absh * rh > 1.0) absh = 1.0 / rh;
-    absh = std::max(absh, hmin);
-  } else {
-    absh = std::min(hmax, std::max(hmin, options.initial_step));
+  absh_ = std::min(hmax_, std::max(hmin, absh_));
+  double h = absh_;
+  bool last = false;  // this step lands on t_stop
+  if (1.1 * absh_ >= std::abs(t_stop - t)) {
+    h = t_stop - t;
+    absh_ = std::abs(h);
+    last = true;
   }
 
-  bool done = false;
-  while (!done) {
-    hmin = 16.0 * Eps(t);
-    absh = std::min(hmax, std::max(hmin, absh));
-    double h = absh;
-    if (1.1 * absh >= std::abs(t_final - t)) {
-      h = t_final - t;
-      absh = std::abs(h);
-      done = true;
+  bool no_failed = true;
+  double t_new = t;
+  double err = 0.0;
+  for (;;) {
+    if (accepted_ + rejected_ >= max_steps_) {
+      message_ = "ode45: reached max_steps = " + std::to_string(max_steps_) + " attempted steps at t = " +
+                 FormatShort(t, 6);
+      return IntegrationStatus::kMaxStepsReached;
     }
-
-    bool no_failed = true;
-    double t_new = t;
-    double err = 0.0;
-    for (;;) {
-      if (result.accepted_steps + result.rejected_steps >= options.max_steps) {
-        result.status = IntegrationStatus::kMaxStepsReached;
-        result.t_reached = t;
-        result.message = "ode45: reached max_steps = " + std::to_string(options.max_steps) +
-                         " attempted steps at t = " + FormatShort(t, 6);
-        return result;
-      }
-      for (int stage = 1; stage < 6; ++stage) {
-        for (int i = 0; i < n; ++i) {
-          double increment = 0.0;
-          for (int j = 0; j < stage; ++j) increment += f(i, j) * (h * kA[stage][j]);
-          y_stage(i) = y(i) + increment;
-        }
-        if (!EvaluateStage(rhs, t + h * kC[stage], y_stage, f, stage, result.rhs_evaluations)) {
-          mark_non_finite(t + h * kC[stage], t);
-          return result;
-        }
-      }
-      t_new = t + h * kC[6];
-      // Landing exactly on t_final matters: callers compare the last time with t_final.
-      if (done) t_new = t_final;
-      h = t_new - t;
-      for (int i = 0; i < n; ++i) {
+    if (max_evaluations_ > 0 && evaluations_ + 6 > max_evaluations_) {
+      message_ = "ode45: the next step would exceed the evaluation budget max_evaluations = " +
+                 std::to_string(max_evaluations_) + " at t = " + FormatShort(t, 6);
+      return IntegrationStatus::kMaxEvaluations;
+    }
+    for (int stage = 1; stage < 6; ++stage) {
+      for (Eigen::Index i = 0; i < n_; ++i) {
         double increment = 0.0;
-        for (int j = 0; j < 6; ++j) increment += f(i, j) * (h * kA[6][j]);
-        y_new(i) = y(i) + increment;
+        for (int j = 0; j < stage; ++j) increment += f_(i, j) * (h * kA[stage][j]);
+        y_stage_(i) = y(i) + increment;
       }
-      if (!EvaluateStage(rhs, t_new, y_new, f, 6, result.rhs_evaluations)) {
-        mark_non_finite(t_new, t);
-        return result;
-      }
-
-      double norm = 0.0;
-      for (int i = 0; i < n; ++i) {
-        double fe = 0.0;
-        for (int j = 0; j < 7; ++j) fe += f(i, j) * kE[j];
-        const double scale = std::max(std::max(std::abs(y(i)), std::abs(y_new(i))), threshold(i));
-        norm = std::max(norm, std::abs(fe) / scale);
-      }
-      err = absh * norm;
-      // Finite stages can still overflow in the combination; an unusable estimate must reject
-      // the step rather than slip through the comparison below as NaN.
-      if (!std::isfinite(err)) err = std::numeric_limits<double>::infinity();
-
-      if (err <= rtol) break;
-
-      ++result.rejected_steps;
-      if (absh <= hmin) {
-        result.status = IntegrationStatus::kToleranceNotMet;
-        result.t_reached = t;
-        result.message = "ode45: unable to meet integration tolerances at t = " +
-                         FormatShort(t, 6) + " (step size " + FormatShort(absh, 2) +
-                         " fell to hmin)";
-        return result;
-      }
-      if (no_failed) {
-        no_failed = false;
-        absh = std::max(hmin, absh * std::max(0.1, 0.8 * std::pow(rtol / err, kPow)));
-      } else {
-        absh = std::max(hmin, 0.5 * absh);
-      }
-      h = absh;
-      done = false;
-    }
-    ++result.accepted_steps;
-
-    if (refine > 1) {
-      for (int c = 0; c < 4; ++c) {
-        for (int i = 0; i < n; ++i) {
-          double sum = 0.0;
-          for (int j = 0; j < 7; ++j) sum += f(i, j) * (h * kBi[j][c]);
-          q(i, c) = sum;
-        }
-      }
-      for (int k = 1; k < refine; ++k) {
-        const double t_interp = t + h * (static_cast<double>(k) / refine);
-        const double s = (t_interp - t) / h;
-        const double s2 = s * s;
-        const double s3 = s2 * s;
-        const double s4 = s3 * s;
-        for (int i = 0; i < n; ++i) {
-          y_interp(i) = y(i) + (q(i, 0) * s + q(i, 1) * s2 + q(i, 2) * s3 + q(i, 3) * s4);
-        }
-        out.t.push_back(t_interp);
-        out.x.push_back(y_interp);
+      if (!Stage(f, t + h * kC[stage], y_stage_, stage)) {
+        message_ = "ode45: the right-hand side returned a non-finite value at t = " +
+                   FormatShort(t + h * kC[stage], 6) + " (last good point t = " + FormatShort(t, 6) + ")";
+        return IntegrationStatus::kNonFiniteDerivative;
       }
     }
-    out.t.push_back(t_new);
-    out.x.push_back(y_new);
+    t_new = t + h * kC[6];
+    // Landing exactly on t_stop matters: callers compare the last time with it.
+    if (last) t_new = t_stop;
+    h = t_new - t;
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      double increment = 0.0;
+      for (int j = 0; j < 6; ++j) increment += f_(i, j) * (h * kA[6][j]);
+      y_new_(i) = y(i) + increment;
+    }
+    if (!Stage(f, t_new, y_new_, 6)) {
+      message_ = "ode45: the right-hand side returned a non-finite value at t = " + FormatShort(t_new, 6) +
+                 " (last good point t = " + FormatShort(t, 6) + ")";
+      return IntegrationStatus::kNonFiniteDerivative;
+    }
 
-    // After a failure MATLAB does not enlarge the step: the failed size is a measured bound.
+    double norm = 0.0;
+    for (Eigen::Index i = 0; i < n_error_; ++i) {
+      double fe = 0.0;
+      for (int j = 0; j < 7; ++j) fe += f_(i, j) * kE[j];
+      const double scale = std::max(std::max(std::abs(y(i)), std::abs(y_new_(i))), threshold_(i));
+      norm = std::max(norm, std::abs(fe) / scale);
+    }
+    err = absh_ * norm;
+    // Finite stages can still overflow in the combination; an unusable estimate must reject
+    // the step rather than slip through the comparison below as NaN.
+    if (!std::isfinite(err)) err = std::numeric_limits<double>::infinity();
+
+    if (err <= rtol_) break;
+
+    ++rejected_;
+    if (absh_ <= hmin) {
+      message_ = "ode45: unable to meet integration tolerances at t = " + FormatShort(t, 6) + " (step size " +
+                 FormatShort(absh_, 2) + " fell to hmin)";
+      return IntegrationStatus::kToleranceNotMet;
+    }
     if (no_failed) {
-      const double temp = 1.25 * std::pow(err / rtol, kPow);
-      absh = temp > 0.2 ? absh / temp : 5.0 * absh;
+      no_failed = false;
+      absh_ = std::max(hmin, absh_ * std::max(0.1, 0.8 * std::pow(rtol_ / err, kPow)));
+    } else {
+      absh_ = std::max(hmin, 0.5 * absh_);
     }
-    t = t_new;
-    y = y_new;
-    f.col(0) = f.col(6);
-    result.t_reached = t;
+    h = absh_;
+    last = false;
   }
+  ++accepted_;
 
-  result.status = IntegrationStatus::kSuccess;
-  return result;
+  for (int c = 0; c < 4; ++c)
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      double sum = 0.0;
+      for (int j = 0; j < 7; ++j) sum += f_(i, j) * (h * kBi[j][c]);
+      q_(i, c) = sum;
+    }
+  // After a failure MATLAB does not enlarge the step: the failed size is a measured bound.
+  if (no_failed) {
+    const double temp = 1.25 * std::pow(err / rtol_, kPow);
+    absh_ = temp > 0.2 ? absh_ / temp : 5.0 * absh_;
+  }
+  h_ = h;
+  t_prev_ = t;
+  x_prev_ = x_;
+  t_ = t_new;
+  x_ = y_new_;
+  f_.col(0) = f_.col(6);
+  return IntegrationStatus::kSuccess;
+}
+
+double Ode45Stepper::InteriorPoint(int k, Eigen::Ref<Eigen::VectorXd> x) const {
+  const double t_interp = t_prev_ + h_ * (static_cast<double>(k + 1) / refine_);
+  const double s = (t_interp - t_prev_) / h_;
+  const double s2 = s * s;
+  const double s3 = s2 * s;
+  const double s4 = s3 * s;
+  for (Eigen::Index i = 0; i < n_; ++i)
+    x(i) = x_prev_(i) + (q_(i, 0) * s + q_(i, 1) * s2 + q_(i, 2) * s3 + q_(i, 3) * s4);
+  return t_interp;
+}
+
+void Ode45Stepper::Interpolate(double t, Eigen::Ref<Eigen::VectorXd> x) const {
+  if (t == t_ && t_ == t_prev_ + h_) {
+    x = x_;
+    return;
+  }
+  const double s = (t - t_prev_) / h_;
+  const double s2 = s * s;
+  const double s3 = s2 * s;
+  const double s4 = s3 * s;
+  for (Eigen::Index i = 0; i < n_; ++i)
+    x(i) = x_prev_(i) + (q_(i, 0) * s + q_(i, 1) * s2 + q_(i, 2) * s3 + q_(i, 3) * s4);
+}
+
+IntegrationResult Ode45(const OdeRhs& rhs, double t0, double t_final, const Eigen::VectorXd& x0,
+                        const Ode45Options& options, const OdeHooks& hooks) {
+  if (x0.size() == 0) throw std::invalid_argument("Ode45: x0 is empty");
+  for (Eigen::Index i = 0; i < x0.size(); ++i)
+    if (!std::isfinite(x0(i)))
+      throw std::invalid_argument("Ode45: x0(" + std::to_string(i) + ") = " + Format(x0(i)) + " is not finite");
+  if (!std::isfinite(t0) || !std::isfinite(t_final) || !(t_final > t0))
+    throw std::invalid_argument("Ode45: t_final = " + Format(t_final) + " must be finite and greater than t0 = " +
+                                Format(t0));
+  if (!rhs) throw std::invalid_argument("Ode45: rhs is empty");
+  Ode45Stepper stepper(options, x0.size(), x0.size(), t0, t_final);
+  return detail::IntegrateWith(stepper, rhs, t0, t_final, x0, hooks, "Ode45");
 }
 
 }  // namespace sdre

@@ -1,3 +1,5 @@
+// Simulate() in three parts: integrate (closed_loop.cpp), post-process (the trapz cost), classify
+// (status, cause, message, warnings).
 #include <sdre/sim/simulate.hpp>
 
 #include <sdre/sim/cost.hpp>
@@ -10,19 +12,69 @@
 #include <stdexcept>
 
 #include "detail/checks.hpp"
+#include "sim/closed_loop.hpp"
 
 namespace sdre {
 
-const char* ToString(RunStatus status) {
-  switch (status) {
-    case RunStatus::kRegulated: return "regulated";
-    case RunStatus::kNotRegulated: return "not_regulated";
-    case RunStatus::kDiverged: return "diverged";
-    case RunStatus::kToleranceNotMet: return "tolerance_not_met";
-    case RunStatus::kControllerFailed: return "controller_failed";
-    case RunStatus::kIntegrationFailed: return "integration_failed";
+std::optional<double> Triggers::Get(TriggerKind kind) const {
+  switch (kind) {
+    case TriggerKind::kSdc: return sdc;
+    case TriggerKind::kState: return state;
+    case TriggerKind::kLyapunov: return lyapunov;
+    case TriggerKind::kPeriodic: return periodic;
   }
-  return "unknown";
+  return std::nullopt;
+}
+
+void Triggers::Set(TriggerKind kind, double value) {
+  switch (kind) {
+    case TriggerKind::kSdc: sdc = value; break;
+    case TriggerKind::kState: state = value; break;
+    case TriggerKind::kLyapunov: lyapunov = value; break;
+    case TriggerKind::kPeriodic: periodic = value; break;
+  }
+}
+
+namespace {
+
+std::string Show(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+bool ControlOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& msg) {
+    if (why != nullptr) *why = msg;
+    return false;
+  };
+  const bool sampled = mode == ControlMode::kSampled, triggered = mode == ControlMode::kTriggered;
+  if (sampled && !(period > 0.0 && std::isfinite(period)))
+    return fail("control_period must be finite and > 0 for control = sampled, got " + Show(period));
+  if (!sampled && period != 0.0)
+    return fail("control_period applies to control = sampled, not " + std::string(NameOf(mode)));
+  if (!sampled && hold != Hold::kInput)
+    return fail("hold applies to control = sampled, not " + std::string(NameOf(mode)));
+  if (triggered && !triggers.any())
+    return fail("triggers: control = triggered needs at least one of sdc, state, lyapunov, periodic");
+  if (!triggered && triggers.any())
+    return fail("triggers apply to control = triggered, not " + std::string(NameOf(mode)));
+  if (!triggered && min_update_gap != 0.0)
+    return fail("min_update_gap applies to control = triggered, not " + std::string(NameOf(mode)));
+  if (!(min_update_gap >= 0.0 && std::isfinite(min_update_gap)))
+    return fail("min_update_gap must be finite and >= 0, got " + Show(min_update_gap));
+  if (triggers.sdc && !(*triggers.sdc > 0.0 && std::isfinite(*triggers.sdc)))
+    return fail("triggers.sdc: delta_A must be finite and > 0, got " + Show(*triggers.sdc));
+  if (triggers.state && !(*triggers.state > 0.0 && std::isfinite(*triggers.state)))
+    return fail("triggers.state: delta must be finite and > 0, got " + Show(*triggers.state));
+  if (triggers.lyapunov && !(*triggers.lyapunov > 0.0 && *triggers.lyapunov < 1.0))
+    return fail("triggers.lyapunov: sigma must be in (0, 1), got " + Show(*triggers.lyapunov));
+  if (triggers.periodic && !(*triggers.periodic > 0.0 && std::isfinite(*triggers.periodic)))
+    return fail("triggers.periodic: h must be finite and > 0, got " + Show(*triggers.periodic));
+  return true;
 }
 
 bool SimOptions::IsValid(int n, std::string* why) const {
@@ -40,50 +92,42 @@ bool SimOptions::IsValid(int n, std::string* why) const {
     if (!ode45.IsValid(n, &w)) return fail(w);
   } else if (!(fixed_step > 0.0) || !std::isfinite(fixed_step)) {
     return fail("step must be finite and > 0, got " + std::to_string(fixed_step));
+  } else if (!((t_final - t0) / fixed_step < 1e15)) {
+    return fail("step = " + Show(fixed_step) + " is too small for the span [t0, t_final]");
   }
   if (!(regulation_tolerance > 0.0))
     return fail("regulation_tolerance must be > 0, got " + std::to_string(regulation_tolerance));
-  if (max_rhs_evaluations < 1)
-    return fail("max_rhs_evaluations must be >= 1, got " + std::to_string(max_rhs_evaluations));
+  if (max_rhs_evaluations < 0)
+    return fail("max_rhs_evaluations must be >= 0 (0: automatic), got " + std::to_string(max_rhs_evaluations));
   if (!(divergence_ratio > 1.0)) return fail("divergence_ratio must be > 1, got " + std::to_string(divergence_ratio));
+  std::string w;
+  if (!control.IsValid(&w)) return fail(w);
+  if (control.mode == ControlMode::kSampled && !((t_final - t0) / control.period < 1e9))
+    return fail("control_period = " + Show(control.period) + " gives more than 1e9 sample instants on [t0, t_final]");
   return true;
+}
+
+long SimOptions::EvaluationBudget() const {
+  if (max_rhs_evaluations > 0) return max_rhs_evaluations;
+  const double span = t_final - t0;
+  double budget = 50000.0;
+  if (control.mode == ControlMode::kSampled) budget += 7.0 * std::ceil(span / control.period);
+  if (integrator != IntegratorKind::kOde45)
+    budget += (integrator == IntegratorKind::kRk4 ? 4.0 : 1.0) * std::ceil(span / fixed_step);
+  return budget < 9e18 ? static_cast<long>(budget) : std::numeric_limits<long>::max();
+}
+
+const Diagnostic* Run::Find(const std::string& name) const {
+  for (const Diagnostic& d : diagnostics)
+    if (d.name == name) return &d;
+  return nullptr;
 }
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-struct Failure {
-  bool failed = false;
-  double t = 0.0;
-  Eigen::VectorXd x;
-  GainResult gain;
-};
-
-void Account(RunStats& st, const GainResult& g, std::vector<std::string>& warnings) {
-  st.riccati_solves += g.riccati_solves;
-  st.irl_calls += g.irl_calls;
-  st.irl_iterations += g.irl_iterations;
-  if (g.irl_calls > 0) {
-    if (!g.irl_converged) {
-      ++st.irl_not_converged;
-      if (warnings.size() < 5) warnings.push_back(g.message);
-    }
-    st.irl_min_rank = st.irl_min_rank == 0 ? g.irl_rank : std::min(st.irl_min_rank, g.irl_rank);
-    st.irl_max_condition = std::max(st.irl_max_condition, g.irl_condition);
-  }
-}
-
-IntegrationResult Integrate(const OdeRhs& rhs, const SimOptions& o, const Eigen::VectorXd& x0,
-                            const Ode45Options& ode45) {
-  switch (o.integrator) {
-    case IntegratorKind::kOde45: return Ode45(rhs, o.t0, o.t_final, x0, ode45);
-    case IntegratorKind::kRk4: return IntegrateFixedStep(rhs, o.t0, o.t_final, x0, {FixedStepMethod::kRk4, o.fixed_step});
-    case IntegratorKind::kEuler:
-      return IntegrateFixedStep(rhs, o.t0, o.t_final, x0, {FixedStepMethod::kEuler, o.fixed_step});
-  }
-  throw std::invalid_argument("Simulate: unknown integrator");
-}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string Where(double t, const Eigen::VectorXd& x) {
   std::ostringstream os;
@@ -92,176 +136,129 @@ std::string Where(double t, const Eigen::VectorXd& x) {
   return os.str();
 }
 
+// The run's status, cause and message from how the loop ended and where the state is.
+void Classify(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
+  const double scale = std::max(1.0, o.x0.norm());
+  const bool escaped = run.x_end.norm() > o.divergence_ratio * scale;
+  if (lo.controller_failed) {
+    run.status = RunStatus::kControllerFailed;
+    run.cause = lo.fail_cause;
+    run.message = run.controller + ": no gain at " + Where(lo.fail_t, lo.fail_x) + ": " + lo.fail_message;
+    return;
+  }
+  run.cause = lo.status;
+  switch (lo.status) {
+    case IntegrationStatus::kSuccess:
+      run.cause = Cause();
+      run.status = run.x_end.norm() <= o.regulation_tolerance * scale ? RunStatus::kRegulated : RunStatus::kNotRegulated;
+      if (run.status == RunStatus::kNotRegulated)
+        run.message = "the state is not near the origin at the end: " + Where(run.t_end, run.x_end);
+      return;
+    case IntegrationStatus::kToleranceNotMet:
+      run.status = escaped ? RunStatus::kDiverged : RunStatus::kToleranceNotMet;
+      run.message = lo.message + " (" + Where(run.t_end, run.x_end) + ")";
+      return;
+    case IntegrationStatus::kNonFiniteDerivative:
+    case IntegrationStatus::kNonFiniteState:
+      // A blow-up, or a plant that cannot be evaluated at a moderate state (a user's f(x)).
+      run.status = escaped ? RunStatus::kDiverged : RunStatus::kIntegrationFailed;
+      run.message = lo.message + " (" + Where(run.t_end, run.x_end) + ")";
+      return;
+    case IntegrationStatus::kMaxEvaluations:
+      run.status = escaped ? RunStatus::kDiverged : RunStatus::kIntegrationFailed;
+      run.message = "stopped at the evaluation budget of " + std::to_string(o.EvaluationBudget()) +
+                    " right-hand-side evaluations (max_rhs_evaluations) at " + Where(run.t_end, run.x_end);
+      if (run.Find("irl_calls") != nullptr && o.control.mode == ControlMode::kContinuous)
+        run.message += " (IRL-SDRE's gain is random at every call, so an adaptive integrator at tight tolerances "
+                       "cannot step over the noise: use looser tolerances, a fixed-step integrator or the sampled mode)";
+      return;
+    case IntegrationStatus::kMaxStepsReached:
+    case IntegrationStatus::kNotRun:
+    case IntegrationStatus::kStopped:
+      run.status = RunStatus::kIntegrationFailed;
+      run.message = lo.message.empty() ? "the integration stopped early" : lo.message;
+      return;
+  }
+}
+
+// The costs as the status allows, and the warning when the two disagree.
+void Costs(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
+  if (run.status == RunStatus::kDiverged) {
+    run.cost_trapz = kInf;
+    run.cost = kInf;
+    run.cost_status = CostStatus::kDiverged;
+    run.message = "diverged: " + run.message;
+    return;
+  }
+  if (run.status != RunStatus::kRegulated && run.status != RunStatus::kNotRegulated) {
+    run.cost_trapz = kNaN;
+    run.cost = kNaN;
+    run.cost_status = CostStatus::kUnavailable;
+    return;
+  }
+  if (!o.true_cost) {
+    run.cost = kNaN;
+    run.cost_status = CostStatus::kSkipped;
+    return;
+  }
+  run.cost = lo.cost;
+  run.cost_status = CostStatus::kOk;
+  if (std::isfinite(run.cost) && std::isfinite(run.cost_trapz) &&
+      std::abs(run.cost_trapz - run.cost) > 0.01 * std::abs(run.cost)) {
+    std::ostringstream os;
+    os.precision(6);
+    os << "cost(trapz) = " << run.cost_trapz << " and cost = " << run.cost << " differ by "
+       << 100.0 * std::abs(run.cost_trapz - run.cost) / std::abs(run.cost)
+       << " %: trapz over the output points misses how the running cost varies between them (they are too "
+          "far apart for it), while cost integrates it with the integrator's own stages along the same "
+          "trajectory; if the trajectory itself is in doubt (a chaotic or stiff system), tighten rel_tol and abs_tol";
+    run.warnings.push_back(os.str());
+  }
+}
+
 }  // namespace
 
 Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& options) {
   model.Validate();
   std::string why;
   if (!options.IsValid(model.num_states, &why)) throw std::invalid_argument("Simulate: " + why);
-  const int n = model.num_states;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double inf = std::numeric_limits<double>::infinity();
-
-  Run run;
-  run.controller = ControllerName(spec);
-  std::unique_ptr<Controller> controller = MakeController(spec, model);
-  Failure failure;
-  long evaluations = 0;
-  bool budget_exhausted = false;
 
   const auto t_start = Clock::now();
-  const OdeRhs rhs = [&](double t, const Eigen::VectorXd& x) -> Eigen::VectorXd {
-    if (options.integrator == IntegratorKind::kOde45 && ++evaluations > options.max_rhs_evaluations) {
-      if (!budget_exhausted && !failure.failed) {
-        budget_exhausted = true;
-        failure.t = t;
-        failure.x = x;
-      }
-      return Eigen::VectorXd::Constant(n, nan);
-    }
-    const GainResult g = controller->Gain(x);
-    Account(run.stats, g, run.warnings);
-    if (!g.ok()) {
-      if (!failure.failed) failure = {true, t, x, g};
-      return Eigen::VectorXd::Constant(n, nan);
-    }
-    return model.PlantRhs(x, -g.K * x);
-  };
-  IntegrationResult ir = Integrate(rhs, options, options.x0, options.ode45);
+  Run run;
+  run.controller = ControllerName(spec);
+  run.control = options.control;
+  std::unique_ptr<Controller> controller = MakeController(spec, model);
+  if (options.control.mode == ControlMode::kTriggered && options.control.triggers.lyapunov && !controller->EnableP())
+    throw std::invalid_argument("Simulate: the lyapunov trigger needs the controller's P, and the " + run.controller +
+                                " controller has none (use sdre or irl_sdre)");
 
-  // Post-processing as the reference code: K and u recomputed at every output point.
-  run.t = std::move(ir.trajectory.t);
-  run.x = std::move(ir.trajectory.x);
-  std::vector<double> running(run.t.size(), nan);
-  run.u.reserve(run.t.size());
-  run.K.reserve(run.t.size());
-  for (std::size_t k = 0; k < run.t.size(); ++k) {
-    const Eigen::VectorXd& x = run.x[k];
-    const GainResult g = controller->Gain(x);
-    Account(run.stats, g, run.warnings);
-    if (!g.ok()) {
-      if (!failure.failed) failure = {true, run.t[k], x, g};
-      run.K.push_back(Eigen::MatrixXd::Constant(model.num_inputs, n, nan));
-      run.u.push_back(Eigen::VectorXd::Constant(model.num_inputs, nan));
-      continue;
-    }
-    run.u.push_back(-g.K * x);
-    run.K.push_back(g.K);
-    const SdcMatrices s = model.Evaluate(x);
-    running[k] = x.dot(s.Q * x) + run.u.back().dot(s.R * run.u.back());
-  }
-  run.cost_trapz = Trapz(run.t, running);
-  run.time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  detail::LoopOutput lo = detail::RunClosedLoop(model, *controller, options);
 
-  run.stats.rhs_evaluations = ir.rhs_evaluations;
-  run.stats.output_points = static_cast<long>(run.t.size());
-  run.stats.accepted_steps = ir.accepted_steps;
-  run.stats.rejected_steps = ir.rejected_steps;
+  // Post-processing: the paper's trapz cost over the output points.
+  run.cost_trapz = Trapz(lo.t, lo.running);
+  run.t = std::move(lo.t);
+  run.x = std::move(lo.x);
+  run.u = std::move(lo.u);
+  run.K = std::move(lo.K);
   run.t_end = run.t.empty() ? options.t0 : run.t.back();
-  run.x_end = run.x.empty() ? options.x0 : run.x.back();
+  run.x_end = run.x.empty() ? Eigen::VectorXd(options.x0) : Eigen::VectorXd(run.x.back());
+  run.stats.rhs_evaluations = lo.evaluations;
+  run.stats.output_points = static_cast<long>(run.t.size());
+  run.stats.accepted_steps = lo.accepted;
+  run.stats.rejected_steps = lo.rejected;
+  run.stats.gain_updates = lo.gain_updates;
+  run.stats.last_update_t = lo.last_update_t;
+  run.stats.min_update_gap = lo.min_update_gap;
+  std::copy(lo.trigger_fired, lo.trigger_fired + 4, run.stats.trigger_fired);
+  run.stats.deferred_updates = lo.deferred_updates;
 
-  const double scale = std::max(1.0, options.x0.norm());
-  if (budget_exhausted && run.x_end.norm() > options.divergence_ratio * scale) {
-    run.status = RunStatus::kDiverged;
-    run.status_name = ToString(run.status);
-    run.message = "the state escaped: max_rhs_evaluations = " + std::to_string(options.max_rhs_evaluations) +
-                  " reached at " + Where(run.t_end, run.x_end);
-  } else if (budget_exhausted) {
-    run.status = RunStatus::kIntegrationFailed;
-    run.status_name = "max_evaluations";
-    run.message = "stopped after max_rhs_evaluations = " + std::to_string(options.max_rhs_evaluations) +
-                  " right-hand-side evaluations at " + Where(failure.t, failure.x) +
-                  (run.stats.irl_calls > 0 ? " (IRL-SDRE's gain is random at every call, so an adaptive "
-                                             "integrator at tight tolerances cannot step over the noise: "
-                                             "use looser tolerances or a fixed-step integrator)"
-                                           : "");
-  } else if (failure.failed) {
-    run.status = RunStatus::kControllerFailed;
-    run.status_name = failure.gain.failure.empty() ? ToString(run.status) : failure.gain.failure;
-    run.message = run.controller + ": no gain at " + Where(failure.t, failure.x) + ": " + failure.gain.message;
-  } else {
-    switch (ir.status) {
-      case IntegrationStatus::kSuccess:
-        run.status = run.x_end.norm() <= options.regulation_tolerance * scale ? RunStatus::kRegulated
-                                                                              : RunStatus::kNotRegulated;
-        if (run.status == RunStatus::kNotRegulated)
-          run.message = "the state is not near the origin at the end: " + Where(run.t_end, run.x_end);
-        break;
-      case IntegrationStatus::kToleranceNotMet:
-        run.status = run.x_end.norm() > options.divergence_ratio * scale ? RunStatus::kDiverged
-                                                                         : RunStatus::kToleranceNotMet;
-        run.message = ir.message + " (" + Where(run.t_end, run.x_end) + ")";
-        break;
-      case IntegrationStatus::kNonFiniteDerivative:
-      case IntegrationStatus::kNonFiniteState:
-        // A blow-up, or a plant that cannot be evaluated at a moderate state (a user's f(x)).
-        run.status = run.x_end.norm() > options.divergence_ratio * scale ? RunStatus::kDiverged
-                                                                         : RunStatus::kIntegrationFailed;
-        run.message = ir.message + " (" + Where(run.t_end, run.x_end) + ")";
-        break;
-      case IntegrationStatus::kMaxStepsReached:
-        run.status = RunStatus::kIntegrationFailed;
-        run.message = ir.message;
-        break;
-    }
-    run.status_name = run.status == RunStatus::kIntegrationFailed ? ToString(ir.status) : ToString(run.status);
-  }
-  if (run.status == RunStatus::kDiverged) {
-    run.cost_trapz = inf;
-    run.message = "diverged: " + run.message;
-  } else if (run.status != RunStatus::kRegulated && run.status != RunStatus::kNotRegulated) {
-    run.cost_trapz = nan;
-  }
-
-  // True cost: a second pass with the running cost as state n + 1, under the same integrator and
-  // tolerances, with a fresh controller (for IRL-SDRE a second realization from the same seed).
-  run.cost = nan;
-  run.cost_status = "skipped";
-  if (run.status == RunStatus::kDiverged) {
-    run.cost = inf;
-    run.cost_status = "diverged";
-  } else if (options.true_cost && (run.status == RunStatus::kRegulated || run.status == RunStatus::kNotRegulated)) {
-    std::unique_ptr<Controller> c2 = MakeController(spec, model);
-    bool failed2 = false, budget2 = false;
-    long evaluations2 = 0;
-    RunStats ignored;
-    std::vector<std::string> ignored_w;
-    const OdeRhs rhs2 = [&](double, const Eigen::VectorXd& z) -> Eigen::VectorXd {
-      const Eigen::VectorXd x = z.head(n);
-      if (options.integrator == IntegratorKind::kOde45 && ++evaluations2 > options.max_rhs_evaluations) {
-        budget2 = true;
-        return Eigen::VectorXd::Constant(n + 1, nan);
-      }
-      const GainResult g = c2->Gain(x);
-      Account(ignored, g, ignored_w);
-      Eigen::VectorXd dz(n + 1);
-      if (!g.ok()) {
-        failed2 = true;
-        dz.setConstant(nan);
-        return dz;
-      }
-      const Eigen::VectorXd u = -g.K * x;
-      const SdcMatrices s = model.Evaluate(x);
-      dz.head(n) = model.PlantRhs(x, u);
-      dz(n) = x.dot(s.Q * x) + u.dot(s.R * u);
-      return dz;
-    };
-    Eigen::VectorXd z0(n + 1);
-    z0.head(n) = options.x0;
-    z0(n) = 0.0;
-    Ode45Options o2 = options.ode45;
-    if (o2.abs_tol.size() == n) {
-      o2.abs_tol.conservativeResize(n + 1);
-      o2.abs_tol(n) = options.ode45.abs_tol.minCoeff();
-    }
-    const IntegrationResult ir2 = Integrate(rhs2, options, z0, o2);
-    if (ir2.status == IntegrationStatus::kSuccess && !failed2) {
-      run.cost = ir2.trajectory.x.back()(n);
-      run.cost_status = "ok";
-    } else {
-      run.cost_status = budget2 ? "max_evaluations" : failed2 ? "controller_failed" : ToString(ir2.status);
-    }
-  }
+  ControllerReport report = controller->Report();
+  run.diagnostics = std::move(report.values);
+  Classify(run, lo, options);
+  Costs(run, lo, options);
+  run.warnings.insert(run.warnings.end(), report.warnings.begin(), report.warnings.end());
+  run.warnings.insert(run.warnings.end(), lo.warnings.begin(), lo.warnings.end());
+  run.time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   return run;
 }
 
@@ -269,9 +266,7 @@ Run SimulateTimed(const Model& model, const ControllerSpec& spec, const SimOptio
   if (repeats < 1) throw std::invalid_argument("SimulateTimed: repeats must be >= 1, got " + std::to_string(repeats));
   Run first = Simulate(model, spec, options);
   std::vector<double> times{first.time_s};
-  SimOptions quick = options;
-  quick.true_cost = false;  // only the main pass is timed
-  for (int r = 1; r < repeats; ++r) times.push_back(Simulate(model, spec, quick).time_s);
+  for (int r = 1; r < repeats; ++r) times.push_back(Simulate(model, spec, options).time_s);
   std::sort(times.begin(), times.end());
   const std::size_t mid = times.size() / 2;
   first.time_s = times.size() % 2 ? times[mid] : 0.5 * (times[mid - 1] + times[mid]);

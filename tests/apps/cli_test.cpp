@@ -58,7 +58,10 @@ TEST(Cli, PaperWritesTableSummaryAndCsvs) {
   EXPECT_EQ(j["results"][0]["approach"], "sdre");
   EXPECT_EQ(j["results"][0]["output_points"], 97);
   EXPECT_EQ(j["results"][0]["rhs_evaluations"], 151);
-  EXPECT_EQ(j["results"][0]["riccati_solves"], 248);
+  EXPECT_EQ(j["results"][0]["diagnostics"]["care_solves"], 151 + 72);
+  EXPECT_EQ(j["results"][0]["control"], "continuous");
+  EXPECT_EQ(j["results"][0]["cause"], "none");
+  EXPECT_EQ(j["results"][2]["cause"], "integrator.tolerance_not_met");
   EXPECT_EQ(j["results"][2]["status"], "diverged");
   EXPECT_TRUE(j["results"][2]["cost"].is_null());
   EXPECT_TRUE(j["results"][2]["cost_trapz"].is_null());
@@ -168,7 +171,7 @@ fs::path WriteJsonFile(const std::string& name, const std::string& text) {
 // The double integrator: P = [[sqrt 3, 1], [1, sqrt 3]] (derived in tests/linalg/care_test.cpp).
 TEST(CliCare, SolvesAndPrintsJson) {
   const fs::path f = WriteJsonFile("care_ok", R"({"A": [[0, 1], [0, 0]], "B": [[0], [1]], "Q": [[1, 0], [0, 1]], "R": [[1]]})");
-  for (const std::string method : {"auto", "schur", "closed-form", "newton", "pencil"}) {
+  for (const std::string method : {"auto", "schur", "closed_form", "newton", "pencil"}) {
     const Outcome r = RunCli("care " + f.string() + " --method " + method + " --repeat 5");
     ASSERT_EQ(r.code, 0) << r.output;
     const nlohmann::json j = nlohmann::json::parse(r.output);

@@ -84,7 +84,7 @@ Model ThreeStateTwoInputModel() {
 sdre::Run SyntheticRun(int n, int m, int points) {
   sdre::Run r;
   r.controller = "synthetic";
-  r.status_name = "regulated";
+  r.status = RunStatus::kRegulated;
   for (int k = 0; k < points; ++k) {
     r.t.push_back(k / 3.0);
     Eigen::VectorXd x(n);
@@ -174,14 +174,20 @@ TEST(SummaryJson, ParsesWithTheRequiredKeys) {
   ASSERT_EQ(j.at("results").size(), runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const nlohmann::json& e = j["results"][i];
-    for (const char* key : {"approach", "status", "cost_trapz", "cost", "time_s", "output_points",
-                            "rhs_evaluations", "riccati_solves", "irl_iterations", "t_end", "x_end"})
+    for (const char* key : {"approach", "control", "status", "cause", "cost_trapz", "cost", "time_s", "output_points",
+                            "rhs_evaluations", "gain_updates", "last_update_t", "min_update_gap", "diagnostics",
+                            "warnings", "t_end", "x_end"})
       EXPECT_TRUE(e.contains(key)) << "results[" << i << "] lacks " << key;
     EXPECT_EQ(e.at("approach"), runs[i].controller);
-    EXPECT_EQ(e.at("status"), runs[i].status_name);
+    EXPECT_EQ(e.at("control"), "continuous");
+    EXPECT_EQ(e.at("status"), NameOf(runs[i].status));
+    EXPECT_EQ(e.at("cause"), runs[i].cause.Name());
     EXPECT_EQ(e.at("output_points").get<long>(), runs[i].stats.output_points);
     EXPECT_EQ(e.at("rhs_evaluations").get<long>(), runs[i].stats.rhs_evaluations);
-    EXPECT_EQ(e.at("riccati_solves").get<long>(), runs[i].stats.riccati_solves);
+    EXPECT_EQ(e.at("gain_updates").get<long>(), runs[i].stats.gain_updates);
+    // The controller's numbers travel as a generic payload, printed without knowing the controller.
+    ASSERT_EQ(e.at("diagnostics").size(), runs[i].diagnostics.size());
+    for (const Diagnostic& d : runs[i].diagnostics) EXPECT_EQ(e["diagnostics"].at(d.name).get<double>(), d.value);
     EXPECT_EQ(e.at("t_end").get<double>(), runs[i].t_end);
     ASSERT_EQ(e.at("x_end").size(), static_cast<std::size_t>(runs[i].x_end.size()));
   }
@@ -192,6 +198,9 @@ TEST(SummaryJson, ParsesWithTheRequiredKeys) {
   const nlohmann::json& unc = j["results"][1];
   EXPECT_EQ(unc.at("approach"), "uncontrolled");
   EXPECT_EQ(unc.at("status"), "diverged");
+  EXPECT_EQ(unc.at("cause"), "integrator.tolerance_not_met");
+  EXPECT_EQ(sdre.at("cause"), "none");
+  EXPECT_EQ(sdre.at("diagnostics").at("care_solves").get<long>(), 151 + 72);
   EXPECT_TRUE(unc.at("cost_trapz").is_null());
   EXPECT_TRUE(unc.at("cost").is_null());
 }

@@ -40,7 +40,7 @@ double Eval1(const std::string& text, double x, const std::map<std::string, doub
   s.Q = {{"1"}};
   s.R = {{"1"}};
   const Model m = MakeExpressionModel(s);
-  return m.A(Eigen::VectorXd::Constant(1, x))(0, 0);
+  return m.Evaluate(Eigen::VectorXd::Constant(1, x)).A(0, 0);
 }
 
 // Expects MakeExpressionModel(spec) to throw an ExpressionError for `entry` whose message
@@ -129,7 +129,7 @@ TEST(ExpressionModel, SeveralConditionalEntriesInOneMatrixEvaluateIndependently)
   const Model m = MakeExpressionModel(s);
   for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.5, 2.0), Eigen::Vector2d(-0.5, 2.0), Eigen::Vector2d(3.0, -1.0)}) {
     const double a = x(0), b = x(1);
-    const Eigen::MatrixXd A = m.A(x);
+    const Eigen::MatrixXd A = m.Evaluate(x).A;
     EXPECT_DOUBLE_EQ(A(0, 0), a > 0 ? b : -b);
     EXPECT_DOUBLE_EQ(A(0, 1), a < 0 ? 10 : a * b);
     EXPECT_DOUBLE_EQ(A(1, 0), b > a ? std::sin(a) / a : 3);
@@ -158,7 +158,7 @@ TEST(ExpressionModel, PlantFAndGAreUsedWhenGiven) {
   EXPECT_DOUBLE_EQ(rhs(0), -1.5);
   EXPECT_DOUBLE_EQ(rhs(1), -0.5 - 3.0 + (1 + 0.25) * 2.0);
   // The SDC model itself is unchanged.
-  EXPECT_DOUBLE_EQ(m.A(x)(1, 0), 1 + 0.5 * -1.5);
+  EXPECT_DOUBLE_EQ(m.Evaluate(x).A(1, 0), 1 + 0.5 * -1.5);
   // Without f and g the plant is A(x) x + B(x) u.
   const Model p = MakeExpressionModel(PaperSpec());
   EXPECT_FALSE(static_cast<bool>(p.f));
@@ -171,9 +171,9 @@ TEST(ExpressionModel, StateDependentWeights) {
   s.R = {{"1 + x1^2"}};
   const Model m = MakeExpressionModel(s);
   const Eigen::Vector2d x(2.0, 3.0);
-  EXPECT_DOUBLE_EQ(m.Q(x)(0, 0), 10.0);
-  EXPECT_DOUBLE_EQ(m.Q(x)(1, 1), 1.0);
-  EXPECT_DOUBLE_EQ(m.R(x)(0, 0), 5.0);
+  EXPECT_DOUBLE_EQ(m.Evaluate(x).Q(0, 0), 10.0);
+  EXPECT_DOUBLE_EQ(m.Evaluate(x).Q(1, 1), 1.0);
+  EXPECT_DOUBLE_EQ(m.Evaluate(x).R(0, 0), 5.0);
 }
 
 TEST(ExpressionModel, CopiesAndSeparateModelsGiveTheSameValues) {
@@ -181,10 +181,10 @@ TEST(ExpressionModel, CopiesAndSeparateModelsGiveTheSameValues) {
   const Model copy = a;
   const Model b = MakeExpressionModel(PaperSpec());
   const Eigen::Vector2d x(1.5, -0.25), y(-3.0, 2.0);
-  const Eigen::MatrixXd ax = a.A(x);
-  const Eigen::MatrixXd by = b.A(y);
-  const Eigen::MatrixXd cy = copy.A(y);
-  EXPECT_EQ(a.A(x), ax);  // interleaved calls do not disturb each other
+  const Eigen::MatrixXd ax = a.Evaluate(x).A;
+  const Eigen::MatrixXd by = b.Evaluate(y).A;
+  const Eigen::MatrixXd cy = copy.Evaluate(y).A;
+  EXPECT_EQ(a.Evaluate(x).A, ax);  // interleaved calls do not disturb each other
   EXPECT_EQ(by, cy);
   EXPECT_DOUBLE_EQ(ax(0, 0), 1 - 1.5 * 1.5);
   EXPECT_DOUBLE_EQ(by(1, 0), 1 + -3.0 * 2.0);
@@ -192,7 +192,7 @@ TEST(ExpressionModel, CopiesAndSeparateModelsGiveTheSameValues) {
 
 TEST(ExpressionModel, WrongStateSizeThrows) {
   const Model m = MakeExpressionModel(PaperSpec());
-  EXPECT_THROW(m.A(Eigen::VectorXd::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(m.Evaluate(Eigen::VectorXd::Zero(3)).A, std::invalid_argument);
 }
 
 TEST(ExpressionModelErrors, UnknownVariableNamesEntryStatesAndConstants) {

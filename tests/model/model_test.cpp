@@ -58,7 +58,7 @@ TEST(PaperModel, SdcFactorizationIsExactAtRandomStates) {
   std::uniform_real_distribution<double> d(-5.0, 5.0);
   for (int k = 0; k < 200; ++k) {
     const Eigen::Vector2d x(d(gen), d(gen));
-    const Eigen::VectorXd ax = m.A(x) * x;
+    const Eigen::VectorXd ax = m.Evaluate(x).A * x;
     const Eigen::Vector2d want = PaperDrift(x);
     const double scale = std::max(1.0, want.cwiseAbs().maxCoeff());
     EXPECT_LE((ax - want).cwiseAbs().maxCoeff(), 1e-13 * scale) << "x = " << x.transpose();
@@ -66,7 +66,7 @@ TEST(PaperModel, SdcFactorizationIsExactAtRandomStates) {
     EXPECT_LE((m.PlantRhs(x, Eigen::VectorXd::Zero(1)) - want).cwiseAbs().maxCoeff(), 1e-13 * scale)
         << "x = " << x.transpose();
     if (m.f) {
-      EXPECT_LE((m.f(x) - want).cwiseAbs().maxCoeff(), 1e-13 * scale) << "x = " << x.transpose();
+      EXPECT_LE((m.PlantRhs(x, Eigen::VectorXd::Zero(1)) - want).cwiseAbs().maxCoeff(), 1e-13 * scale) << "x = " << x.transpose();
     }
   }
 }
@@ -159,7 +159,7 @@ TEST(ModelPlantRhs, DefaultsToSdcForm) {
   const Model m = SmallModel();
   const Eigen::Vector3d x(0.5, -1.5, 2.0);
   const Eigen::Vector2d u(0.25, -0.75);
-  const Eigen::VectorXd want = m.A(x) * x + m.B(x) * u;
+  const Eigen::VectorXd want = m.Evaluate(x).A * x + m.Evaluate(x).B * u;
   EXPECT_LE((m.PlantRhs(x, u) - want).cwiseAbs().maxCoeff(), 1e-15);
 }
 

@@ -64,13 +64,18 @@ TEST(SimulatePaperSdre, MatchesIndependentOde45TraceAndCounts) {
   const sdre::Run run = Simulate(sc.model, SdreSpec{}, sc.sim);
 
   EXPECT_EQ(run.status, RunStatus::kRegulated) << run.message;
-  EXPECT_EQ(run.status_name, "regulated");
+  EXPECT_TRUE(run.cause.none());
   EXPECT_EQ(run.controller, "sdre");
   EXPECT_EQ(run.stats.output_points, 97);
   EXPECT_EQ(run.stats.rhs_evaluations, 151);
-  // One CARE solve per right-hand-side evaluation plus one per output point.
-  EXPECT_EQ(run.stats.riccati_solves, 151 + 97);
-  EXPECT_EQ(run.stats.irl_calls, 0);
+  EXPECT_EQ(run.stats.accepted_steps, 24);
+  EXPECT_EQ(run.stats.rejected_steps, 1);
+  // One CARE solve per right-hand-side evaluation plus one per output point inside a step (3 of
+  // the 4 per step): a step's end reuses the gain of its last (FSAL) evaluation, there exactly.
+  ASSERT_NE(run.Find("care_solves"), nullptr);
+  EXPECT_EQ(run.Find("care_solves")->value, 151 + 3 * 24);
+  EXPECT_EQ(run.Find("irl_calls"), nullptr);
+  EXPECT_EQ(run.stats.gain_updates, 151);
 
   EXPECT_NEAR(std::round(run.cost_trapz * 1e4) / 1e4, 9.2113, 1e-12);
   EXPECT_NEAR(run.cost_trapz, kPaperSdreTrapzCost, 1e-6);
@@ -113,7 +118,7 @@ TEST(SimulatePaperSdre, TrueCostAtTightTolerancesMatchesIndependentReference) {
   o.ode45.abs_tol = Eigen::VectorXd::Constant(1, 1e-12);
   const sdre::Run run = Simulate(sc.model, SdreSpec{}, o);
   ASSERT_EQ(run.status, RunStatus::kRegulated) << run.message;
-  EXPECT_EQ(run.cost_status, "ok");
+  EXPECT_EQ(run.cost_status, CostStatus::kOk);
   EXPECT_NEAR(run.cost, kTrueSdreCost, 2e-7);
   std::printf("[ info     ] true cost at 1e-10/1e-12: %.11f (reference %.10f)\n", run.cost, kTrueSdreCost);
 }
@@ -135,7 +140,7 @@ TEST(SimulatePaperSdre, TrueCostCanBeSkipped) {
   const sdre::Run run = Simulate(sc.model, SdreSpec{}, o);
   EXPECT_EQ(run.status, RunStatus::kRegulated);
   EXPECT_TRUE(std::isnan(run.cost));
-  EXPECT_EQ(run.cost_status, "skipped");
+  EXPECT_EQ(run.cost_status, CostStatus::kSkipped);
   EXPECT_NEAR(run.cost_trapz, kPaperSdreTrapzCost, 1e-6);
 }
 
@@ -146,8 +151,9 @@ TEST(SimulateUncontrolled, DivergesBeforeTheTrueEscapeTime) {
   const Scenario sc = PaperScenario();
   const sdre::Run run = Simulate(sc.model, UncontrolledSpec{}, sc.sim);
   EXPECT_EQ(run.status, RunStatus::kDiverged);
-  EXPECT_EQ(run.status_name, "diverged");
+  EXPECT_EQ(run.cause.Name(), "integrator.tolerance_not_met");
   EXPECT_EQ(run.controller, "uncontrolled");
+  EXPECT_EQ(run.stats.rhs_evaluations, 931);
   EXPECT_GE(run.t_end, 1.07);
   EXPECT_LE(run.t_end, 1.0733);
   EXPECT_LT(run.t_end, kUncontrolledEscapeTime);
@@ -155,7 +161,7 @@ TEST(SimulateUncontrolled, DivergesBeforeTheTrueEscapeTime) {
   EXPECT_TRUE(std::isinf(run.cost) && run.cost > 0);
   EXPECT_THAT(run.message, HasSubstr("t = 1.07"));
   EXPECT_THAT(run.message, HasSubstr("diverged"));
-  EXPECT_EQ(run.stats.riccati_solves, 0);
+  EXPECT_TRUE(run.diagnostics.empty());
 }
 
 // -------------------------------------------------------------------------------------------
@@ -175,15 +181,16 @@ TEST(SimulateIrlSdre, PaperVariantSeedOneIsCloseToPaperAndDeterministic) {
   EXPECT_NEAR(a.cost_trapz, 9.2268, 5e-4);
   EXPECT_EQ(a.cost_trapz, b.cost_trapz);
   EXPECT_EQ(a.t, b.t);
-  EXPECT_EQ(a.stats.irl_iterations, b.stats.irl_iterations);
+  EXPECT_EQ(a.Find("irl_iterations")->value, b.Find("irl_iterations")->value);
 
-  EXPECT_EQ(a.stats.irl_calls, 248);
-  EXPECT_EQ(a.stats.irl_calls, a.stats.rhs_evaluations + a.stats.output_points);
-  EXPECT_EQ(a.stats.irl_not_converged, 0);
-  EXPECT_EQ(a.stats.irl_min_rank, 3);  // n(n+1)/2 unknowns of P, all identified
-  EXPECT_EQ(a.stats.riccati_solves, 0);
+  // One IRL call per right-hand-side evaluation and per output point inside a step.
+  const double calls = a.Find("irl_calls")->value;
+  EXPECT_EQ(calls, a.stats.rhs_evaluations + 3 * a.stats.accepted_steps);
+  EXPECT_EQ(a.Find("irl_not_converged")->value, 0);
+  EXPECT_EQ(a.Find("irl_min_rank")->value, 3);  // n(n+1)/2 unknowns of P, all identified
+  EXPECT_EQ(a.Find("care_solves"), nullptr);
   EXPECT_TRUE(a.warnings.empty());
-  const double mean_iterations = static_cast<double>(a.stats.irl_iterations) / a.stats.irl_calls;
+  const double mean_iterations = a.Find("irl_iterations")->value / calls;
   EXPECT_GE(mean_iterations, 3.0);
   EXPECT_LE(mean_iterations, 12.0);
 }
@@ -219,16 +226,17 @@ TEST(SimulateFailures, NoStabilizingSolutionIsAStatusNamingTimeAndState) {
   const Model m = UncontrollableBelowOneModel();
   {  // the premise: A(x) is unstable where B vanishes
     Eigen::Vector2d x(0.5, 0.5);
-    const Eigen::VectorXcd ev = m.A(x).eigenvalues();
+    const Eigen::VectorXcd ev = m.Evaluate(x).A.eigenvalues();
     EXPECT_GT(ev.real().maxCoeff(), 0.0);
-    EXPECT_TRUE(m.B(x).isZero());
+    EXPECT_TRUE(m.Evaluate(x).B.isZero());
   }
   SimOptions o;
   o.x0 = Eigen::Vector2d(3.0, 1.0);
   sdre::Run run;
   ASSERT_NO_THROW(run = Simulate(m, SdreSpec{}, o));
   EXPECT_EQ(run.status, RunStatus::kControllerFailed);
-  EXPECT_EQ(run.status_name, "no_stabilizing_solution");
+  EXPECT_EQ(run.cause.part(), "care") << run.cause.Name();
+  EXPECT_FALSE(run.cause.As<CareStatus>() == CareStatus::kSolved);
   EXPECT_THAT(run.message, HasSubstr("t = "));
   EXPECT_THAT(run.message, HasSubstr("x = "));
   EXPECT_FALSE(std::isfinite(run.cost_trapz));
@@ -255,7 +263,8 @@ TEST(SimulateFailures, NanDriftIsNotAnException) {
   EXPECT_NE(run.status, RunStatus::kNotRegulated);
   EXPECT_TRUE(run.status == RunStatus::kDiverged || run.status == RunStatus::kToleranceNotMet ||
               run.status == RunStatus::kControllerFailed || run.status == RunStatus::kIntegrationFailed)
-      << run.status_name;
+      << NameOf(run.status);
+  EXPECT_FALSE(run.cause.none());
   EXPECT_FALSE(run.message.empty());
   EXPECT_LT(run.t_end, 10.0);
   EXPECT_FALSE(std::isfinite(run.cost_trapz) && std::isfinite(run.cost));
@@ -268,8 +277,9 @@ TEST(SimulateFailures, EvaluationBudgetIsAStatus) {
   sdre::Run run;
   ASSERT_NO_THROW(run = Simulate(sc.model, SdreSpec{}, o));
   EXPECT_EQ(run.status, RunStatus::kIntegrationFailed);
-  EXPECT_EQ(run.status_name, "max_evaluations");
-  EXPECT_THAT(run.message, HasSubstr("max_rhs_evaluations = 50"));
+  EXPECT_EQ(run.cause.Name(), "integrator.max_evaluations");
+  EXPECT_THAT(run.message, HasSubstr("budget of 50 right-hand-side evaluations (max_rhs_evaluations)"));
+  EXPECT_LE(run.stats.rhs_evaluations, 50);
   EXPECT_LT(run.t_end, 10.0);
   EXPECT_FALSE(std::isfinite(run.cost_trapz));
 }
@@ -339,7 +349,7 @@ TEST(SimulateOptions, InvalidOptionsThrowNamingTheOption) {
   ExpectInvalidOption(o, "abs_tol");
 
   o = good;
-  o.max_rhs_evaluations = 0;
+  o.max_rhs_evaluations = -1;
   ExpectInvalidOption(o, "max_rhs_evaluations");
 
   o = good;
@@ -362,7 +372,7 @@ TEST(SimulateTimed, SameNumbersAsSimulateAndPositiveTime) {
   ASSERT_EQ(timed.x.size(), plain.x.size());
   for (std::size_t k = 0; k < plain.x.size(); ++k) EXPECT_EQ(timed.x[k], plain.x[k]);
   EXPECT_EQ(timed.stats.rhs_evaluations, plain.stats.rhs_evaluations);
-  EXPECT_EQ(timed.stats.riccati_solves, plain.stats.riccati_solves);
+  EXPECT_EQ(timed.Find("care_solves")->value, plain.Find("care_solves")->value);
   EXPECT_GT(timed.time_s, 0.0);
 }
 
@@ -373,6 +383,8 @@ TEST(SimulateTimed, NonPositiveRepeatsThrow) {
 }
 
 TEST(SimulateStatus, NamesAreSnakeCase) {
+  EXPECT_STREQ(ToString(RunStatus::kNotRun), "not_run");
+  EXPECT_EQ(sdre::Run{}.status, RunStatus::kNotRun);  // a result nobody filled in says so
   EXPECT_STREQ(ToString(RunStatus::kRegulated), "regulated");
   EXPECT_STREQ(ToString(RunStatus::kNotRegulated), "not_regulated");
   EXPECT_STREQ(ToString(RunStatus::kDiverged), "diverged");

@@ -1,94 +1,85 @@
 #pragma once
 /// @file
-/// Controllers u = -K(x) x for an SDC model, and the plain-value specs they are built from.
+/// The controller contract: a state-feedback law u = -K(t, x) x that the closed loop
+/// (sim/simulate.hpp) evaluates at the points it chooses, against state that the controller
+/// advances only when the loop commits a point.
+///
+/// The loop calls Compute() at trial points (the integrator's stages, the stages of rejected
+/// steps, root finding for a trigger) and at the points it keeps. The result of Compute() must
+/// depend on (t, x), the model's matrices there and the committed state only, so a trial leaves
+/// no trace but work counters. Commit() tells the controller that the point of a computed gain is
+/// part of the trajectory (the end of an accepted step, a gain update): warm starts and learned
+/// gains advance there. A random controller draws from a stream seeded by its seed and the point
+/// (t, x), so the same request gives the same gain, whatever was tried before.
 
-#include <sdre/control/irl.hpp>
-#include <sdre/linalg/care.hpp>
+#include <sdre/control/cause.hpp>
 #include <sdre/model/model.hpp>
+#include <sdre/util/enum_names.hpp>
 
-#include <memory>
+#include <Eigen/Dense>
 #include <string>
-#include <variant>
 #include <vector>
 
 namespace sdre {
 
-/// Outcome of one gain computation.
+/// Whether a gain computation produced a usable gain.
 enum class GainStatus {
-  kOk,
-  kNonFiniteModel,    ///< A(x), B(x), Q(x) or R(x) is not finite at x
-  kInvalidModel,      ///< R(x) not positive definite, Q(x) not symmetric, ... at x
-  kCareFailed,        ///< no acceptable CARE solution at x (care_status says why)
-  kInitialGainFailed, ///< IRL: no stabilizing initial gain (pole placement failed) at x
-  kIrlFailed,         ///< IRL: the learning failed (irl_status says why)
+  kNotRun,  ///< nothing computed yet
+  kOk,      ///< K (and P when the controller has one) usable
+  kFailed,  ///< no gain at this point: cause and message say why
 };
 
-/// The gain at one state, with the work it took.
-struct GainResult {
-  GainStatus status = GainStatus::kOk;
-  Eigen::MatrixXd K;          ///< m x n; u = -K x
-  std::string message;        ///< says why when status != kOk (or warns, e.g. IRL not converged)
-  std::string failure;        ///< snake_case cause for reports, e.g. "no_stabilizing_solution"
-  int riccati_solves = 0;     ///< CARE solves done
-  int irl_calls = 0;          ///< IRL solves done
-  int irl_iterations = 0;     ///< policy iterations done
-  bool irl_converged = true;  ///< false when an IRL solve stopped at max_iterations
-  int irl_rank = 0;           ///< rank of the last least-squares problem
-  double irl_condition = 0.0; ///< its condition number
+template <>
+struct EnumNames<GainStatus> {
+  static constexpr std::pair<GainStatus, std::string_view> kNames[] = {
+      {GainStatus::kNotRun, "not_run"}, {GainStatus::kOk, "ok"}, {GainStatus::kFailed, "failed"}};
+};
+
+/// What a controller computed at one point. The loop allocates it once (MakeGainOutput) and
+/// reuses it, so a computation writes into storage of the right size.
+struct GainOutput {
+  GainStatus status = GainStatus::kNotRun;
+  Eigen::MatrixXd K;    ///< m x n; u = -K x
+  Eigen::MatrixXd P;    ///< n x n, filled when has_P (a Riccati solution, computed or learned)
+  bool has_P = false;
+  Cause cause;          ///< why, when status == kFailed
+  std::string message;  ///< one line naming the point, when status == kFailed
   bool ok() const { return status == GainStatus::kOk; }
 };
 
-/// A state-feedback law u = -K(x) x. Controllers may keep state between calls (a random
-/// stream, a warm start), so a controller object is used by one simulation at a time.
+/// A GainOutput sized for m inputs and n states.
+GainOutput MakeGainOutput(int m, int n);
+
+/// One number a controller reports about its run: work (CARE solves, IRL iterations) or quality
+/// (the smallest least-squares rank). Reports print them without knowing the controller.
+struct Diagnostic {
+  std::string name;          ///< snake_case key, as in summary.json ("care_solves")
+  double value = 0.0;
+  bool integer = true;       ///< a count: printed without a fraction
+  bool headline = false;     ///< shown in the table's work column
+};
+
+/// What a controller says about its run: its numbers and its warnings (first few, one line each).
+struct ControllerReport {
+  std::vector<Diagnostic> values;
+  std::vector<std::string> warnings;
+};
+
+/// A state-feedback law u = -K(t, x) x with committed state (see the file comment). One object
+/// serves one simulation at a time; the spec it was made from is the shareable value.
 class Controller {
  public:
   virtual ~Controller() = default;
-  /// The gain at state x (size n).
-  virtual GainResult Gain(const Eigen::VectorXd& x) = 0;
+  /// The gain at (t, x) into out (made by MakeGainOutput for the model's m, n); sdc holds the
+  /// model's matrices at (t, x). Sets out.status, and on failure out.cause and out.message.
+  virtual void Compute(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& sdc,
+                       GainOutput& out) = 0;
+  /// The point where `out` was computed is part of the trajectory: advance the committed state.
+  virtual void Commit(const GainOutput& out) { (void)out; }
+  /// Asks Compute() to fill P (a Lyapunov trigger needs it); false when the controller has none.
+  virtual bool EnableP() { return false; }
+  /// Work counters, quality measures and warnings of the run so far.
+  virtual ControllerReport Report() const { return {}; }
 };
-
-/// u = 0 (K = 0).
-struct UncontrolledSpec {};
-
-/// Where an SDRE controller's CARE solve starts.
-enum class CareWarmStart {
-  kNone,              ///< SolveCare() at every call (closed form for n = 1 and n = 2, m = 1)
-  kPreviousSolution,  ///< SolveCareNewton() from the previous call's P (falls back to SolveCare())
-};
-
-/// Conventional SDRE (paper, Algorithm 1): a CARE solve for (A(x), B(x), Q(x), R(x)) per call.
-struct SdreSpec {
-  CareOptions care;
-  /// Along a trajectory consecutive states are close, so the last P is a good start for
-  /// Newton-Kleinman; worth it for n > 2, where no closed form applies.
-  CareWarmStart warm_start = CareWarmStart::kNone;
-};
-
-/// Where the IRL-SDRE controller's data come from.
-enum class IrlDataSourceKind {
-  kEulerLocalModel,  ///< the reference code's: forward Euler on the frozen A(x), B(x)
-  kRk4LocalModel,    ///< RK4 with the cost integrated as a state
-};
-
-/// IRL-based SDRE (paper, Algorithm 3): at every call, K0 = place(A(x), B(x), initial_poles)
-/// and IRL policy iteration from data of the frozen local model. The defaults are the paper's
-/// variant, which behaves as the reference code (paper-reproduction.md).
-struct IrlSdreSpec {
-  IrlOptions irl;
-  IrlDataSourceKind source = IrlDataSourceKind::kEulerLocalModel;
-  std::vector<double> initial_poles;  ///< n poles for K0; empty means -1, -2, ..., -n
-  std::uint64_t seed = 1;             ///< seed of the controller's random stream
-  /// The paper's variant with the whole window integrated by RK4 (no left-out interval).
-  static IrlSdreSpec Rk4Variant();
-};
-
-using ControllerSpec = std::variant<UncontrolledSpec, SdreSpec, IrlSdreSpec>;
-
-/// "uncontrolled", "sdre" or "irl_sdre".
-std::string ControllerName(const ControllerSpec& spec);
-
-/// A fresh controller for the model. @throws std::invalid_argument on invalid options or a
-/// model that fails Model::Validate().
-std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Model& model);
 
 }  // namespace sdre

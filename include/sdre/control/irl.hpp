@@ -11,6 +11,8 @@
 #include <sdre/control/data_source.hpp>
 #include <sdre/control/random.hpp>
 
+#include <sdre/util/enum_names.hpp>
+
 #include <Eigen/Dense>
 #include <string>
 
@@ -47,18 +49,30 @@ struct IrlOptions {
 
 /// How SolveIrl() ended.
 enum class IrlStatus {
+  kNotRun,         ///< no solve has filled the result in
   kConverged,      ///< ||K_{j+1} - K_j|| < tolerance
   kMaxIterations,  ///< max_iterations reached; P, K are the last iterate (the paper uses them)
   kRankDeficient,  ///< the least-squares problem cannot identify P (too little excitation)
   kNonFinite,      ///< a rollout or the learned P is not finite (a destabilizing policy)
 };
 
+template <>
+struct EnumNames<IrlStatus> {
+  static constexpr std::pair<IrlStatus, std::string_view> kNames[] = {
+      {IrlStatus::kNotRun, "not_run"},
+      {IrlStatus::kConverged, "converged"},
+      {IrlStatus::kMaxIterations, "max_iterations"},
+      {IrlStatus::kRankDeficient, "rank_deficient"},
+      {IrlStatus::kNonFinite, "non_finite"},
+  };
+};
+
 /// Short snake_case name of a status.
-const char* ToString(IrlStatus status);
+inline const char* ToString(IrlStatus status) { return NameOf(status).data(); }
 
 /// Result of SolveIrl().
 struct IrlResult {
-  IrlStatus status = IrlStatus::kConverged;
+  IrlStatus status = IrlStatus::kNotRun;
   Eigen::MatrixXd P;        ///< n x n symmetric, the last policy evaluation
   Eigen::MatrixXd K;        ///< m x n, R^-1 B' P
   int iterations = 0;       ///< policy evaluations performed

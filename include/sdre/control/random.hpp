@@ -5,6 +5,7 @@
 /// this one is fixed: std::mt19937_64 (whose output the standard specifies) and the Marsaglia
 /// polar method.
 
+#include <Eigen/Dense>
 #include <cstdint>
 #include <random>
 
@@ -22,5 +23,10 @@ class NormalRng {
   double spare_ = 0.0;
   bool has_spare_ = false;
 };
+
+/// A seed for the draws of one request at (t, x): the splitmix64 finalizer folded over the seed
+/// and the bits of t and of every entry of x. Equal inputs give equal seeds; any change of one
+/// bit gives an unrelated one.
+std::uint64_t SeedAt(std::uint64_t seed, double t, const Eigen::Ref<const Eigen::VectorXd>& x);
 
 }  // namespace sdre

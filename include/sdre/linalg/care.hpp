@@ -9,6 +9,8 @@
 /// extended pencil (Van Dooren 1981; Arnold & Laub 1984), with norm scaling and Newton refinement
 /// (Kleinman 1968), and every way it can fail as a status.
 
+#include <sdre/util/enum_names.hpp>
+
 #include <Eigen/Dense>
 #include <limits>
 #include <string>
@@ -17,6 +19,7 @@ namespace sdre {
 
 /// How a CARE solve ended. Only kSolved carries a P to use.
 enum class CareStatus {
+  kNotRun,                   ///< no solve has filled the result in
   kSolved,                   ///< P stabilizing, residual below the tolerance
   kNotStabilizable,          ///< (A, B) has an uncontrollable mode with Re >= 0
   kNotDetectable,            ///< (Q, A) has an unobservable mode on the imaginary axis
@@ -26,8 +29,22 @@ enum class CareStatus {
   kResidualTooLarge,         ///< P stabilizing but its relative residual exceeds the tolerance
 };
 
+template <>
+struct EnumNames<CareStatus> {
+  static constexpr std::pair<CareStatus, std::string_view> kNames[] = {
+      {CareStatus::kNotRun, "not_run"},
+      {CareStatus::kSolved, "solved"},
+      {CareStatus::kNotStabilizable, "not_stabilizable"},
+      {CareStatus::kNotDetectable, "not_detectable"},
+      {CareStatus::kImaginaryAxisEigenvalues, "imaginary_axis_eigenvalues"},
+      {CareStatus::kIllConditioned, "ill_conditioned"},
+      {CareStatus::kNoStabilizingSolution, "no_stabilizing_solution"},
+      {CareStatus::kResidualTooLarge, "residual_too_large"},
+  };
+};
+
 /// Short snake_case name of a status ("solved", "not_stabilizable", ...).
-const char* ToString(CareStatus status);
+inline const char* ToString(CareStatus status) { return NameOf(status).data(); }
 
 /// Which algorithm SolveCare() uses.
 enum class CareMethod {
@@ -42,8 +59,16 @@ enum class CareMethod {
   kPencil,
 };
 
+template <>
+struct EnumNames<CareMethod> {
+  static constexpr std::pair<CareMethod, std::string_view> kNames[] = {
+      {CareMethod::kAuto, "auto"},       {CareMethod::kSchur, "schur"},   {CareMethod::kClosedForm, "closed_form"},
+      {CareMethod::kNewton, "newton"},   {CareMethod::kPencil, "pencil"},
+  };
+};
+
 /// "auto", "schur", "closed_form", "newton", "pencil".
-const char* ToString(CareMethod method);
+inline const char* ToString(CareMethod method) { return NameOf(method).data(); }
 
 /// Options of SolveCare(). Every tolerance has a documented default.
 struct CareOptions {
@@ -89,7 +114,7 @@ struct CareOptions {
 
 /// Result of SolveCare().
 struct CareResult {
-  CareStatus status = CareStatus::kSolved;
+  CareStatus status = CareStatus::kNotRun;
   Eigen::MatrixXd P;                 ///< n x n symmetric (empty unless a solution was formed)
   Eigen::MatrixXd K;                 ///< m x n, K = R^-1 B' P
   /// ||A'P + PA - PGP + Q||_F / (||A'P||_F + ||PA||_F + ||PGP||_F + ||Q||_F), G = B R^-1 B'

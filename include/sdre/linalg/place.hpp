@@ -2,6 +2,8 @@
 /// @file
 /// Pole placement by state feedback: find K with eig(A - B K) = the requested poles.
 
+#include <sdre/util/enum_names.hpp>
+
 #include <Eigen/Dense>
 #include <complex>
 #include <string>
@@ -11,13 +13,24 @@ namespace sdre {
 
 /// Outcome of Place().
 enum class PlaceStatus {
+  kNotRun,             ///< no placement has filled the result in
   kPlaced,             ///< eig(A - BK) match the requested poles
   kNotControllable,    ///< (A, B) is (numerically) uncontrollable: the poles cannot be placed freely
   kInaccurate,         ///< a gain was computed but eig(A - BK) miss the poles by more than the tolerance
 };
 
+template <>
+struct EnumNames<PlaceStatus> {
+  static constexpr std::pair<PlaceStatus, std::string_view> kNames[] = {
+      {PlaceStatus::kNotRun, "not_run"},
+      {PlaceStatus::kPlaced, "placed"},
+      {PlaceStatus::kNotControllable, "not_controllable"},
+      {PlaceStatus::kInaccurate, "inaccurate"},
+  };
+};
+
 /// Short snake_case name of a status.
-const char* ToString(PlaceStatus status);
+inline const char* ToString(PlaceStatus status) { return NameOf(status).data(); }
 
 /// Options of Place().
 struct PlaceOptions {
@@ -33,7 +46,7 @@ struct PlaceOptions {
 
 /// Result of Place(): the gain, the poles it achieves and a status.
 struct PlaceResult {
-  PlaceStatus status = PlaceStatus::kPlaced;
+  PlaceStatus status = PlaceStatus::kNotRun;
   Eigen::MatrixXd K;                               ///< m x n (empty unless kPlaced or kInaccurate)
   std::vector<std::complex<double>> achieved;      ///< eig(A - B K); achieved[i] matched to poles[i]
   /// max relative distance achieved vs requested (for a k-fold pole: the larger of the mean's

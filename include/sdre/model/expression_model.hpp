@@ -38,10 +38,13 @@ class ExpressionError : public std::invalid_argument {
   std::string entry_;
 };
 
-/// Compiles the spec into a Model whose callables evaluate the expressions. Every expression is
+/// Compiles the spec into a Model whose functions evaluate the expressions. Every expression is
 /// parsed and checked up front (syntax, unknown variables, sizes), so a Model that is returned
-/// evaluates without errors. Each callable of the returned Model owns its own parser state:
-/// copies of the Model share it, so one Model object (and its copies) is used by one thread at a time.
+/// evaluates without errors. A matrix whose entries are all constant is a constant function
+/// (evaluated once per evaluator). The returned Model is a value like any other: copies are
+/// independent and may be used from several threads at once, because every ModelEvaluator (one
+/// per simulation, so per thread) parses its own muParser objects from the shared, immutable
+/// expression texts; nothing mutable is shared.
 /// @throws ExpressionError (a std::invalid_argument) naming the entry and the problem.
 Model MakeExpressionModel(const ExpressionModelSpec& spec);
 

@@ -2,21 +2,106 @@
 /// @file
 /// The state-dependent coefficient (SDC) model of a nonlinear input-affine system
 ///
-///     x' = f(x) + g(x) u,   f(x) = A(x) x,   g(x) = B(x),
+///     x' = f(x, t) + g(x, t) u,   f(x) = A(x) x,   g(x) = B(x),
 ///     J = integral of x'Q(x)x + u'R(x)u dt,
 ///
-/// (paper, Section II-B). A model is a plain value: callables for A, B, Q, R and, when the
-/// plant to simulate differs from the SDC model (model mismatch), f and g.
+/// (paper, Section II-B). A model is a plain value: its functions are immutable and reentrant,
+/// so copies are independent and one model may be simulated from several threads at once.
+/// Evaluation goes through a ModelEvaluator, which owns the storage the matrices are written into
+/// (no allocation per evaluation) and whatever per-thread state a function needs (the parsers of
+/// an expression model).
 
 #include <Eigen/Dense>
 #include <functional>
+#include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace sdre {
 
-using MatrixFunction = std::function<Eigen::MatrixXd(const Eigen::VectorXd& x)>;
-using VectorFunction = std::function<Eigen::VectorXd(const Eigen::VectorXd& x)>;
+namespace detail {
+
+/// A model function bound for one evaluator (one thread): it may keep mutable state.
+template <typename Value>
+class BoundFunction {
+ public:
+  virtual ~BoundFunction() = default;
+  /// Writes the value at (t, x) into out, which has the function's size.
+  virtual void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out) = 0;
+};
+
+/// The immutable part of a model function, shared by copies.
+template <typename Value>
+class FunctionSource {
+ public:
+  virtual ~FunctionSource() = default;
+  /// A fresh binding (per evaluator, so per thread) for a use where the value is rows x cols and
+  /// the function is called `name` in messages.
+  virtual std::unique_ptr<BoundFunction<Value>> Bind(const std::string& name, Eigen::Index rows,
+                                                     Eigen::Index cols) const = 0;
+};
+
+}  // namespace detail
+
+/// A matrix-valued (Value = Eigen::MatrixXd) or vector-valued (Eigen::VectorXd) function of the
+/// state and time, as the model uses it: absent, a constant, or a callable. Two forms of callable
+/// are accepted:
+///  - `void(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out)`: writes
+///    into storage the caller owns, already of the function's size (the allocation-free form);
+///  - `Value(const Eigen::VectorXd& x)`: returns the value (convenient; allocates per call, and the
+///    size is checked at every call).
+/// Callables must be reentrant (no mutable captured state): copies of a model share them.
+template <typename Value>
+class ModelFunction {
+ public:
+  using Into = std::function<void(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out)>;
+  using Returning = std::function<Value(const Eigen::VectorXd& x)>;
+
+  ModelFunction() = default;
+  ModelFunction(std::nullptr_t) {}  // NOLINT: `m.f = nullptr` empties it
+  template <typename F,
+            typename = std::enable_if_t<!std::is_same_v<std::decay_t<F>, ModelFunction> &&
+                                        !std::is_same_v<std::decay_t<F>, std::nullptr_t> &&
+                                        (std::is_invocable_v<F&, double, const Eigen::Ref<const Eigen::VectorXd>&,
+                                                             Eigen::Ref<Value>> ||
+                                         std::is_invocable_v<F&, const Eigen::VectorXd&>)>>
+  ModelFunction(F f) {  // NOLINT: implicit, so that `m.A = [](...) {...}` reads naturally
+    if constexpr (std::is_invocable_v<F&, double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Value>>)
+      *this = FromInto(Into(std::move(f)));
+    else
+      *this = FromReturning(Returning(std::move(f)));
+  }
+  /// A constant: evaluated once per evaluator.
+  static ModelFunction Constant(Value value);
+  static ModelFunction FromInto(Into f);
+  static ModelFunction FromReturning(Returning f);
+  /// A function with its own binding (per-thread state), such as an expression model's matrices.
+  static ModelFunction FromSource(std::shared_ptr<const detail::FunctionSource<Value>> source, bool constant = false,
+                                  Value constant_value = Value());
+
+  explicit operator bool() const { return source_ != nullptr; }
+  bool is_constant() const { return constant_; }
+  /// The value of a constant function (empty otherwise).
+  const Value& constant_value() const { return value_; }
+
+  /// A binding for one evaluator (one thread). `name` and rows x cols are what the model expects:
+  /// a returning callable that gives another size throws std::invalid_argument naming the
+  /// function, the sizes and the state.
+  std::unique_ptr<detail::BoundFunction<Value>> Bind(const std::string& name, Eigen::Index rows,
+                                                     Eigen::Index cols) const {
+    return source_->Bind(name, rows, cols);
+  }
+
+ private:
+  std::shared_ptr<const detail::FunctionSource<Value>> source_;
+  bool constant_ = false;
+  Value value_;
+};
+
+using MatrixFunction = ModelFunction<Eigen::MatrixXd>;
+using VectorFunction = ModelFunction<Eigen::VectorXd>;
 
 /// The SDC matrices evaluated at one state.
 struct SdcMatrices {
@@ -34,20 +119,59 @@ struct Model {
   int num_inputs = 0;                    ///< m >= 1
   std::vector<std::string> state_names;  ///< n names; empty means x1 .. xn
   std::vector<std::string> input_names;  ///< m names; empty means u1 .. um (u for m = 1)
-  MatrixFunction A, B, Q, R;             ///< required
-  VectorFunction f;                      ///< optional plant drift; empty means A(x) x
-  MatrixFunction g;                      ///< optional plant input matrix; empty means B(x)
+  MatrixFunction A, B, Q, R;             ///< required: n x n, n x m, n x n, m x m
+  VectorFunction f;                      ///< optional plant drift (n); empty means A(x) x
+  MatrixFunction g;                      ///< optional plant input matrix (n x m); empty means B(x)
 
   /// Throws std::invalid_argument naming the missing or inconsistent member.
   void Validate() const;
-  /// A, B, Q, R at x. @throws std::invalid_argument if x has the wrong size or a function returns
-  /// a matrix of the wrong size (the message names the function and shows the state).
-  SdcMatrices Evaluate(const Eigen::VectorXd& x) const;
-  /// The plant's right-hand side f(x) + g(x) u (f, g default to the SDC form).
-  Eigen::VectorXd PlantRhs(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const;
+  /// A, B, Q, R at x (convenience: binds the functions for this one call).
+  /// @throws std::invalid_argument if x has the wrong size or a function returns a matrix of the
+  /// wrong size (the message names the function and shows the state).
+  SdcMatrices Evaluate(const Eigen::VectorXd& x, double t = 0.0) const;
+  /// The plant's right-hand side f(x) + g(x) u (f, g default to the SDC form); convenience as Evaluate.
+  Eigen::VectorXd PlantRhs(const Eigen::VectorXd& x, const Eigen::VectorXd& u, double t = 0.0) const;
   /// Names with the defaults filled in.
   std::vector<std::string> StateNames() const;
   std::vector<std::string> InputNames() const;
+};
+
+/// Evaluates one model's functions, for one thread at a time, into storage it owns: a
+/// simulation makes one and evaluates through it at every right-hand side without allocating.
+/// Constant matrices are written once, at construction.
+class ModelEvaluator {
+ public:
+  /// @throws std::invalid_argument if the model fails Model::Validate().
+  explicit ModelEvaluator(const Model& model);
+  ModelEvaluator(const ModelEvaluator&) = delete;
+  ModelEvaluator& operator=(const ModelEvaluator&) = delete;
+  ModelEvaluator(ModelEvaluator&&) noexcept;
+  ModelEvaluator& operator=(ModelEvaluator&&) noexcept;
+  ~ModelEvaluator();
+
+  int num_states() const { return n_; }
+  int num_inputs() const { return m_; }
+
+  /// A, B, Q, R at (t, x), in storage owned by the evaluator (valid until the next call).
+  const SdcMatrices& Sdc(double t, const Eigen::Ref<const Eigen::VectorXd>& x);
+  /// The plant's f(x, t) + g(x, t) u into dx. `sdc` must be Sdc(t, x) of the same point: the SDC
+  /// defaults f = A(x) x and g = B(x) reuse it instead of evaluating A and B again.
+  void PlantRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& sdc,
+                const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> dx);
+  /// Which SDC matrices do not depend on the state: checks of them need to be made only once.
+  bool A_constant() const { return a_const_; }
+  bool B_constant() const { return b_const_; }
+  bool Q_constant() const { return q_const_; }
+  bool R_constant() const { return r_const_; }
+
+ private:
+  int n_ = 0, m_ = 0;
+  std::unique_ptr<detail::BoundFunction<Eigen::MatrixXd>> A_, B_, Q_, R_, g_;
+  std::unique_ptr<detail::BoundFunction<Eigen::VectorXd>> f_;
+  bool a_const_ = false, b_const_ = false, q_const_ = false, r_const_ = false;
+  SdcMatrices sdc_;
+  Eigen::MatrixXd g_value_;
+  Eigen::VectorXd f_value_;
 };
 
 /// The paper's system (Section V, adapted from Cloutier et al. 1996):

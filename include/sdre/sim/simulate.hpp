@@ -1,14 +1,33 @@
 #pragma once
 /// @file
-/// Closed-loop simulation x' = f(x) + g(x) u, u = -K(x) x, and its cost, as the paper runs it:
-/// integrate (one gain computation per right-hand-side evaluation), then recompute K and u at
-/// every output point and take the paper-style cost by trapz. The true cost, the running cost
-/// integrated as an extra state by the same integrator, is reported beside it.
+/// Closed-loop simulation x' = f(x, t) + g(x, t) u with a controller's u = -K x, in one of three
+/// ways of closing the loop, and its cost.
+///
+/// - continuous: the paper's way. The gain is computed at every right-hand-side evaluation of the
+///   integrator, from the state of that evaluation.
+/// - sampled: a digital controller. The gain is computed at t_j = t0 + j h_c from the measured
+///   x(t_j); between sample instants the integrator never calls the controller. Hold `input`
+///   applies u_j = -K_j x(t_j) on [t_j, t_j + h_c) (zero-order hold); hold `gain` applies
+///   u = -K_j x(t) (the gain updated at the sample rate).
+/// - triggered: the gain is held, u = -K_j x(t), until a trigger fires (Triggers); the event is
+///   located on the integrator's continuous extension and the gain recomputed there.
+///
+/// Every output point carries the u and K that were applied there. At a gain update (sampled,
+/// triggered) the output has two rows with the same t: the values held before the update and the
+/// new ones, so plots show the held gains as steps and trapz treats the jump exactly.
+///
+/// Two costs are reported. cost_trapz is the paper's figure: trapz of x'Qx + u'Ru over the output
+/// points. cost is the running cost integrated with the integrator's own stages along the same
+/// trajectory (a quadrature component of the state outside the step-size control, so the steps
+/// are those of the state alone): the cost of exactly the trajectory reported, with the u applied
+/// at every stage.
 
-#include <sdre/control/controller.hpp>
+#include <sdre/control/registry.hpp>
 #include <sdre/ode/fixed_step.hpp>
 #include <sdre/ode/ode45.hpp>
+#include <sdre/util/enum_names.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,80 +36,200 @@ namespace sdre {
 /// Which integrator a simulation uses.
 enum class IntegratorKind { kOde45, kRk4, kEuler };
 
+template <>
+struct EnumNames<IntegratorKind> {
+  static constexpr std::pair<IntegratorKind, std::string_view> kNames[] = {
+      {IntegratorKind::kOde45, "ode45"}, {IntegratorKind::kRk4, "rk4"}, {IntegratorKind::kEuler, "euler"}};
+};
+
+/// How the loop is closed (see the file comment).
+enum class ControlMode { kContinuous, kSampled, kTriggered };
+
+template <>
+struct EnumNames<ControlMode> {
+  static constexpr std::pair<ControlMode, std::string_view> kNames[] = {
+      {ControlMode::kContinuous, "continuous"}, {ControlMode::kSampled, "sampled"}, {ControlMode::kTriggered, "triggered"}};
+};
+
+/// What a sampled controller holds between sample instants.
+enum class Hold {
+  kInput,  ///< u_j = -K_j x(t_j) (zero-order hold of the input: a digital controller)
+  kGain,   ///< K_j, with u = -K_j x(t) (the gain updated at the sample rate)
+};
+
+template <>
+struct EnumNames<Hold> {
+  static constexpr std::pair<Hold, std::string_view> kNames[] = {{Hold::kInput, "input"}, {Hold::kGain, "gain"}};
+};
+
+/// The gain-update triggers. Between updates the gain is held, u = -K_j x(t), with K_j, P_j computed
+/// at the last update (t_j, x_j). A trigger is a function g(t, x) with g < 0 right after an
+/// update; the gain is updated when g crosses zero upwards.
+enum class TriggerKind {
+  kSdc,       ///< g = ||A(x) - A(x_j)||_F - delta_A: the frozen model has changed
+  kState,     ///< g = ||x - x_j|| - delta ||x||: the state has moved (relative to its size)
+  kLyapunov,  ///< g = 2 x'P_j x' + sigma x'Q(x)x: V_j = x'P_j x no longer decreases at rate sigma x'Qx
+  kPeriodic,  ///< g = t - t_j - h: at most h between updates
+};
+
+template <>
+struct EnumNames<TriggerKind> {
+  static constexpr std::pair<TriggerKind, std::string_view> kNames[] = {{TriggerKind::kSdc, "sdc"},
+                                                                        {TriggerKind::kState, "state"},
+                                                                        {TriggerKind::kLyapunov, "lyapunov"},
+                                                                        {TriggerKind::kPeriodic, "periodic"}};
+};
+
+/// The triggers of the triggered mode, each off unless set; with several, an update fires when
+/// the first of them fires. What each guarantees is in docs/control-modes.md.
+struct Triggers {
+  std::optional<double> sdc;       ///< delta_A > 0
+  std::optional<double> state;     ///< delta > 0
+  std::optional<double> lyapunov;  ///< sigma in (0, 1); needs a controller with P (sdre, irl_sdre)
+  std::optional<double> periodic;  ///< h > 0
+  bool any() const { return sdc || state || lyapunov || periodic; }
+  /// The parameter of a trigger, if set.
+  std::optional<double> Get(TriggerKind kind) const;
+  /// Sets the parameter of a trigger.
+  void Set(TriggerKind kind, double value);
+};
+
+/// How the loop is closed. Validated by IsValid(); the messages name the option.
+struct ControlOptions {
+  ControlMode mode = ControlMode::kContinuous;
+  double period = 0.0;          ///< sampled: the control period h_c > 0
+  Hold hold = Hold::kInput;     ///< sampled
+  Triggers triggers;            ///< triggered: at least one
+  /// triggered: no update earlier than this after the previous one (>= 0; 0: none). A trigger that
+  /// fires sooner is deferred to the end of the gap (counted in RunStats::deferred_updates and
+  /// warned about).
+  double min_update_gap = 0.0;
+  bool IsValid(std::string* why) const;
+};
+
 /// Options of Simulate().
 struct SimOptions {
   Eigen::VectorXd x0;                 ///< initial state, n entries
   double t0 = 0.0;
   double t_final = 10.0;
   IntegratorKind integrator = IntegratorKind::kOde45;
-  Ode45Options ode45;                 ///< used with kOde45
+  Ode45Options ode45;                 ///< used with kOde45 (its max_evaluations is set from max_rhs_evaluations)
   double fixed_step = 1e-3;           ///< used with kRk4 / kEuler
-  bool true_cost = true;              ///< also integrate the cost as an extra state (a second pass)
+  ControlOptions control;             ///< how the loop is closed
+  bool true_cost = true;              ///< report cost (the stage-wise quadrature); false: NaN, "skipped"
   /// "regulated" when ||x(t_final)|| <= regulation_tolerance * max(1, ||x0||).
   double regulation_tolerance = 1e-2;
   /// An integration that fails with ||x|| > divergence_ratio * max(1, ||x0||) counts as "diverged"
   /// (a finite escape), otherwise as "tolerance_not_met".
   double divergence_ratio = 1e3;
-  /// ode45 only: stop (status kIntegrationFailed, "max_evaluations") after this many
-  /// right-hand-side evaluations. A controller whose gain is random at every call (IRL-SDRE) makes
-  /// an adaptive integrator at tight tolerances shrink its steps to the noise level; this bounds
-  /// that work. (A fixed-step integration's work is known in advance and is not limited.)
-  long max_rhs_evaluations = 50000;
+  /// Stop (status kIntegrationFailed, cause integrator.max_evaluations) rather than exceed this
+  /// many right-hand-side evaluations. A controller whose gain is random at every call (IRL-SDRE)
+  /// makes an adaptive integrator at tight tolerances shrink its steps to the noise level, and a
+  /// chattering trigger makes updates without end; this bounds that work. 0 (the default) means
+  /// automatic: 50,000, plus 7 per sample instant in the sampled mode, plus the planned
+  /// evaluations of a fixed-step integrator.
+  long max_rhs_evaluations = 0;
 
   /// True when usable for n states; otherwise false and a message in *why (if not null).
   bool IsValid(int n, std::string* why) const;
+  /// The evaluation budget max_rhs_evaluations stands for (resolving 0 = automatic).
+  long EvaluationBudget() const;
 };
 
 /// How a simulation ended.
 enum class RunStatus {
+  kNotRun,            ///< not simulated (a result nobody filled in)
   kRegulated,         ///< reached t_final with the state near the origin
   kNotRegulated,      ///< reached t_final, but the state is not near the origin
   kDiverged,          ///< the state escaped (blow-up) before t_final
   kToleranceNotMet,   ///< the integrator could not meet its tolerances (no blow-up)
-  kControllerFailed,  ///< the controller had no gain at some state (Run::failure says why)
-  kIntegrationFailed, ///< the integrator stopped for another reason (step limit, ...)
+  kControllerFailed,  ///< the controller had no gain at some point (the cause says why)
+  kIntegrationFailed, ///< the integrator stopped for another reason (evaluation budget, ...)
 };
 
-/// Work counts of a run (of the main pass: integration plus post-processing).
+template <>
+struct EnumNames<RunStatus> {
+  static constexpr std::pair<RunStatus, std::string_view> kNames[] = {
+      {RunStatus::kNotRun, "not_run"},
+      {RunStatus::kRegulated, "regulated"},
+      {RunStatus::kNotRegulated, "not_regulated"},
+      {RunStatus::kDiverged, "diverged"},
+      {RunStatus::kToleranceNotMet, "tolerance_not_met"},
+      {RunStatus::kControllerFailed, "controller_failed"},
+      {RunStatus::kIntegrationFailed, "integration_failed"},
+  };
+};
+
+/// snake_case name of a status.
+inline const char* ToString(RunStatus status) { return NameOf(status).data(); }
+
+/// What Run::cost is.
+enum class CostStatus {
+  kNotRun,       ///< not computed
+  kOk,           ///< the cost of the trajectory up to t_final
+  kSkipped,      ///< SimOptions::true_cost was false
+  kDiverged,     ///< +inf: the state escaped
+  kUnavailable,  ///< the run stopped before t_final for another reason: NaN
+};
+
+template <>
+struct EnumNames<CostStatus> {
+  static constexpr std::pair<CostStatus, std::string_view> kNames[] = {{CostStatus::kNotRun, "not_run"},
+                                                                       {CostStatus::kOk, "ok"},
+                                                                       {CostStatus::kSkipped, "skipped"},
+                                                                       {CostStatus::kDiverged, "diverged"},
+                                                                       {CostStatus::kUnavailable, "unavailable"}};
+};
+
+/// Work counts of a run and, for the sampled and triggered modes, its gain updates.
 struct RunStats {
   long rhs_evaluations = 0;
   long output_points = 0;
   long accepted_steps = 0;
   long rejected_steps = 0;
-  long riccati_solves = 0;
-  long irl_calls = 0;
-  long irl_iterations = 0;
-  long irl_not_converged = 0;   ///< IRL calls that stopped at max_iterations
-  int irl_min_rank = 0;         ///< smallest least-squares rank seen (0 when no IRL)
-  double irl_max_condition = 0; ///< largest least-squares condition number seen
+  /// Gains computed to drive the loop: one per right-hand-side evaluation (continuous), per sample
+  /// instant (sampled), per update (triggered, the one at t0 included).
+  long gain_updates = 0;
+  double last_update_t = 0.0;  ///< time of the last gain update (NaN when there was none)
+  /// Smallest time between two consecutive gain updates (NaN for the continuous mode and for
+  /// fewer than two updates).
+  double min_update_gap = 0.0;
+  /// Triggered mode: updates fired by each trigger (TriggerKind order), the one at t0 not counted.
+  long trigger_fired[4] = {0, 0, 0, 0};
+  long deferred_updates = 0;  ///< triggered: updates that had to wait for min_update_gap
+  /// The Lyapunov trigger's count (trigger_fired[kLyapunov]): how often it was the one that fired.
+  long guard_fired() const { return trigger_fired[static_cast<int>(TriggerKind::kLyapunov)]; }
 };
 
 /// Result of one simulation.
 struct Run {
   std::string controller;            ///< "sdre", "irl_sdre", "uncontrolled", ...
-  RunStatus status = RunStatus::kRegulated;
-  std::string status_name;           ///< as in reports: "regulated", "diverged", "no_stabilizing_solution", ...
+  ControlOptions control;            ///< how the loop was closed
+  RunStatus status = RunStatus::kNotRun;
+  Cause cause;                       ///< what stopped it, when it did not end regulated or not_regulated
   std::string message;               ///< one line: what happened, when, where
-  std::vector<double> t;             ///< output times
-  std::vector<Eigen::VectorXd> x;    ///< states at t
-  std::vector<Eigen::VectorXd> u;    ///< inputs recomputed at t
-  std::vector<Eigen::MatrixXd> K;    ///< gains recomputed at t
+  std::vector<double> t;             ///< output times, non-decreasing (equal at gain updates)
+  VectorSeries x;                    ///< states at t
+  VectorSeries u;                    ///< inputs applied at t
+  MatrixSeries K;                    ///< gains applied at t
   double cost_trapz = 0.0;           ///< paper style: trapz of x'Qx + u'Ru over t (+inf when diverged)
-  double cost = 0.0;                 ///< true cost from the second pass (+inf when diverged, NaN when unavailable)
-  std::string cost_status;           ///< status of the true-cost pass ("regulated", ...; "skipped")
+  double cost = 0.0;                 ///< the stage-wise cost of the trajectory (+inf diverged, NaN unavailable)
+  CostStatus cost_status = CostStatus::kNotRun;
   double t_end = 0.0;                ///< last time reached
   Eigen::VectorXd x_end;             ///< state at t_end
-  double time_s = 0.0;               ///< wall time of the main pass (integration + post-processing)
+  double time_s = 0.0;               ///< wall time of the simulation (set-up, integration, post-processing)
   RunStats stats;
-  std::vector<std::string> warnings; ///< e.g. IRL calls that did not converge
+  std::vector<Diagnostic> diagnostics;  ///< the controller's own numbers (care_solves, irl_iterations, ...)
+  std::vector<std::string> warnings;    ///< one line each
+  /// The diagnostic named `name`, or null.
+  const Diagnostic* Find(const std::string& name) const;
 };
 
-/// snake_case name of a status.
-const char* ToString(RunStatus status);
-
 /// Simulates the model under a fresh controller built from spec. Never throws on numerical
-/// trouble: the run's status says what happened.
-/// @throws std::invalid_argument on invalid options, model or spec.
+/// trouble: the run's status and cause say what happened. Safe to call from several threads at
+/// once, on the same model too.
+/// @throws std::invalid_argument on invalid options, model or spec, or a trigger that needs P with
+/// a controller that has none.
 Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& options);
 
 /// Runs Simulate() `repeats` times (same seed, so the same numbers) and returns the first run

@@ -1,0 +1,53 @@
+#include <sdre/control/registry.hpp>
+
+namespace sdre {
+namespace {
+
+template <typename Spec>
+ControllerSpec ReadAs(const SettingsTable& table, int num_states) {
+  return Spec::Read(table, num_states);
+}
+
+template <typename Spec>
+ControllerEntry EntryOf() {
+  return {std::string(Spec::kName), std::string(Spec::kSummary), Spec::Keys(), Spec::kHasP, Spec{}, &ReadAs<Spec>};
+}
+
+template <std::size_t... I>
+std::vector<ControllerEntry> AllEntries(std::index_sequence<I...>) {
+  return {EntryOf<std::variant_alternative_t<I, ControllerSpec>>()...};
+}
+
+}  // namespace
+
+const std::vector<ControllerEntry>& Controllers() {
+  static const std::vector<ControllerEntry> entries =
+      AllEntries(std::make_index_sequence<std::variant_size_v<ControllerSpec>>{});
+  return entries;
+}
+
+const ControllerEntry* FindController(std::string_view name) {
+  for (const ControllerEntry& e : Controllers())
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+std::string ControllerNameList() {
+  std::string out;
+  for (const ControllerEntry& e : Controllers()) out += (out.empty() ? "" : ", ") + e.name;
+  return out;
+}
+
+std::string ControllerName(const ControllerSpec& spec) {
+  return std::visit([](const auto& s) { return std::string(std::decay_t<decltype(s)>::kName); }, spec);
+}
+
+bool IsValid(const ControllerSpec& spec, int num_states, std::string* why) {
+  return std::visit([&](const auto& s) { return s.IsValid(num_states, why); }, spec);
+}
+
+std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Model& model) {
+  return std::visit([&](const auto& s) { return MakeController(s, model); }, spec);
+}
+
+}  // namespace sdre

@@ -1,0 +1,107 @@
+#include <sdre/control/sdre.hpp>
+
+#include <stdexcept>
+
+#include "detail/checks.hpp"
+
+namespace sdre {
+
+SdreSpec SdreSpec::Read(const SettingsTable& t, int) {
+  SdreSpec s;
+  if (t.Has("residual_tolerance")) s.care.residual_tolerance = t.Number("residual_tolerance");
+  if (t.Has("care_method")) {
+    const std::string m = t.String("care_method");
+    const auto method = EnumFromName<CareMethod>(m);
+    // Newton-Kleinman needs a start: in a controller that is the previous point's P.
+    if (!method || *method == CareMethod::kNewton)
+      t.Fail("care_method", "unknown CARE method \"" + m +
+                                "\"; known: \"auto\", \"schur\", \"closed_form\", \"pencil\" (Newton-Kleinman is "
+                                "warm_start = true)");
+    s.care.method = *method;
+  }
+  if (t.Has("warm_start"))
+    s.warm_start = t.Bool("warm_start") ? CareWarmStart::kPreviousSolution : CareWarmStart::kNone;
+  std::string why;
+  if (!s.IsValid(0, &why)) t.FailOptions(Keys(), why);
+  return s;
+}
+
+bool SdreSpec::IsValid(int, std::string* why) const { return care.IsValid(why); }
+
+namespace {
+
+class SdreController final : public Controller {
+ public:
+  explicit SdreController(const SdreSpec& spec) : spec_(spec), want_P_(spec.warm_start == CareWarmStart::kPreviousSolution) {}
+
+  void Compute(double, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& s, GainOutput& out) override {
+    ++requests_;
+    out.has_P = false;
+    if (!s.AllFinite()) {
+      Fail(out, ModelFault::kNonFinite, "the SDC matrices are not finite", x);
+      return;
+    }
+    CareResult care;
+    try {
+      care = spec_.warm_start == CareWarmStart::kPreviousSolution && have_P_
+                 ? SolveCareNewton(s.A, s.B, s.Q, s.R, committed_P_, spec_.care)
+                 : SolveCare(s.A, s.B, s.Q, s.R, spec_.care);
+    } catch (const std::invalid_argument& e) {  // Q(x) not symmetric, R(x) not positive definite, ...
+      Fail(out, ModelFault::kInvalid, e.what(), x);
+      return;
+    }
+    ++solves_;
+    if (!care.ok()) {
+      Fail(out, care.status, care.message, x);
+      return;
+    }
+    out.K = care.K;
+    if (want_P_) {
+      out.P = care.P;
+      out.has_P = true;
+    }
+    out.status = GainStatus::kOk;
+  }
+
+  void Commit(const GainOutput& out) override {
+    if (spec_.warm_start == CareWarmStart::kPreviousSolution && out.ok() && out.has_P) {
+      committed_P_ = out.P;
+      have_P_ = true;
+    }
+  }
+
+  bool EnableP() override {
+    want_P_ = true;
+    return true;
+  }
+
+  ControllerReport Report() const override {
+    ControllerReport r;
+    r.values.push_back({"care_solves", static_cast<double>(solves_), true, true});
+    return r;
+  }
+
+ private:
+  static void Fail(GainOutput& out, Cause cause, const std::string& why, const Eigen::Ref<const Eigen::VectorXd>& x) {
+    out.status = GainStatus::kFailed;
+    out.cause = cause;
+    out.message = why + " at x = " + detail::ShowVector(x);
+  }
+
+  SdreSpec spec_;
+  bool want_P_ = false;
+  Eigen::MatrixXd committed_P_;  // the warm start: P at the last committed point
+  bool have_P_ = false;
+  long requests_ = 0, solves_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Controller> MakeController(const SdreSpec& spec, const Model& model) {
+  model.Validate();
+  std::string why;
+  if (!spec.IsValid(model.num_states, &why)) throw std::invalid_argument("sdre controller: " + why);
+  return std::make_unique<SdreController>(spec);
+}
+
+}  // namespace sdre

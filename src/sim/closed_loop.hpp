@@ -1,0 +1,45 @@
+#pragma once
+// The integration part of Simulate(): closing the loop in the continuous, sampled or triggered
+// mode, and the raw output that post-processing and classification turn into a Run.
+
+#include <sdre/control/controller.hpp>
+#include <sdre/model/model.hpp>
+#include <sdre/sim/simulate.hpp>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace sdre::detail {
+
+/// What the loop produced: the output rows and how the integration ended.
+struct LoopOutput {
+  std::vector<double> t;
+  VectorSeries x, u;
+  MatrixSeries K;
+  std::vector<double> running;  ///< x'Q(x)x + u'R(x)u at each row, with the u of the row
+  double cost = std::numeric_limits<double>::quiet_NaN();  ///< the stage-wise quadrature at the last row
+
+  IntegrationStatus status = IntegrationStatus::kNotRun;
+  std::string message;  ///< the integrator's, when status is a failure
+
+  bool controller_failed = false;  ///< the first point without a gain
+  double fail_t = 0.0;
+  Eigen::VectorXd fail_x;
+  Cause fail_cause;
+  std::string fail_message;
+
+  long evaluations = 0, accepted = 0, rejected = 0;
+  long gain_updates = 0;
+  double last_update_t = std::numeric_limits<double>::quiet_NaN();
+  double min_update_gap = std::numeric_limits<double>::quiet_NaN();
+  long trigger_fired[4] = {0, 0, 0, 0};
+  long deferred_updates = 0;
+  std::vector<std::string> warnings;
+};
+
+/// Integrates the closed loop of `model` under `controller` as options.control says. The
+/// controller is fresh (nothing committed yet); options are valid for the model.
+LoopOutput RunClosedLoop(const Model& model, Controller& controller, const SimOptions& options);
+
+}  // namespace sdre::detail
