@@ -12,7 +12,7 @@ namespace {
 
 void RunSdre(benchmark::State& state, const sdre::Scenario& sc) {
   sdre::SimOptions sim = sc.sim;
-  sim.true_cost = false;
+  sim.tolerance_check = false;
   for (auto _ : state) {
     sdre::Run run = sdre::Simulate(sc.model, sdre::SdreSpec{}, sim);
     benchmark::DoNotOptimize(run.cost_trapz);

@@ -23,7 +23,7 @@ BENCHMARK(BM_CarePaper2x2);
 
 void RunRow(benchmark::State& state, const sdre::ControllerSpec& spec) {
   sdre::Scenario sc = sdre::PaperScenario(1);
-  sc.sim.true_cost = false;
+  sc.sim.tolerance_check = false;
   for (auto _ : state) {
     sdre::Run run = sdre::Simulate(sc.model, spec, sc.sim);
     benchmark::DoNotOptimize(run.cost_trapz);

@@ -1,8 +1,10 @@
 find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
 include(GoogleTest)
 file(GLOB_RECURSE SDRE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(sdre_tests ${SDRE_TEST_SOURCES})
-target_link_libraries(sdre_tests PRIVATE sdre GTest::gtest GTest::gmock GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(sdre_tests PRIVATE sdre GTest::gtest GTest::gmock GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt
+  Threads::Threads)
 # src/ for white-box tests of private pieces (the ordered QZ under the pencil solver).
 target_include_directories(sdre_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(sdre_tests PRIVATE

@@ -69,6 +69,8 @@ Command RegisterCare(CLI::App& app) {
   sub->add_option("--method", a->method, EnumNameList<CareMethod>(" | "))->capture_default_str();
   sub->add_option("--repeat", a->repeat, "Report the median time of N solves")->capture_default_str()->check(CLI::Range(1, 100000000));
   return [a]() {
+    CareOptions options;
+    options.method = ParseMethod(a->method);  // flags first: a bad flag is named before the file is read
     std::ifstream in(a->file);
     if (!in) throw std::invalid_argument(a->file + ": cannot be read");
     nlohmann::json j;
@@ -83,8 +85,6 @@ Command RegisterCare(CLI::App& app) {
         throw std::invalid_argument(a->file + ": unknown key \"" + item.key() + "\" (expected A, B, Q, R)");
     const Eigen::MatrixXd A = ReadMatrix(j, a->file, "A"), B = ReadMatrix(j, a->file, "B"),
                           Q = ReadMatrix(j, a->file, "Q"), R = ReadMatrix(j, a->file, "R");
-    CareOptions options;
-    options.method = ParseMethod(a->method);
     // Newton-Kleinman needs a warm start; from the command line it starts from the Schur solution
     // of the problem with Q doubled (stabilizing and nearby), so the time is Newton's own.
     Eigen::MatrixXd warm;

@@ -32,7 +32,10 @@ namespace {
 
 class SdreController final : public Controller {
  public:
-  explicit SdreController(const SdreSpec& spec) : spec_(spec), want_P_(spec.warm_start == CareWarmStart::kPreviousSolution) {}
+  SdreController(const Model& model, const SdreSpec& spec)
+      : spec_(spec),
+        solver_(model.num_states, model.num_inputs, spec.care),
+        want_P_(spec.warm_start == CareWarmStart::kPreviousSolution) {}
 
   void Compute(double, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& s, GainOutput& out) override {
     ++requests_;
@@ -41,15 +44,16 @@ class SdreController final : public Controller {
       Fail(out, ModelFault::kNonFinite, "the SDC matrices are not finite", x);
       return;
     }
-    CareResult care;
+    const CareResult* solved = nullptr;
     try {
-      care = spec_.warm_start == CareWarmStart::kPreviousSolution && have_P_
-                 ? SolveCareNewton(s.A, s.B, s.Q, s.R, committed_P_, spec_.care)
-                 : SolveCare(s.A, s.B, s.Q, s.R, spec_.care);
+      solved = spec_.warm_start == CareWarmStart::kPreviousSolution && have_P_
+                   ? &solver_.SolveFrom(s.A, s.B, s.Q, s.R, committed_P_)
+                   : &solver_.Solve(s.A, s.B, s.Q, s.R);
     } catch (const std::invalid_argument& e) {  // Q(x) not symmetric, R(x) not positive definite, ...
       Fail(out, ModelFault::kInvalid, e.what(), x);
       return;
     }
+    const CareResult& care = *solved;
     ++solves_;
     if (!care.ok()) {
       Fail(out, care.status, care.message, x);
@@ -89,6 +93,7 @@ class SdreController final : public Controller {
   }
 
   SdreSpec spec_;
+  CareSolver solver_;  // its storage is reused by every solve
   bool want_P_ = false;
   Eigen::MatrixXd committed_P_;  // the warm start: P at the last committed point
   bool have_P_ = false;
@@ -101,7 +106,7 @@ std::unique_ptr<Controller> MakeController(const SdreSpec& spec, const Model& mo
   model.Validate();
   std::string why;
   if (!spec.IsValid(model.num_states, &why)) throw std::invalid_argument("sdre controller: " + why);
-  return std::make_unique<SdreController>(spec);
+  return std::make_unique<SdreController>(model, spec);
 }
 
 }  // namespace sdre

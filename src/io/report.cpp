@@ -122,6 +122,7 @@ std::string SummaryJson(const ReportHeader& h, const std::vector<Run>& runs) {
     e["cost_trapz"] = NumberOrNull(r.cost_trapz);
     e["cost"] = NumberOrNull(r.cost);
     e["cost_status"] = NameOf(r.cost_status);
+    e["cost_check"] = NumberOrNull(r.cost_check);
     e["time_s"] = r.time_s;
     e["output_points"] = r.stats.output_points;
     e["rhs_evaluations"] = r.stats.rhs_evaluations;

@@ -282,7 +282,7 @@ const std::vector<std::string> kSimulationKeys = {"x0",       "t0",           "t
                                                   "initial_step", "step",     "regulation_tolerance",
                                                   "divergence_ratio", "max_rhs_evaluations", "true_cost",
                                                   "control",  "control_period", "hold", "triggers",
-                                                  "min_update_gap"};
+                                                  "min_update_gap", "tolerance_check"};
 
 // A table of the file as the SettingsTable a controller's reader asks (registry.hpp): values come
 // with their location, and errors are ScenarioErrors that point at them.
@@ -454,6 +454,7 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
   if (const toml::node* v = sim.Get("max_rhs_evaluations"))
     o.max_rhs_evaluations = static_cast<long>(r.Integer(*v, sim.Path("max_rhs_evaluations"), 1, LONG_MAX));
   if (const toml::node* v = sim.Get("true_cost")) o.true_cost = r.Bool(*v, sim.Path("true_cost"));
+  if (const toml::node* v = sim.Get("tolerance_check")) o.tolerance_check = r.Bool(*v, sim.Path("tolerance_check"));
   ReadControl(r, sim, o.control);
 
   std::string why;

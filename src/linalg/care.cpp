@@ -366,6 +366,20 @@ Eigen::LLT<MatrixXd> CheckedCholesky(const char* who, const MatrixXd& A, const M
   return r_chol;
 }
 
+// A result from the lean 2 x 1 path (storage of r reused when its sizes fit).
+void FillLean(CareResult& r, const detail::Lean2x1& lean) {
+  r.status = CareStatus::kSolved;
+  r.P = lean.P;
+  r.K = lean.K;
+  r.residual = lean.residual;
+  r.closed_loop_abscissa = lean.abscissa;
+  r.rcond = 1.0;  // no subspace basis was inverted
+  r.refinement_steps = lean.steps;
+  r.method = CareMethod::kClosedForm;
+  r.message.clear();
+  r.warning.clear();
+}
+
 // Below this reciprocal condition number of R, G = B R^-1 B' is not accurate to rounding (its
 // relative error grows as u / rcond(R)), so residuals, K and the refinement are evaluated with
 // detail::EvaluateResidual instead, and the closed forms and Newton-Kleinman (which use G) are
@@ -397,7 +411,15 @@ CareResult Dispatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   if (options.method == CareMethod::kAuto || options.method == CareMethod::kClosedForm) {
     std::optional<CareResult> fast;
     if (!accurate && A.rows() == 1) fast = detail::SolveCareScalar(A(0, 0), G()(0, 0), Q(0, 0), B, r_chol, options);
-    else if (A.rows() == 2 && B.cols() == 1) fast = detail::SolveCare2x1(A, B, Q, R(0, 0), options);
+    else if (A.rows() == 2 && B.cols() == 1) {
+      detail::Lean2x1 lean;
+      if (detail::SolveCare2x1Lean(A, B.col(0), Q, R(0, 0), options, lean)) {
+        CareResult r;
+        FillLean(r, lean);
+        return r;
+      }
+      fast = detail::SolveCare2x1(A, B, Q, R(0, 0), options);
+    }
     if (fast) return *std::move(fast);
   }
   CareResult schur = SolveLadder(&SolveSchurScaled, A, B, Q, R, G(), r_chol, options, accurate);
@@ -433,8 +455,57 @@ void SetWarning(CareResult& r, const MatrixXd& A, const MatrixXd& B, const CareO
 
 }  // namespace
 
+namespace {
+
+// The inputs the lean 2 x 1 path takes without the general checks: the right sizes, finite, Q
+// symmetric as CheckSymmetric() requires, r > 0. Anything else goes the general way, which
+// throws the right message.
+bool LeanInputs(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R) {
+  if (A.rows() != 2 || A.cols() != 2 || B.rows() != 2 || B.cols() != 1 || Q.rows() != 2 || Q.cols() != 2 ||
+      R.rows() != 1 || R.cols() != 1)
+    return false;
+  const double* a = A.data();
+  const double* q = Q.data();
+  if (!(std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]) && std::isfinite(a[3]) &&
+        std::isfinite(B(0, 0)) && std::isfinite(B(1, 0)) && std::isfinite(q[0]) && std::isfinite(q[1]) &&
+        std::isfinite(q[2]) && std::isfinite(q[3]) && std::isfinite(R(0, 0))))
+    return false;
+  const double qmax = std::max({1.0, std::abs(q[0]), std::abs(q[1]), std::abs(q[2]), std::abs(q[3])});
+  return std::abs(q[1] - q[2]) <= 1e-12 * qmax && R(0, 0) > 0.0;
+}
+
+// SetWarning() for a lean result, from the numbers the path computed.
+void SetLeanWarning(CareResult& r, const detail::Lean2x1& lean, const CareOptions& options) {
+  if (lean.abscissa * lean.abscissa > options.warn_margin * options.warn_margin * lean.closed_loop_norm *
+                                          lean.closed_loop_norm)
+    return;
+  std::ostringstream os;
+  os << "care: small stability margin relative to the closed loop's size (max Re eig(A - BK) = " << lean.abscissa
+     << " > -" << options.warn_margin << " ||A - BK||_F = " << -options.warn_margin * lean.closed_loop_norm
+     << "): P is ill-conditioned, and near a boundary case the stabilizing solution may exist only by rounding";
+  r.warning = os.str();
+}
+
+bool LeanMethod(const CareOptions& options) {
+  return options.method == CareMethod::kAuto || options.method == CareMethod::kClosedForm;
+}
+
+}  // namespace
+
 CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                      const CareOptions& options) {
+  // The paper's size first: no Cholesky object, no dispatch, when the lean path succeeds.
+  if (LeanMethod(options) && LeanInputs(A, B, Q, R)) {
+    std::string why;
+    if (!options.IsValid(&why)) throw std::invalid_argument("SolveCare: " + why);
+    detail::Lean2x1 lean;
+    if (detail::SolveCare2x1Lean(A, B.col(0), Q, R(0, 0), options, lean)) {
+      CareResult r;
+      FillLean(r, lean);
+      SetLeanWarning(r, lean, options);
+      return r;
+    }
+  }
   const Eigen::LLT<MatrixXd> r_chol = CheckedCholesky("SolveCare", A, B, Q, R, options);
   CareResult r = Dispatch(A, B, Q, R, nullptr, r_chol, options);
   SetWarning(r, A, B, options);
@@ -458,6 +529,38 @@ CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
   CareResult r = Dispatch(A, B, Q, R, &G, r_chol, fallback);
   SetWarning(r, A, B, options);
   return r;
+}
+
+CareSolver::CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& options)
+    : n_(n), m_(m), options_(options) {
+  if (n < 1 || m < 1)
+    throw std::invalid_argument("CareSolver: n and m must be >= 1, got n = " + std::to_string(n) +
+                                ", m = " + std::to_string(m));
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("CareSolver: " + why);
+  result_.P = MatrixXd::Zero(n, n);
+  result_.K = MatrixXd::Zero(m, n);
+}
+
+const CareResult& CareSolver::Solve(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R) {
+  if (n_ == 2 && m_ == 1 && LeanMethod(options_) && LeanInputs(A, B, Q, R)) {
+    detail::Lean2x1 lean;
+    const Eigen::Matrix2d A2 = A, Q2 = Q;
+    if (detail::SolveCare2x1Lean(A2, Eigen::Vector2d(B(0, 0), B(1, 0)), Q2, R(0, 0), options_, lean)) {
+      FillLean(result_, lean);
+      SetLeanWarning(result_, lean, options_);
+      return result_;
+    }
+  }
+  result_ = SolveCare(A, B, Q, R, options_);
+  return result_;
+}
+
+const CareResult& CareSolver::SolveFrom(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                                        const MatrixXd& P0) {
+  if (n_ == 2 && m_ == 1 && LeanMethod(options_)) return Solve(A, B, Q, R);
+  result_ = SolveCareNewton(A, B, Q, R, P0, options_);
+  return result_;
 }
 
 }  // namespace sdre

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 
 namespace sdre::detail {
 namespace {
@@ -197,6 +198,111 @@ std::optional<CareResult> SolveCareScalar(double a, double g, double q, const Ei
     return std::nullopt;
   r.status = CareStatus::kSolved;
   return r;
+}
+
+bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double r, const CareOptions& options,
+                      Lean2x1& out) {
+  // Written out in scalars: this is the SDRE hot path, a chain of square roots and divisions whose
+  // latency, not its flops, sets the time.
+  if (!(r > 0.0)) return false;
+  const double a11 = A(0, 0), a12 = A(0, 1), a21 = A(1, 0), a22 = A(1, 1);
+  const double b1 = b(0), b2 = b(1);
+  const double q11 = Q(0, 0), q12 = 0.5 * (Q(0, 1) + Q(1, 0)), q22 = Q(1, 1);
+  const double ir = 1.0 / r;
+  // The even characteristic polynomial s^4 + p2 s^2 + p0 of H = [[A, -G], [-Q, -A']], G = b b'/r:
+  // p2 = -tr(H^2) / 2 = -(tr(A^2) + b'Qb / r), and, since H = [[A, 0], [-Q, -A']] minus a rank-one
+  // term, the matrix determinant lemma in adjugate form gives p0 = det H = det(A)^2 + w'Qw / r with
+  // w = adj(A) b (valid for singular A too).
+  const double detA = a11 * a22 - a12 * a21;
+  const double trA2 = a11 * a11 + 2.0 * a12 * a21 + a22 * a22;
+  const double bQb = q11 * b1 * b1 + 2.0 * q12 * b1 * b2 + q22 * b2 * b2;
+  const double w1 = a22 * b1 - a12 * b2, w2 = a11 * b2 - a21 * b1;
+  const double wQw = q11 * w1 * w1 + 2.0 * q12 * w1 * w2 + q22 * w2 * w2;
+  const double p2 = -(trA2 + bQb * ir);
+  const double p0 = detA * detA + wQw * ir;
+  // ||H||_1 as the scale of the margins, which are SolveCare2x1's: no eigenvalue near the
+  // imaginary axis.
+  const double g11 = b1 * b1 * ir, g12 = b1 * b2 * ir, g22 = b2 * b2 * ir;
+  double h = std::abs(a11) + std::abs(a21) + std::abs(q11) + std::abs(q12);
+  h = std::max(h, std::abs(a12) + std::abs(a22) + std::abs(q12) + std::abs(q22));
+  h = std::max(h, std::abs(g11) + std::abs(g12) + std::abs(a11) + std::abs(a12));
+  h = std::max(h, std::abs(g12) + std::abs(g22) + std::abs(a21) + std::abs(a22));
+  h = std::max(h, 1e-300);
+  if (!(p0 > 1e-12 * (h * h) * (h * h))) return false;
+  const double c0 = std::sqrt(p0);
+  const double c1sq = 2.0 * c0 - p2;
+  if (!(c1sq > 0.0)) return false;
+  const double c1 = std::sqrt(c1sq);
+  // Ackermann: K0 = e2' [b, Ab]^-1 phi(A), phi(s) = s^2 + c1 s + c0. Refused when b and Ab are
+  // nearly parallel (sin of their angle below 1e-6): the gain is then ill-determined.
+  const double ab1 = a11 * b1 + a12 * b2, ab2 = a21 * b1 + a22 * b2;
+  const double det_c = b1 * ab2 - b2 * ab1;
+  if (!(det_c * det_c > 1e-12 * (b1 * b1 + b2 * b2) * (ab1 * ab1 + ab2 * ab2))) return false;
+  // phi(A) = A^2 + c1 A + c0 I.
+  const double f11 = a11 * a11 + a12 * a21 + c1 * a11 + c0, f12 = a11 * a12 + a12 * a22 + c1 * a12;
+  const double f21 = a21 * a11 + a22 * a21 + c1 * a21, f22 = a21 * a12 + a22 * a22 + c1 * a22 + c0;
+  const double idc = 1.0 / det_c;
+  double k1 = (-b2 * f11 + b1 * f21) * idc, k2 = (-b2 * f12 + b1 * f22) * idc;
+  const double q_norm = std::sqrt(q11 * q11 + 2.0 * q12 * q12 + q22 * q22);
+  // Kleinman steps from K0: P evaluates K (A - bK stabilizing: its Lyapunov equation, in closed
+  // form), then K = b'P / r. K0 is exact up to rounding, so one step is usually the last.
+  double p11 = 0.0, p12 = 0.0, p22 = 0.0;
+  double res = std::numeric_limits<double>::infinity();
+  int steps = 0;
+  for (; steps < 3; ++steps) {
+    // Ac = A - b K and C = Q + r K'K.
+    const double c11 = a11 - b1 * k1, c12 = a12 - b1 * k2, c21 = a21 - b2 * k1, c22 = a22 - b2 * k2;
+    const double t = c11 + c22, d = c11 * c22 - c12 * c21;
+    if (!(t < 0.0 && d > 0.0)) break;
+    const double s11 = q11 + r * k1 * k1, s12 = q12 + r * k1 * k2, s22 = q22 + r * k2 * k2;
+    // Ac'X + X Ac + S = 0: X = -(d S + adj(Ac)' S adj(Ac)) / (2 t d), adj(Ac) = [[c22, -c12], [-c21, c11]].
+    // adj' S adj, symmetric: with u = adj columns.
+    const double m11 = c22 * (c22 * s11 - c21 * s12) - c21 * (c22 * s12 - c21 * s22);
+    const double m12 = -c12 * (c22 * s11 - c21 * s12) + c11 * (c22 * s12 - c21 * s22);
+    const double m22 = -c12 * (-c12 * s11 + c11 * s12) + c11 * (-c12 * s12 + c11 * s22);
+    const double scale = -1.0 / (2.0 * t * d);
+    const double x11 = (d * s11 + m11) * scale, x12 = (d * s12 + m12) * scale, x22 = (d * s22 + m22) * scale;
+    // The relative residual of X, as Residual2: ||A'X + XA - X G X + Q||_F / (2 ||A'X||_F +
+    // ||XGX||_F + ||Q||_F), with X G X = (Xb)(Xb)' / r of Frobenius norm ||Xb||^2 / r.
+    const double at11 = a11 * x11 + a21 * x12, at12 = a11 * x12 + a21 * x22;  // A'X
+    const double at21 = a12 * x11 + a22 * x12, at22 = a12 * x12 + a22 * x22;
+    const double v1 = x11 * b1 + x12 * b2, v2 = x12 * b1 + x22 * b2;        // X b
+    const double r11 = 2.0 * at11 - v1 * v1 * ir + q11;
+    const double r12 = at12 + at21 - v1 * v2 * ir + q12;
+    const double r22 = 2.0 * at22 - v2 * v2 * ir + q22;
+    const double num = std::sqrt(r11 * r11 + 2.0 * r12 * r12 + r22 * r22);
+    const double den = 2.0 * std::sqrt(at11 * at11 + at12 * at12 + at21 * at21 + at22 * at22) +
+                       (v1 * v1 + v2 * v2) * ir + q_norm;
+    const double rn = den > 0.0 ? num / den : num;
+    if (!(rn < res)) break;
+    p11 = x11;
+    p12 = x12;
+    p22 = x22;
+    res = rn;
+    k1 = v1 * ir;
+    k2 = v2 * ir;
+    if (res <= options.refine_above) {
+      ++steps;
+      break;
+    }
+  }
+  // The lean path must reach the refinement target itself: a problem where it cannot (close to the
+  // imaginary axis, CAREX 2.5) is left to the subspace closed form and its refinement.
+  if (!(res <= options.refine_above) || !(res <= options.fast_path_residual)) return false;
+  const double l11 = a11 - b1 * k1, l12 = a12 - b1 * k2, l21 = a21 - b2 * k1, l22 = a22 - b2 * k2;
+  const double tr = l11 + l22, det = l11 * l22 - l12 * l21;
+  if (!(tr < 0.0 && det > 0.0) || !std::isfinite(p11 + p12 + p22 + k1 + k2)) return false;
+  const double disc = 0.25 * tr * tr - det;
+  const double abscissa = disc >= 0.0 ? 0.5 * tr + std::sqrt(disc) : 0.5 * tr;  // < 0 here
+  const double norm2 = l11 * l11 + l12 * l12 + l21 * l21 + l22 * l22;
+  if (!(abscissa * abscissa > options.stability_margin * options.stability_margin * norm2)) return false;
+  out.P << p11, p12, p12, p22;
+  out.K << k1, k2;
+  out.residual = res;
+  out.abscissa = abscissa;
+  out.closed_loop_norm = std::sqrt(norm2);
+  out.steps = steps;
+  return true;
 }
 
 std::optional<CareResult> SolveCare2x1(const Eigen::MatrixXd& Ad, const Eigen::MatrixXd& Bd,

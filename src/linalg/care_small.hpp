@@ -21,6 +21,29 @@ std::optional<CareResult> SolveCareScalar(double a, double g, double q, const Ei
 std::optional<CareResult> SolveCare2x1(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                        const Eigen::MatrixXd& Q, double r, const CareOptions& options);
 
+/// What SolveCare2x1Lean() gives: the stabilizing P and K = b'P / r, with the checks' numbers.
+struct Lean2x1 {
+  Eigen::Matrix2d P;
+  Eigen::RowVector2d K;
+  double residual = 0.0;          ///< relative residual of P (as CareResult::residual)
+  double abscissa = 0.0;          ///< max Re eig(A - bK)
+  double closed_loop_norm = 0.0;  ///< ||A - bK||_F
+  int steps = 0;                  ///< Kleinman steps taken
+};
+
+/// n = 2, m = 1 without allocation. The optimal closed-loop polynomial s^2 + c1 s + c0 is the
+/// stable spectral factor of the Hamiltonian's s^4 + p2 s^2 + p0 (c0 = sqrt(p0),
+/// c1 = sqrt(2 c0 - p2)); Ackermann's formula gives the gain K0 that places it,
+/// K0 = [-b2, b1] (A^2 + c1 A + c0 I) / det[b, Ab]; Kleinman steps (P from the closed-loop
+/// Lyapunov equation in closed form, K = b'P / r) then make P the stabilizing solution, each one
+/// squaring K's error, until the relative residual of P passes options.refine_above (at most
+/// three steps). False when a precondition fails (eigenvalues near the imaginary axis, (A, b)
+/// nearly uncontrollable: sin of the angle between b and Ab below 1e-6) or the result misses
+/// options.fast_path_residual or the stability margin: the caller then uses SolveCare2x1 or the
+/// Schur method.
+bool SolveCare2x1Lean(const Eigen::Matrix2d& A, const Eigen::Vector2d& b, const Eigen::Matrix2d& Q, double r,
+                      const CareOptions& options, Lean2x1& out);
+
 /// Newton-Kleinman from P0; empty unless A - G P0 is Hurwitz and the residual reaches
 /// options.fast_path_residual within options.max_newton_iterations.
 std::optional<CareResult> NewtonKleinman(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,

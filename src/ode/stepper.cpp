@@ -75,13 +75,18 @@ namespace detail {
 
 double LocateCrossing(const std::function<double(double)>& g, double a, double ga, double b, double gb, double tol) {
   // Illinois: regula falsi that halves the retained end's value when the same end is kept twice,
-  // which restores superlinear convergence (Dowell & Jarratt 1971).
+  // which restores superlinear convergence at a simple root (Dowell & Jarratt 1971). A bisection
+  // step whenever three steps have not halved the bracket bounds the work at a flat or multiple
+  // root to a few times bisection's.
   int side = 0;
-  for (int it = 0; it < 200 && b - a > tol; ++it) {
+  double width_before = b - a;
+  for (int it = 1; it <= 400 && b - a > tol; ++it) {
     double c = b - gb * (b - a) / (gb - ga);
+    const bool bisect = it % 3 == 0 && b - a > 0.5 * width_before;
+    if (it % 3 == 0) width_before = b - a;
     // Keep c strictly inside so that the bracket shrinks even when the secant stalls at an end.
     const double guard = 0.25 * tol;
-    if (!(c > a + guard && c < b - guard)) c = 0.5 * (a + b);
+    if (bisect || !(c > a + guard && c < b - guard)) c = 0.5 * (a + b);
     const double gc = g(c);
     if ((gc >= 0.0) == (gb >= 0.0)) {  // c on b's side of the crossing
       b = c;

@@ -158,7 +158,10 @@ class Loop {
     if (!Started(sys, o_.t0)) return;
     while (stepper_->t() < o_.t_final) {
       double t_stop = o_.t_final;
-      if (tr.periodic) t_stop = std::min(t_stop, t_j_ + *tr.periodic);
+      // A periodic update within 1e-9 h of t_final (update times add up rounding) would be a
+      // sliver: the run ends instead.
+      if (tr.periodic && t_j_ + *tr.periodic < o_.t_final - 1e-9 * *tr.periodic)
+        t_stop = std::min(t_stop, t_j_ + *tr.periodic);
       if (!armed) t_stop = std::min(t_stop, t_j_ + gap);
       if (!Stepped(sys, t_stop)) return;
 

@@ -216,6 +216,47 @@ void Costs(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
   }
 }
 
+// The options of the tolerance check: the integrator 100 times more accurate (ode45's error per
+// step scales with the tolerances, RK4's global error with step^4).
+SimOptions Tighter(const SimOptions& o) {
+  SimOptions t = o;
+  t.tolerance_check = false;
+  t.true_cost = true;
+  if (o.integrator == IntegratorKind::kOde45) {
+    t.ode45.rel_tol = o.ode45.rel_tol / 100.0;
+    t.ode45.abs_tol = o.ode45.abs_tol / 100.0;
+  } else {
+    t.fixed_step = o.fixed_step / 4.0;
+  }
+  return t;
+}
+
+std::string Tightened(const SimOptions& o) {
+  return o.integrator == IntegratorKind::kOde45 ? "rel_tol and abs_tol 100 times smaller" : "a step 4 times smaller";
+}
+
+// Compares the run with the tolerance check's run and warns about what the tolerances decide.
+void CheckTolerances(Run& run, const Run& check, const SimOptions& o) {
+  run.cost_check = check.cost;
+  const bool ended = run.status == RunStatus::kRegulated || run.status == RunStatus::kNotRegulated;
+  const bool check_ended = check.status == RunStatus::kRegulated || check.status == RunStatus::kNotRegulated;
+  std::ostringstream os;
+  os.precision(6);
+  if (ended && check_ended && std::isfinite(run.cost) && std::isfinite(check.cost) &&
+      std::abs(run.cost - check.cost) > 0.01 * std::abs(check.cost)) {
+    os << "the cost depends on the integrator's accuracy: " << run.cost << " here, " << check.cost << " with "
+       << Tightened(o) << " (" << 100.0 * std::abs(run.cost - check.cost) / std::abs(check.cost)
+       << " % apart): the trajectory is not accurate enough for its cost (a chaotic or stiff system?); tighten "
+       << (o.integrator == IntegratorKind::kOde45 ? "rel_tol and abs_tol" : "the step") << " until it settles";
+    run.warnings.push_back(os.str());
+  } else if (ended != check_ended || (ended && run.status != check.status)) {
+    os << "the outcome depends on the integrator's accuracy: " << NameOf(run.status) << " here, "
+       << NameOf(check.status) << (check.cause.none() ? "" : " (" + check.cause.Name() + ")") << " with "
+       << Tightened(o) << "; tighten " << (o.integrator == IntegratorKind::kOde45 ? "rel_tol and abs_tol" : "the step");
+    run.warnings.push_back(os.str());
+  }
+}
+
 }  // namespace
 
 Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& options) {
@@ -259,6 +300,8 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   run.warnings.insert(run.warnings.end(), report.warnings.begin(), report.warnings.end());
   run.warnings.insert(run.warnings.end(), lo.warnings.begin(), lo.warnings.end());
   run.time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  run.cost_check = kNaN;
+  if (options.tolerance_check) CheckTolerances(run, Simulate(model, spec, Tighter(options)), options);
   return run;
 }
 
@@ -266,7 +309,9 @@ Run SimulateTimed(const Model& model, const ControllerSpec& spec, const SimOptio
   if (repeats < 1) throw std::invalid_argument("SimulateTimed: repeats must be >= 1, got " + std::to_string(repeats));
   Run first = Simulate(model, spec, options);
   std::vector<double> times{first.time_s};
-  for (int r = 1; r < repeats; ++r) times.push_back(Simulate(model, spec, options).time_s);
+  SimOptions quick = options;
+  quick.tolerance_check = false;  // the repeats are for the time only, which leaves the check out anyway
+  for (int r = 1; r < repeats; ++r) times.push_back(Simulate(model, spec, quick).time_s);
   std::sort(times.begin(), times.end());
   const std::size_t mid = times.size() / 2;
   first.time_s = times.size() % 2 ? times[mid] : 0.5 * (times[mid - 1] + times[mid]);

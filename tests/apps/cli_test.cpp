@@ -239,3 +239,91 @@ TEST(CliCare, BadInputExitsWith2AndAMessage) {
 }
 
 }  // namespace
+
+namespace sdre {
+namespace {
+
+// `sdre run --control sampled` writes the same files as a continuous run, with the updates in
+// summary.json and the held gains as steps (two rows at each sample instant) in the CSV.
+TEST(CliControl, SampledRunWritesTheUsualFilesWithTheUpdates) {
+  const fs::path dir = FreshDir("sampled");
+  const Outcome r = RunCli(std::string("run ") + SDRE_SCENARIO_DIR +
+                           "/paper.toml --control sampled --control-period 0.01 --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"summary.json", "sdre.csv", "irl_sdre.csv", "uncontrolled.csv"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& sdre = j["results"][0];
+  EXPECT_EQ(sdre["control"], "sampled");
+  EXPECT_EQ(sdre["control_options"]["control_period"], 0.01);
+  EXPECT_EQ(sdre["control_options"]["hold"], "input");
+  EXPECT_EQ(sdre["gain_updates"], 1000);
+  EXPECT_NEAR(sdre["min_update_gap"].get<double>(), 0.01, 1e-12);
+  EXPECT_NEAR(sdre["last_update_t"].get<double>(), 9.99, 1e-9);
+  std::ifstream csv(dir / "sdre.csv");
+  std::string line, previous_t;
+  std::getline(csv, line);
+  int repeated = 0;
+  while (std::getline(csv, line)) {
+    const std::string t = line.substr(0, line.find(','));
+    if (t == previous_t) ++repeated;
+    previous_t = t;
+  }
+  EXPECT_EQ(repeated, 999);  // every sample instant after t0
+  fs::remove_all(dir);
+}
+
+TEST(CliControl, TriggeredRunReportsTheUpdatesAndTheGuard) {
+  const Outcome r = RunCli(std::string("run ") + SDRE_SCENARIO_DIR +
+                           "/paper.toml --controller sdre --control triggered --trigger sdc=0.1 --trigger "
+                           "lyapunov=0.5 --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  const nlohmann::json& sdre = j["results"][0];
+  EXPECT_EQ(sdre["control"], "triggered");
+  EXPECT_EQ(sdre["status"], "regulated");
+  EXPECT_EQ(sdre["control_options"]["triggers"]["sdc"], 0.1);
+  EXPECT_TRUE(sdre.contains("guard_fired"));
+  EXPECT_GT(sdre["gain_updates"].get<long>(), 1);
+  EXPECT_TRUE(sdre["last_update_t"].is_number());
+  EXPECT_TRUE(sdre["min_update_gap"].is_number());
+}
+
+TEST(CliControl, BadControlFlagsExit2NamingTheFlagAndWriteNothing) {
+  const fs::path dir = FreshDir("badcontrol");
+  const std::pair<const char*, const char*> cases[] = {
+      {"--control digital", "--control: unknown control mode 'digital'"},
+      {"--control sampled", "--control-period: control_period must be finite and > 0"},
+      {"--control sampled --control-period 0", "--control-period: must be finite and > 0, got 0"},
+      {"--control sampled --control-period -1", "--control-period: must be finite and > 0, got -1"},
+      {"--control sampled --control-period 0.01 --hold state", "--hold: unknown hold 'state'"},
+      {"--control-period 0.01", "--control-period: control_period applies to control = sampled"},
+      {"--control triggered", "--trigger: triggers: control = triggered needs at least one"},
+      {"--control triggered --trigger foo=1", "--trigger: unknown trigger 'foo'"},
+      {"--control triggered --trigger sdc", "--trigger: 'sdc' has no value"},
+      {"--control triggered --trigger sdc=abc", "--trigger: the value of sdc in 'sdc=abc' is not a finite number"},
+      {"--control triggered --trigger sdc=-1", "--trigger: triggers.sdc: delta_A must be finite and > 0, got -1"},
+      {"--control triggered --trigger lyapunov=1", "--trigger: triggers.lyapunov: sigma must be in (0, 1), got 1"},
+      {"--control triggered --trigger state=0", "--trigger: triggers.state: delta must be finite and > 0, got 0"},
+      {"--control triggered --trigger sdc=0.1 --min-update-gap -1", "--min-update-gap: min_update_gap must be"},
+      {"--control triggered --trigger lyapunov=0.5 --controller uncontrolled",
+       "--trigger lyapunov: the uncontrolled controller has no P"},
+  };
+  for (const auto& [flags, message] : cases) {
+    const Outcome r = RunCli(std::string("paper ") + flags + " --out " + dir.string());
+    EXPECT_EQ(r.code, 2) << flags << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(message)) << flags;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+    EXPECT_FALSE(fs::exists(dir)) << "bad input must write nothing: " << flags;
+  }
+}
+
+TEST(CliCare, MethodsHaveOneSpelling) {
+  const Outcome r = RunCli("care /dev/null --method closed-form");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--method: unknown CARE method 'closed-form'; known: auto, schur, closed_form"));
+}
+
+}  // namespace
+}  // namespace sdre

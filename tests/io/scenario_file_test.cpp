@@ -427,3 +427,57 @@ TEST(ScenarioFileErrors, LoadScenarioNamesTheFile) {
 
 }  // namespace
 }  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// ---- [simulation] keys of the control modes ---------------------------------------------------
+
+TEST(ScenarioControl, ModesAndTheirKeys) {
+  const Scenario sampled = ParseScenario(With("t_final = 10.0\n", "t_final = 10.0\ncontrol = \"sampled\"\n"
+                                                                  "control_period = 0.01\nhold = \"gain\"\n"),
+                                         "s.toml");
+  EXPECT_EQ(sampled.sim.control.mode, ControlMode::kSampled);
+  EXPECT_EQ(sampled.sim.control.period, 0.01);
+  EXPECT_EQ(sampled.sim.control.hold, Hold::kGain);
+  const Scenario triggered = ParseScenario(
+      With("t_final = 10.0\n", "t_final = 10.0\ncontrol = \"triggered\"\ntriggers = {sdc = 0.1, lyapunov = 0.5}\n"
+                               "min_update_gap = 0.001\n"),
+      "t.toml");
+  EXPECT_EQ(triggered.sim.control.mode, ControlMode::kTriggered);
+  EXPECT_EQ(triggered.sim.control.triggers.sdc, 0.1);
+  EXPECT_EQ(triggered.sim.control.triggers.lyapunov, 0.5);
+  EXPECT_FALSE(triggered.sim.control.triggers.state);
+  EXPECT_EQ(triggered.sim.control.min_update_gap, 0.001);
+  EXPECT_EQ(ParseScenario(kValid, "c.toml").sim.control.mode, ControlMode::kContinuous);
+}
+
+TEST(ScenarioControl, BadValuesNameTheKeyAndTheValue) {
+  auto error = [](const std::string& lines) { return ErrorOf(With("t_final = 10.0\n", "t_final = 10.0\n" + lines)); };
+  EXPECT_THAT(error("control = \"digital\"\n"),
+              HasSubstr("bad.toml:13:11: [simulation].control: unknown control mode \"digital\"; known: continuous, "
+                        "sampled, triggered"));
+  EXPECT_THAT(error("control = \"sampled\"\n"), HasSubstr("[simulation]"));
+  EXPECT_THAT(error("control = \"sampled\"\n"), HasSubstr("control_period must be finite and > 0"));
+  EXPECT_THAT(error("control = \"sampled\"\ncontrol_period = -0.1\n"),
+              HasSubstr("bad.toml:14:18: [simulation].control_period: control_period must be finite and > 0"));
+  EXPECT_THAT(error("control = \"sampled\"\ncontrol_period = 0.1\nhold = \"state\"\n"),
+              HasSubstr("[simulation].hold: unknown hold \"state\"; known: input, gain"));
+  EXPECT_THAT(error("control = \"triggered\"\n"), HasSubstr("needs at least one of sdc, state, lyapunov, periodic"));
+  EXPECT_THAT(error("control = \"triggered\"\ntriggers = {sdcc = 0.1}\n"),
+              HasSubstr("bad.toml:14:13: [simulation].triggers.sdcc: unknown trigger 'sdcc'; known: sdc, state, "
+                        "lyapunov, periodic"));
+  EXPECT_THAT(error("control = \"triggered\"\ntriggers = {lyapunov = 1.5}\n"),
+              HasSubstr("[simulation].triggers.lyapunov: sigma must be in (0, 1), got 1.5"));
+  EXPECT_THAT(error("control = \"triggered\"\ntriggers = {sdc = -1}\n"),
+              HasSubstr("[simulation].triggers.sdc: delta_A must be finite and > 0, got -1"));
+  EXPECT_THAT(error("control = \"triggered\"\ntriggers = 0.1\n"), HasSubstr("[simulation].triggers: expected a table"));
+  EXPECT_THAT(error("control = \"triggered\"\ntriggers = {sdc = 0.1}\nmin_update_gap = -1\n"),
+              HasSubstr("[simulation].min_update_gap: min_update_gap must be finite and >= 0"));
+  EXPECT_THAT(error("control_period = 0.1\n"),
+              HasSubstr("[simulation].control_period: control_period applies to control = sampled, not continuous"));
+  EXPECT_THAT(error("triggers = {sdc = 0.1}\n"), HasSubstr("[simulation].triggers: triggers apply to control = triggered"));
+}
+
+}  // namespace
+}  // namespace sdre

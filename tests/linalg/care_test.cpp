@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "linalg/care_small.hpp"
 #include "support/test_support.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -286,6 +287,93 @@ TEST(CareNewton, NonStabilizingWarmStartFallsBack) {
   ExpectStabilizingSolution(r, A, B, Q, R);
   EXPECT_THAT([&] { SolveCareNewton(A, B, Q, R, MatrixXd::Zero(3, 3)); },
               testing::ThrowsMessage<std::invalid_argument>(HasSubstr("P0 must be 2 x 2")));
+}
+
+}  // namespace
+}  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// The lean n = 2, m = 1 kernel (Ackermann's gain from the optimal closed-loop polynomial,
+// refined by Kleinman steps) against the Schur method on random problems: when it answers, its P
+// meets its own residual target (refine_above), agrees with the Schur solution as the other fast
+// paths must (CareFastPath above), and K = b'P / r gives a Hurwitz closed loop.
+TEST(CareLeanPath, AgreesWithTheSchurMethodOnRandomProblems) {
+  test::NormalMatrices draw(2024);
+  CareOptions schur;
+  schur.method = CareMethod::kSchur;
+  const CareOptions defaults;
+  int answered = 0, solvable = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Eigen::Matrix2d A = draw.Next(2, 2) * (k % 3 == 0 ? 5.0 : 1.0);
+    const Eigen::Vector2d b = draw.Next(2, 1);
+    const Eigen::Matrix2d L = draw.Next(2, 2);
+    const Eigen::Matrix2d Q = L * L.transpose() + 1e-3 * Eigen::Matrix2d::Identity();
+    const double r = 0.1 + std::abs(draw.Next(1, 1)(0, 0));
+    const CareResult ref = SolveCare(A, b, Q, Eigen::MatrixXd::Constant(1, 1, r), schur);
+    if (!ref.ok()) continue;
+    ++solvable;
+    detail::Lean2x1 lean;
+    if (!detail::SolveCare2x1Lean(A, b, Q, r, defaults, lean)) continue;
+    ++answered;
+    EXPECT_LE(lean.residual, defaults.refine_above) << k;
+    EXPECT_LT((lean.P - ref.P).norm(), 1e-10 * ref.P.norm()) << k;
+    const Eigen::RowVector2d K = b.transpose() * lean.P / r;
+    EXPECT_LE((lean.K - K).norm(), 4 * std::numeric_limits<double>::epsilon() * K.norm()) << k;
+    EXPECT_LT(lean.abscissa, 0.0);
+    // The residual it reports is the residual (CareResidual evaluates it in twice the precision),
+    // to 1 % or to the rounding of evaluating it in double: each of the four entries sums five
+    // terms of two or three roundings each relative to the scale, about 10 eps per entry and
+    // 20 eps in the Frobenius norm.
+    const double recomputed = CareResidual(A, b, Q, Eigen::MatrixXd::Constant(1, 1, r), lean.P);
+    EXPECT_NEAR(lean.residual, recomputed, std::max(1e-2 * recomputed, 20 * std::numeric_limits<double>::epsilon()));
+  }
+  EXPECT_GT(answered, 0.9 * solvable);  // a fast path that rarely answers is not one
+}
+
+// CareSolver gives SolveCare()'s results, bit for bit, for the fast path and the others.
+TEST(CareSolver, SameResultsAsSolveCare) {
+  test::NormalMatrices draw(77);
+  for (const auto [n, m] : {std::pair{2, 1}, std::pair{1, 1}, std::pair{3, 2}, std::pair{2, 2}}) {
+    CareSolver solver(n, m);
+    for (int k = 0; k < 20; ++k) {
+      const Eigen::MatrixXd A = draw.Next(n, n), B = draw.Next(n, m), L = draw.Next(n, n);
+      const Eigen::MatrixXd Q = L * L.transpose() + Eigen::MatrixXd::Identity(n, n);
+      const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(m, m);
+      const CareResult want = SolveCare(A, B, Q, R);
+      const CareResult& got = solver.Solve(A, B, Q, R);
+      EXPECT_EQ(got.status, want.status);
+      EXPECT_EQ(got.method, want.method);
+      EXPECT_EQ(got.P, want.P);
+      EXPECT_EQ(got.K, want.K);
+      EXPECT_EQ(got.residual, want.residual);
+    }
+  }
+  CareOptions bad;
+  bad.residual_tolerance = -1.0;
+  EXPECT_THROW(CareSolver(2, 1, bad), std::invalid_argument);
+  EXPECT_THROW(CareSolver(0, 1), std::invalid_argument);
+  CareSolver solver(2, 1);
+  EXPECT_THROW(solver.Solve(Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Ones(2, 1), Eigen::MatrixXd::Identity(2, 2),
+                            -Eigen::MatrixXd::Identity(1, 1)),
+               std::invalid_argument);  // R not positive definite: the message SolveCare() gives
+}
+
+// Near loss of controllability (b and Ab almost parallel) the lean path refuses and the
+// subspace closed form or the Schur method answers: the paper's state where det[B, AB] = 0.
+TEST(CareLeanPath, NearlyUncontrollablePairsGoTheGeneralWay) {
+  // On x1^2 + x1 x2 - 2 = 0 the paper's (A(x), B) loses controllability (mode -2 uncontrollable).
+  const double x1 = 1.2, x2 = (2.0 - x1 * x1) / x1;
+  Eigen::MatrixXd A(2, 2);
+  A << 1.0 - x1 * x1, 1.0, 1.0 + x1 * x2, -1.0;
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Ones(2, 1);
+  const CareResult r = SolveCare(A, B, Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(1, 1));
+  ASSERT_TRUE(r.ok()) << r.message;
+  CareOptions schur;
+  schur.method = CareMethod::kSchur;
+  const CareResult ref = SolveCare(A, B, Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(1, 1), schur);
+  EXPECT_LT(test::RelErr(r.P, ref.P), 1e-10);
 }
 
 }  // namespace

@@ -156,6 +156,31 @@ CareResult SolveCare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const E
 CareResult SolveCareNewton(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                            const Eigen::MatrixXd& R, const Eigen::MatrixXd& P0, const CareOptions& options = {});
 
+/// SolveCare() for many problems of one size, as along an SDRE trajectory: the options are
+/// checked once and the result lives in the solver, so the fast paths solve without allocating
+/// (n = 2, m = 1 with method kAuto or kClosedForm: the closed-loop polynomial's gain refined by
+/// Kleinman steps and checked by the residual). Every other case gives what SolveCare() gives (and
+/// allocates as it does). Results are those of SolveCare() on the same input.
+class CareSolver {
+ public:
+  /// @throws std::invalid_argument on n or m below 1 or invalid options.
+  CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& options = {});
+  /// Solves A'P + PA - P B R^-1 B' P + Q = 0; the result is valid until the next call.
+  /// @throws std::invalid_argument as SolveCare().
+  const CareResult& Solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                          const Eigen::MatrixXd& R);
+  /// As SolveCareNewton() from the warm start P0 (for n = 2, m = 1, where the fast path needs
+  /// no start, as Solve()).
+  const CareResult& SolveFrom(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                              const Eigen::MatrixXd& R, const Eigen::MatrixXd& P0);
+  const CareOptions& options() const { return options_; }
+
+ private:
+  Eigen::Index n_, m_;
+  CareOptions options_;
+  CareResult result_;
+};
+
 /// The relative residual of a candidate P, as reported in CareResult::residual.
 double CareResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                     const Eigen::MatrixXd& R, const Eigen::MatrixXd& P);

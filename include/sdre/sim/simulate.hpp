@@ -117,6 +117,12 @@ struct SimOptions {
   double fixed_step = 1e-3;           ///< used with kRk4 / kEuler
   ControlOptions control;             ///< how the loop is closed
   bool true_cost = true;              ///< report cost (the stage-wise quadrature); false: NaN, "skipped"
+  /// Also simulate once more with the integrator 100 times more accurate (ode45: rel_tol and
+  /// abs_tol / 100; rk4, euler: step / 4) and warn when the cost moves by more than 1 % or the
+  /// run ends otherwise: the cost of an inaccurate trajectory (a chaotic or stiff system at loose
+  /// tolerances) is then not silently reported as the answer. The check's run is not part of the
+  /// result (its data, work and time are left out); its cost is Run::cost_check.
+  bool tolerance_check = true;
   /// "regulated" when ||x(t_final)|| <= regulation_tolerance * max(1, ||x0||).
   double regulation_tolerance = 1e-2;
   /// An integration that fails with ||x|| > divergence_ratio * max(1, ||x0||) counts as "diverged"
@@ -215,6 +221,8 @@ struct Run {
   double cost_trapz = 0.0;           ///< paper style: trapz of x'Qx + u'Ru over t (+inf when diverged)
   double cost = 0.0;                 ///< the stage-wise cost of the trajectory (+inf diverged, NaN unavailable)
   CostStatus cost_status = CostStatus::kNotRun;
+  /// The cost of the tolerance check's run (SimOptions::tolerance_check); NaN when not run.
+  double cost_check = 0.0;
   double t_end = 0.0;                ///< last time reached
   Eigen::VectorXd x_end;             ///< state at t_end
   double time_s = 0.0;               ///< wall time of the simulation (set-up, integration, post-processing)
