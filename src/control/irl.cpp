@@ -1,6 +1,7 @@
 #include <sdre/control/irl.hpp>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -38,71 +39,32 @@ bool IrlOptions::IsValid(int n, std::string* why) const {
   return true;
 }
 
-namespace {
-
-// xbar(x) = [x_i x_j, i <= j], row-major over the upper triangle.
-void QuadraticBasis(const Eigen::VectorXd& x, Eigen::Ref<Eigen::RowVectorXd> out) {
-  Eigen::Index c = 0;
-  for (Eigen::Index i = 0; i < x.size(); ++i)
-    for (Eigen::Index j = i; j < x.size(); ++j) out(c++) = x(i) * x(j);
-}
-
-// x'Mx for small dynamic sizes without temporaries (this runs once per sample).
-double QuadForm(const Eigen::MatrixXd& M, const double* x, Eigen::Index n) {
-  double s = 0.0;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double col = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) col += M(i, j) * x[i];
-    s += col * x[j];
-  }
-  return s;
-}
-
-double RunningCostIntegral(const Rollout& r, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-                           double ts, IrlQuadrature quadrature) {
-  const Eigen::Index steps = r.U.cols();  // Nt - 1
-  const Eigen::Index n = r.X.rows(), m = r.U.rows();
-  auto cost = [&](Eigen::Index k, Eigen::Index ku) {
-    return QuadForm(Q, r.X.data() + k * n, n) + QuadForm(R, r.U.data() + ku * m, m);
-  };
-  double sum = 0.0;
-  switch (quadrature) {
-    case IrlQuadrature::kPaperTrapz: {
-      // trapz over r_0 .. r_{Nt-2}: the reference code leaves out [T - Ts, T]
-      double prev = cost(0, 0);
-      for (Eigen::Index k = 0; k + 1 < steps; ++k) {
-        const double next = cost(k + 1, k + 1);
-        sum += 0.5 * ts * (prev + next);
-        prev = next;
-      }
-      return sum;
-    }
-    case IrlQuadrature::kTrapz: {
-      double prev = cost(0, 0);
-      for (Eigen::Index k = 0; k < steps; ++k) {
-        const double next = cost(k + 1, std::min(k + 1, steps - 1));
-        sum += 0.5 * ts * (prev + next);
-        prev = next;
-      }
-      return sum;
-    }
-    case IrlQuadrature::kSource:
-      return r.integral.value();
-  }
-  return sum;
-}
-
-}  // namespace
-
-IrlResult SolveIrl(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-                   const Eigen::MatrixXd& K0, const DataSource& source, const IrlOptions& options,
-                   NormalRng& rng) {
-  const Eigen::Index n = B.rows(), m = B.cols();
-  if (n == 0 || m == 0)
-    throw std::invalid_argument("SolveIrl: B must be n x m with n, m >= 1, got " + std::to_string(n) + " x " +
-                                std::to_string(m));
+IrlSolver::IrlSolver(Eigen::Index n, Eigen::Index m, const IrlOptions& options)
+    : n_(n), m_(m), options_(options) {
+  if (n < 1 || m < 1)
+    throw std::invalid_argument("IrlSolver: n and m must be >= 1, got n = " + std::to_string(n) +
+                                ", m = " + std::to_string(m));
   std::string why;
   if (!options.IsValid(static_cast<int>(n), &why)) throw std::invalid_argument("SolveIrl: " + why);
+  const Eigen::Index rows = options.rollouts, unknowns = n * (n + 1) / 2, nt = options.Samples();
+  batch_.x0.resize(n, rows);
+  batch_.noise.resize(m, rows * (nt - 1));
+  batch_.x_end.resize(n, rows);
+  batch_.cost.resize(rows);
+  phi_.resize(rows, unknowns);
+  sai_.resize(rows);
+  pbar_.resize(unknowns);
+  svd_ = Eigen::JacobiSVD<Eigen::MatrixXd>(rows, unknowns, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  r_chol_ = Eigen::LLT<Eigen::MatrixXd>(m);
+  K_next_.resize(m, n);
+  result_.P.resize(n, n);
+  result_.K.resize(m, n);
+}
+
+const IrlResult& IrlSolver::Solve(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                                  const Eigen::MatrixXd& K0, const DataSource& source, NormalRng& rng) {
+  const Eigen::Index n = n_, m = m_;
+  detail::CheckSize("SolveIrl: B", B, n, m);
   detail::CheckSquare("SolveIrl: Q", Q, n);
   detail::CheckSquare("SolveIrl: R", R, m);
   detail::CheckSize("SolveIrl: K0", K0, m, n);
@@ -112,36 +74,43 @@ IrlResult SolveIrl(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eig
   detail::CheckFinite("SolveIrl: K0", K0);
   detail::CheckSymmetric("SolveIrl: Q", Q);
   detail::CheckSymmetric("SolveIrl: R", R);
-  const Eigen::LLT<Eigen::MatrixXd> r_chol(R);
-  if (r_chol.info() != Eigen::Success)
+  r_chol_.compute(R);
+  if (r_chol_.info() != Eigen::Success)
     throw std::invalid_argument("SolveIrl: R must be positive definite, got R = " + detail::Show(R));
 
+  const IrlOptions& options = options_;
   const int unknowns = static_cast<int>(n * (n + 1) / 2);
-  const int nt = options.Samples();
+  const Eigen::Index steps = options.Samples() - 1;
   const double ts = options.sample_time;
-  IrlResult result;
+  IrlResult& result = result_;
+  result.status = IrlStatus::kNotRun;
+  result.message.clear();
+  result.iterations = 0;
+  result.rank = 0;
+  result.condition_number = 0.0;
+  result.last_change = 0.0;
   result.K = K0;
-  Eigen::MatrixXd phi(options.rollouts, unknowns);
-  Eigen::VectorXd sai(options.rollouts);
-  Eigen::VectorXd x0(n);
-  Eigen::MatrixXd noise(m, nt - 1);
-  Eigen::RowVectorXd basis0(unknowns), basis1(unknowns);
+  result.P.setZero();
 
   for (int j = 0; j < options.max_iterations; ++j) {
+    // The draws in the documented order: per rollout n for x(0), then m per sample.
     for (int i = 0; i < options.rollouts; ++i) {
-      for (Eigen::Index s = 0; s < n; ++s) x0(s) = rng();
-      for (Eigen::Index k = 0; k < noise.cols(); ++k)
-        for (Eigen::Index s = 0; s < m; ++s) noise(s, k) = options.noise * rng();
-      const Rollout roll = source.Collect(result.K, x0, noise, ts, Q, R);
-      if (options.quadrature == IrlQuadrature::kSource && !roll.integral)
-        throw std::invalid_argument("SolveIrl: quadrature = source, but the data source measures no integral");
-      QuadraticBasis(roll.X.col(0), basis0);
-      QuadraticBasis(roll.X.col(roll.X.cols() - 1), basis1);
-      phi.row(i) = basis0 - basis1;
-      sai(i) = RunningCostIntegral(roll, Q, R, ts, options.quadrature);
+      for (Eigen::Index s = 0; s < n; ++s) batch_.x0(s, i) = rng();
+      double* noise = batch_.noise.data() + static_cast<Eigen::Index>(i) * steps * m;
+      for (Eigen::Index k = 0; k < steps * m; ++k) noise[k] = options.noise * rng();
+    }
+    if (!source.CollectBatch(result.K, ts, Q, R, options.quadrature, batch_))
+      throw std::invalid_argument("SolveIrl: quadrature = source, but the data source measures no integral");
+    for (int i = 0; i < options.rollouts; ++i) {
+      // xbar(x0) - xbar(x(T)), xbar = [x_a x_b, a <= b] (row-major upper triangle).
+      Eigen::Index c = 0;
+      for (Eigen::Index a = 0; a < n; ++a)
+        for (Eigen::Index b = a; b < n; ++b, ++c)
+          phi_(i, c) = batch_.x0(a, i) * batch_.x0(b, i) - batch_.x_end(a, i) * batch_.x_end(b, i);
+      sai_(i) = batch_.cost(i);
     }
     result.iterations = j + 1;
-    if (!phi.allFinite() || !sai.allFinite()) {
+    if (!phi_.allFinite() || !sai_.allFinite()) {
       result.status = IrlStatus::kNonFinite;
       std::ostringstream os;
       os << "irl: the rollouts of iteration " << j + 1 << " are not finite (the policy K = "
@@ -149,12 +118,12 @@ IrlResult SolveIrl(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eig
       result.message = os.str();
       return result;
     }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(phi, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    const Eigen::VectorXd& sv = svd.singularValues();
-    svd.setThreshold(options.rank_tolerance);
-    result.rank = static_cast<int>(svd.rank());
+    svd_.compute(phi_, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd& sv = svd_.singularValues();
+    svd_.setThreshold(options.rank_tolerance);
+    result.rank = static_cast<int>(svd_.rank());
     result.condition_number = sv(sv.size() - 1) > 0.0 ? sv(0) / sv(sv.size() - 1)
-                                                      : std::numeric_limits<double>::infinity();
+                                                       : std::numeric_limits<double>::infinity();
     if (result.rank < unknowns) {
       result.status = IrlStatus::kRankDeficient;
       std::ostringstream os;
@@ -163,26 +132,28 @@ IrlResult SolveIrl(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eig
       result.message = os.str();
       return result;
     }
-    const Eigen::VectorXd pbar = svd.solve(sai);
-    Eigen::MatrixXd P(n, n);
+    pbar_ = svd_.solve(sai_);
     Eigen::Index c = 0;
     for (Eigen::Index a = 0; a < n; ++a)
       for (Eigen::Index b = a; b < n; ++b) {
-        const double v = pbar(c++);
-        if (a == b) P(a, a) = v;
-        else P(a, b) = P(b, a) = 0.5 * v;
+        const double v = pbar_(c++);
+        if (a == b) result.P(a, a) = v;
+        else result.P(a, b) = result.P(b, a) = 0.5 * v;
       }
-    const Eigen::MatrixXd K_next = r_chol.solve(B.transpose() * P);
-    result.P = P;
-    if (!K_next.allFinite()) {
+    K_next_.noalias() = B.transpose() * result.P;
+    r_chol_.solveInPlace(K_next_);
+    if (!K_next_.allFinite()) {
       result.status = IrlStatus::kNonFinite;
       result.message = "irl: the learned P is not finite at iteration " + std::to_string(j + 1);
       return result;
     }
-    const Eigen::MatrixXd dK = K_next - result.K;
-    result.last_change = (dK.cols() == 1 || dK.rows() == 1) ? dK.norm()
-                         : Eigen::JacobiSVD<Eigen::MatrixXd>(dK).singularValues()(0);
-    result.K = K_next;
+    if (m == 1 || n == 1) {
+      result.last_change = (K_next_ - result.K).norm();
+    } else {
+      const Eigen::MatrixXd dK = K_next_ - result.K;
+      result.last_change = Eigen::JacobiSVD<Eigen::MatrixXd>(dK).singularValues()(0);
+    }
+    result.K = K_next_;
     if (result.last_change < options.tolerance) {
       result.status = IrlStatus::kConverged;
       return result;
@@ -194,6 +165,17 @@ IrlResult SolveIrl(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eig
      << result.last_change << " >= " << options.tolerance << ")";
   result.message = os.str();
   return result;
+}
+
+IrlResult SolveIrl(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                   const Eigen::MatrixXd& K0, const DataSource& source, const IrlOptions& options,
+                   NormalRng& rng) {
+  const Eigen::Index n = B.rows(), m = B.cols();
+  if (n == 0 || m == 0)
+    throw std::invalid_argument("SolveIrl: B must be n x m with n, m >= 1, got " + std::to_string(n) + " x " +
+                                std::to_string(m));
+  IrlSolver solver(n, m, options);
+  return solver.Solve(B, Q, R, K0, source, rng);
 }
 
 }  // namespace sdre

@@ -78,7 +78,8 @@ namespace {
 
 class IrlSdreController final : public Controller {
  public:
-  IrlSdreController(const Model& model, const IrlSdreSpec& spec) : spec_(spec) {
+  IrlSdreController(const Model& model, const IrlSdreSpec& spec)
+      : spec_(spec), solver_(model.num_states, model.num_inputs, spec.irl) {
     if (spec_.initial_poles.empty())
       for (int i = 1; i <= model.num_states; ++i) spec_.initial_poles.push_back(-static_cast<double>(i));
   }
@@ -98,11 +99,9 @@ class IrlSdreController final : public Controller {
     const PlaceResult k0 = Place(s.A, s.B, spec_.initial_poles);
     if (k0.status != PlaceStatus::kPlaced) return Fail(out, k0.status, k0.message, x);
     NormalRng rng(SeedAt(spec_.seed, t, x));
-    IrlResult irl;
-    if (spec_.source == IrlDataSourceKind::kEulerLocalModel)
-      irl = SolveIrl(s.B, s.Q, s.R, k0.K, EulerLocalModel(s.A, s.B), spec_.irl, rng);
-    else
-      irl = SolveIrl(s.B, s.Q, s.R, k0.K, Rk4LocalModel(s.A, s.B), spec_.irl, rng);
+    const IrlResult& irl = spec_.source == IrlDataSourceKind::kEulerLocalModel
+                               ? solver_.Solve(s.B, s.Q, s.R, k0.K, EulerLocalModel(s.A, s.B), rng)
+                               : solver_.Solve(s.B, s.Q, s.R, k0.K, Rk4LocalModel(s.A, s.B), rng);
     ++calls_;
     iterations_ += irl.iterations;
     min_rank_ = calls_ == 1 ? irl.rank : std::min(min_rank_, irl.rank);
@@ -147,6 +146,7 @@ class IrlSdreController final : public Controller {
   }
 
   IrlSdreSpec spec_;
+  IrlSolver solver_;  // its storage is reused by every request
   bool want_P_ = false;
   long calls_ = 0, iterations_ = 0, not_converged_ = 0;
   int min_rank_ = 0;

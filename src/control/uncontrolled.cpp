@@ -9,6 +9,7 @@ class UncontrolledController final : public Controller {
     out.K.setZero();
     out.status = GainStatus::kOk;
   }
+  bool ConstantGain() const override { return true; }
 };
 
 }  // namespace

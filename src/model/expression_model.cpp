@@ -123,12 +123,12 @@ class ProgramSource final : public detail::FunctionSource<Value> {
         throw std::logic_error("expression model: " + std::to_string(slots_.size()) + " expressions gave " +
                                std::to_string(count) + " results");
     }
-    void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out) override {
+    void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) override {
       for (std::size_t i = 0; i < state_.size(); ++i) state_[i] = x(static_cast<Eigen::Index>(i));
       int count = 0;
       const double* r = parser_->Eval(count);
-      for (Eigen::Index k = 0; k < base_.size(); ++k) out.data()[k] = base_.data()[k];
-      for (std::size_t k = 0; k < slots_.size(); ++k) out.data()[slots_[k]] = r[k];
+      for (Eigen::Index k = 0; k < base_.size(); ++k) out[k] = base_.data()[k];
+      for (std::size_t k = 0; k < slots_.size(); ++k) out[slots_[k]] = r[k];
     }
 
    private:

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "detail/checks.hpp"
+#include "detail/small_kernels.hpp"
 
 namespace sdre {
 namespace {
@@ -22,7 +23,9 @@ class ConstantSource final : public detail::FunctionSource<Value> {
     }
     struct Bound final : detail::BoundFunction<Value> {
       explicit Bound(const Value& v) : value(v) {}
-      void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Value> out) override { out = value; }
+      void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>&, double* out) override {
+        for (Eigen::Index k = 0; k < value.size(); ++k) out[k] = value.data()[k];
+      }
       Value value;  // a copy: a binding may outlive the model it came from
     };
     return std::make_unique<Bound>(value_);
@@ -30,57 +33,6 @@ class ConstantSource final : public detail::FunctionSource<Value> {
 
  private:
   Value value_;
-};
-
-template <typename Value>
-class IntoSource final : public detail::FunctionSource<Value> {
- public:
-  explicit IntoSource(typename ModelFunction<Value>::Into f) : f_(std::move(f)) {}
-  std::unique_ptr<detail::BoundFunction<Value>> Bind(const std::string&, Eigen::Index, Eigen::Index) const override {
-    struct Bound final : detail::BoundFunction<Value> {
-      explicit Bound(const typename ModelFunction<Value>::Into& f) : f(f) {}
-      void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out) override {
-        f(t, x, out);
-      }
-      typename ModelFunction<Value>::Into f;  // a copy, as for constants
-    };
-    return std::make_unique<Bound>(f_);
-  }
-
- private:
-  typename ModelFunction<Value>::Into f_;
-};
-
-template <typename Value>
-class ReturningSource final : public detail::FunctionSource<Value> {
- public:
-  explicit ReturningSource(typename ModelFunction<Value>::Returning f) : f_(std::move(f)) {}
-  std::unique_ptr<detail::BoundFunction<Value>> Bind(const std::string& name, Eigen::Index rows,
-                                                     Eigen::Index cols) const override {
-    struct Bound final : detail::BoundFunction<Value> {
-      Bound(const typename ModelFunction<Value>::Returning& f, std::string name, Eigen::Index rows, Eigen::Index cols)
-          : f(f), name(std::move(name)), rows(rows), cols(cols) {}
-      void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out) override {
-        arg = x;
-        const Value v = f(arg);
-        if (v.rows() != rows || v.cols() != cols) {
-          std::ostringstream os;
-          os << "model: " << name << " must be " << rows << " x " << cols << ", got " << v.rows() << " x " << v.cols()
-             << " at x = " << detail::ShowVector(arg);
-          throw std::invalid_argument(os.str());
-        }
-        out = v;
-      }
-      typename ModelFunction<Value>::Returning f;
-      std::string name;
-      Eigen::Index rows, cols;
-      Eigen::VectorXd arg;
-    };
-    return std::make_unique<Bound>(f_, name, rows, cols);
-  }
-
- private:
-  typename ModelFunction<Value>::Returning f_;
 };
 
 }  // namespace
@@ -97,14 +49,14 @@ ModelFunction<Value> ModelFunction<Value>::Constant(Value value) {
 template <typename Value>
 ModelFunction<Value> ModelFunction<Value>::FromInto(Into f) {
   ModelFunction out;
-  if (f) out.source_ = std::make_shared<IntoSource<Value>>(std::move(f));
+  if (f) out.source_ = std::make_shared<detail::IntoSource<Value, Into>>(std::move(f));
   return out;
 }
 
 template <typename Value>
 ModelFunction<Value> ModelFunction<Value>::FromReturning(Returning f) {
   ModelFunction out;
-  if (f) out.source_ = std::make_shared<ReturningSource<Value>>(std::move(f));
+  if (f) out.source_ = std::make_shared<detail::ReturningSource<Value, Returning>>(std::move(f));
   return out;
 }
 
@@ -116,6 +68,14 @@ ModelFunction<Value> ModelFunction<Value>::FromSource(std::shared_ptr<const deta
   out.constant_ = constant;
   out.value_ = std::move(constant_value);
   return out;
+}
+
+void detail::ThrowSize(const std::string& name, Eigen::Index rows, Eigen::Index cols, Eigen::Index got_rows,
+                       Eigen::Index got_cols, const Eigen::VectorXd& x) {
+  std::ostringstream os;
+  os << "model: " << name << " must be " << rows << " x " << cols << ", got " << got_rows << " x " << got_cols
+     << " at x = " << detail::ShowVector(x);
+  throw std::invalid_argument(os.str());
 }
 
 template class ModelFunction<Eigen::MatrixXd>;
@@ -161,7 +121,8 @@ Eigen::VectorXd Model::PlantRhs(const Eigen::VectorXd& x, const Eigen::VectorXd&
 std::vector<std::string> Model::StateNames() const {
   if (!state_names.empty()) return state_names;
   std::vector<std::string> out;
-  for (int i = 1; i <= num_states; ++i) out.push_back("x" + std::to_string(i));
+  // Built by appending: GCC 12 warns falsely (-Wrestrict, PR 105329) on "x" + to_string(i).
+  for (int i = 1; i <= num_states; ++i) out.push_back(std::string(1, 'x').append(std::to_string(i)));
   return out;
 }
 
@@ -169,13 +130,16 @@ std::vector<std::string> Model::InputNames() const {
   if (!input_names.empty()) return input_names;
   if (num_inputs == 1) return {"u"};
   std::vector<std::string> out;
-  for (int i = 1; i <= num_inputs; ++i) out.push_back("u" + std::to_string(i));
+  for (int i = 1; i <= num_inputs; ++i) out.push_back(std::string(1, 'u').append(std::to_string(i)));
   return out;
 }
 
 ModelEvaluator::ModelEvaluator(const Model& model) : n_(model.num_states), m_(model.num_inputs) {
   model.Validate();
   const Eigen::Index n = n_, m = m_;
+  const detail::SmallKernels kernels = detail::KernelsFor(n, m);
+  linear_rhs_ = kernels.linear_rhs;
+  add_input_ = kernels.add_input;
   A_ = model.A.Bind("A(x)", n, n);
   B_ = model.B.Bind("B(x)", n, m);
   Q_ = model.Q.Bind("Q(x)", n, n);
@@ -191,10 +155,10 @@ ModelEvaluator::ModelEvaluator(const Model& model) : n_(model.num_states), m_(mo
   sdc_.Q = Eigen::MatrixXd::Zero(n, n);
   sdc_.R = Eigen::MatrixXd::Zero(m, m);
   const Eigen::VectorXd origin = Eigen::VectorXd::Zero(n);
-  if (a_const_) A_->Evaluate(0.0, origin, sdc_.A);
-  if (b_const_) B_->Evaluate(0.0, origin, sdc_.B);
-  if (q_const_) Q_->Evaluate(0.0, origin, sdc_.Q);
-  if (r_const_) R_->Evaluate(0.0, origin, sdc_.R);
+  if (a_const_) A_->Evaluate(0.0, origin, sdc_.A.data());
+  if (b_const_) B_->Evaluate(0.0, origin, sdc_.B.data());
+  if (q_const_) Q_->Evaluate(0.0, origin, sdc_.Q.data());
+  if (r_const_) R_->Evaluate(0.0, origin, sdc_.R.data());
   g_value_ = Eigen::MatrixXd::Zero(n, m);
   f_value_ = Eigen::VectorXd::Zero(n);
 }
@@ -204,36 +168,41 @@ ModelEvaluator& ModelEvaluator::operator=(ModelEvaluator&&) noexcept = default;
 ModelEvaluator::~ModelEvaluator() = default;
 
 const SdcMatrices& ModelEvaluator::Sdc(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  if (!a_const_) A_->Evaluate(t, x, sdc_.A);
-  if (!b_const_) B_->Evaluate(t, x, sdc_.B);
-  if (!q_const_) Q_->Evaluate(t, x, sdc_.Q);
-  if (!r_const_) R_->Evaluate(t, x, sdc_.R);
+  if (!a_const_) A_->Evaluate(t, x, sdc_.A.data());
+  if (!b_const_) B_->Evaluate(t, x, sdc_.B.data());
+  if (!q_const_) Q_->Evaluate(t, x, sdc_.Q.data());
+  if (!r_const_) R_->Evaluate(t, x, sdc_.R.data());
   return sdc_;
 }
 
 void ModelEvaluator::PlantRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& sdc,
                               const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> dx) {
-  // Plain loops: at the sizes SDRE lives on they beat Eigen's dynamic-size products, and this
-  // runs at every right-hand side.
+  if (x.size() != n_ || u.size() != m_ || dx.size() != n_)
+    throw std::invalid_argument("ModelEvaluator::PlantRhs: x, u and dx must have " + std::to_string(n_) + ", " +
+                                std::to_string(m_) + " and " + std::to_string(n_) + " entries");
+  const Eigen::VectorXd xc = x, uc = u;
+  Eigen::VectorXd out(n_);
+  PlantRhs(t, xc.data(), sdc, uc.data(), out.data());
+  dx = out;
+}
+
+void ModelEvaluator::PlantRhs(double t, const double* x, const SdcMatrices& sdc, const double* u, double* dx) {
   const Eigen::Index n = n_, m = m_;
-  const Eigen::MatrixXd* G = &sdc.B;
+  if (!f_ && !g_) {  // the SDC form, A(x) x + B(x) u: the common case, one kernel
+    linear_rhs_(sdc.A.data(), sdc.B.data(), x, u, dx, n, m);
+    return;
+  }
+  const double* G = sdc.B.data();
   if (g_) {
-    g_->Evaluate(t, x, g_value_);
-    G = &g_value_;
+    g_->Evaluate(t, Eigen::Map<const Eigen::VectorXd>(x, n), g_value_.data());
+    G = g_value_.data();
   }
   if (f_) {
-    f_->Evaluate(t, x, f_value_);
-    for (Eigen::Index i = 0; i < n; ++i) dx(i) = f_value_(i);
+    f_->Evaluate(t, Eigen::Map<const Eigen::VectorXd>(x, n), f_value_.data());
+    for (Eigen::Index i = 0; i < n; ++i) dx[i] = f_value_(i);
+    add_input_(G, u, dx, n, m);
   } else {
-    for (Eigen::Index i = 0; i < n; ++i) dx(i) = 0.0;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double xj = x(j);
-      for (Eigen::Index i = 0; i < n; ++i) dx(i) += sdc.A(i, j) * xj;
-    }
-  }
-  for (Eigen::Index j = 0; j < m; ++j) {
-    const double uj = u(j);
-    for (Eigen::Index i = 0; i < n; ++i) dx(i) += (*G)(i, j) * uj;
+    linear_rhs_(sdc.A.data(), G, x, u, dx, n, m);
   }
 }
 

@@ -1,5 +1,7 @@
 #include <sdre/ode/ode45.hpp>
 
+#include "ode/ode45_step.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -10,56 +12,6 @@
 
 namespace sdre {
 namespace {
-
-// Dormand-Prince 5(4). The coefficients are written as the same double quotients MATLAB
-// evaluates, so the step sequence matches MATLAB's to rounding.
-constexpr double kC[7] = {0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0};
-
-// kA[i][j]: weight of stage j in the argument of stage i + 1 (row 6 gives the solution).
-constexpr double kA[7][6] = {
-    {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
-    {1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0},
-    {3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0},
-    {44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0},
-    {19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0},
-    {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0},
-    {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0},
-};
-
-constexpr double kE[7] = {71.0 / 57600.0,     0.0,           -71.0 / 16695.0, 71.0 / 1920.0,
-                          -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
-
-constexpr double kBi[7][4] = {
-    {1.0, -183.0 / 64.0, 37.0 / 12.0, -145.0 / 128.0},
-    {0.0, 0.0, 0.0, 0.0},
-    {0.0, 1500.0 / 371.0, -1000.0 / 159.0, 1000.0 / 371.0},
-    {0.0, -125.0 / 32.0, 125.0 / 12.0, -375.0 / 64.0},
-    {0.0, 9477.0 / 3392.0, -729.0 / 106.0, 25515.0 / 6784.0},
-    {0.0, -11.0 / 7.0, 11.0 / 3.0, -55.0 / 28.0},
-    {0.0, 3.0 / 2.0, -4.0, 5.0 / 2.0},
-};
-
-constexpr double kPow = 1.0 / 5.0;
-
-// MATLAB's eps(t): the gap to the next larger double in magnitude.
-double Eps(double t) {
-  const double a = std::abs(t);
-  return std::nextafter(a, std::numeric_limits<double>::infinity()) - a;
-}
-
-// Shortest round-trip text, so that an error message shows exactly the value the caller passed.
-std::string Format(double value) {
-  char buffer[64];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
-}
-
-std::string FormatShort(double value, int precision) {
-  std::ostringstream out;
-  out.precision(precision);
-  out << value;
-  return out.str();
-}
 
 }  // namespace
 
@@ -171,121 +123,40 @@ IntegrationStatus Ode45Stepper::Start(OdeSystem& f, double t, const Eigen::Ref<c
 }
 
 IntegrationStatus Ode45Stepper::Step(OdeSystem& f, double t_stop) {
-  if (!started_) throw std::logic_error("Ode45Stepper::Step: Start() must come first (after a cut, too)");
-  if (!(t_stop > t_)) throw std::logic_error("Ode45Stepper::Step: t_stop must lie ahead of t()");
-  message_.clear();
-  const double t = t_;
-  const Eigen::VectorXd& y = x_;
-  double hmin = 16.0 * Eps(t);
-  absh_ = std::min(hmax_, std::max(hmin, absh_));
-  double h = absh_;
-  bool last = false;  // this step lands on t_stop
-  if (1.1 * absh_ >= std::abs(t_stop - t)) {
-    h = t_stop - t;
-    absh_ = std::abs(h);
-    last = true;
-  }
-
-  bool no_failed = true;
-  double t_new = t;
-  double err = 0.0;
-  for (;;) {
-    if (accepted_ + rejected_ >= max_steps_) {
-      message_ = "ode45: reached max_steps = " + std::to_string(max_steps_) + " attempted steps at t = " +
-                 FormatShort(t, 6);
-      return IntegrationStatus::kMaxStepsReached;
-    }
-    if (max_evaluations_ > 0 && evaluations_ + 6 > max_evaluations_) {
-      message_ = "ode45: the next step would exceed the evaluation budget max_evaluations = " +
-                 std::to_string(max_evaluations_) + " at t = " + FormatShort(t, 6);
-      return IntegrationStatus::kMaxEvaluations;
-    }
-    for (int stage = 1; stage < 6; ++stage) {
-      for (Eigen::Index i = 0; i < n_; ++i) {
-        double increment = 0.0;
-        for (int j = 0; j < stage; ++j) increment += f_(i, j) * (h * kA[stage][j]);
-        y_stage_(i) = y(i) + increment;
-      }
-      if (!Stage(f, t + h * kC[stage], y_stage_, stage)) {
-        message_ = "ode45: the right-hand side returned a non-finite value at t = " +
-                   FormatShort(t + h * kC[stage], 6) + " (last good point t = " + FormatShort(t, 6) + ")";
-        return IntegrationStatus::kNonFiniteDerivative;
-      }
-    }
-    t_new = t + h * kC[6];
-    // Landing exactly on t_stop matters: callers compare the last time with it.
-    if (last) t_new = t_stop;
-    h = t_new - t;
-    for (Eigen::Index i = 0; i < n_; ++i) {
-      double increment = 0.0;
-      for (int j = 0; j < 6; ++j) increment += f_(i, j) * (h * kA[6][j]);
-      y_new_(i) = y(i) + increment;
-    }
-    if (!Stage(f, t_new, y_new_, 6)) {
-      message_ = "ode45: the right-hand side returned a non-finite value at t = " + FormatShort(t_new, 6) +
-                 " (last good point t = " + FormatShort(t, 6) + ")";
-      return IntegrationStatus::kNonFiniteDerivative;
-    }
-
-    double norm = 0.0;
-    for (Eigen::Index i = 0; i < n_error_; ++i) {
-      double fe = 0.0;
-      for (int j = 0; j < 7; ++j) fe += f_(i, j) * kE[j];
-      const double scale = std::max(std::max(std::abs(y(i)), std::abs(y_new_(i))), threshold_(i));
-      norm = std::max(norm, std::abs(fe) / scale);
-    }
-    err = absh_ * norm;
-    // Finite stages can still overflow in the combination; an unusable estimate must reject
-    // the step rather than slip through the comparison below as NaN.
-    if (!std::isfinite(err)) err = std::numeric_limits<double>::infinity();
-
-    if (err <= rtol_) break;
-
-    ++rejected_;
-    if (absh_ <= hmin) {
-      message_ = "ode45: unable to meet integration tolerances at t = " + FormatShort(t, 6) + " (step size " +
-                 FormatShort(absh_, 2) + " fell to hmin)";
-      return IntegrationStatus::kToleranceNotMet;
-    }
-    if (no_failed) {
-      no_failed = false;
-      absh_ = std::max(hmin, absh_ * std::max(0.1, 0.8 * std::pow(rtol_ / err, kPow)));
-    } else {
-      absh_ = std::max(hmin, 0.5 * absh_);
-    }
-    h = absh_;
-    last = false;
-  }
-  ++accepted_;
-
-  for (int c = 0; c < 4; ++c)
-    for (Eigen::Index i = 0; i < n_; ++i) {
-      double sum = 0.0;
-      for (int j = 0; j < 7; ++j) sum += f_(i, j) * (h * kBi[j][c]);
-      q_(i, c) = sum;
-    }
-  // After a failure MATLAB does not enlarge the step: the failed size is a measured bound.
-  if (no_failed) {
-    const double temp = 1.25 * std::pow(err / rtol_, kPow);
-    absh_ = temp > 0.2 ? absh_ / temp : 5.0 * absh_;
-  }
-  h_ = h;
-  t_prev_ = t;
-  x_prev_ = x_;
-  t_ = t_new;
-  x_ = y_new_;
-  f_.col(0) = f_.col(6);
-  return IntegrationStatus::kSuccess;
+  detail::SystemStages stages{f, n_};
+  return StepDispatch(stages, t_stop);
 }
+
+namespace {
+
+// y + q s + q s^2 + q s^3 + q s^4 (the continuous extension), with n known to the compiler for
+// small states.
+template <int N>
+void Extend(const double* y, const double* q, Eigen::Index n_dynamic, double s, double* out) {
+  const Eigen::Index n = N > 0 ? N : n_dynamic;
+  const double s2 = s * s;
+  const double s3 = s2 * s;
+  const double s4 = s3 * s;
+  for (Eigen::Index i = 0; i < n; ++i)
+    out[i] = y[i] + (q[i] * s + q[i + n] * s2 + q[i + 2 * n] * s3 + q[i + 3 * n] * s4);
+}
+
+void ExtendAny(const double* y, const double* q, Eigen::Index n, double s, double* out) {
+  switch (n) {
+    case 2: return Extend<2>(y, q, n, s, out);
+    case 3: return Extend<3>(y, q, n, s, out);
+    case 4: return Extend<4>(y, q, n, s, out);
+    case 5: return Extend<5>(y, q, n, s, out);
+    default: return Extend<0>(y, q, n, s, out);
+  }
+}
+
+}  // namespace
 
 double Ode45Stepper::InteriorPoint(int k, Eigen::Ref<Eigen::VectorXd> x) const {
   const double t_interp = t_prev_ + h_ * (static_cast<double>(k + 1) / refine_);
   const double s = (t_interp - t_prev_) / h_;
-  const double s2 = s * s;
-  const double s3 = s2 * s;
-  const double s4 = s3 * s;
-  for (Eigen::Index i = 0; i < n_; ++i)
-    x(i) = x_prev_(i) + (q_(i, 0) * s + q_(i, 1) * s2 + q_(i, 2) * s3 + q_(i, 3) * s4);
+  ExtendAny(x_prev_.data(), q_.data(), n_, s, x.data());
   return t_interp;
 }
 
@@ -294,12 +165,7 @@ void Ode45Stepper::Interpolate(double t, Eigen::Ref<Eigen::VectorXd> x) const {
     x = x_;
     return;
   }
-  const double s = (t - t_prev_) / h_;
-  const double s2 = s * s;
-  const double s3 = s2 * s;
-  const double s4 = s3 * s;
-  for (Eigen::Index i = 0; i < n_; ++i)
-    x(i) = x_prev_(i) + (q_(i, 0) * s + q_(i, 1) * s2 + q_(i, 2) * s3 + q_(i, 3) * s4);
+  ExtendAny(x_prev_.data(), q_.data(), n_, (t - t_prev_) / h_, x.data());
 }
 
 IntegrationResult Ode45(const OdeRhs& rhs, double t0, double t_final, const Eigen::VectorXd& x0,

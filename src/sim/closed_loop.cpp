@@ -1,5 +1,8 @@
 #include "sim/closed_loop.hpp"
 
+#include "detail/small_kernels.hpp"
+#include "ode/ode45_step.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -10,43 +13,22 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// x'Qx + u'Ru without temporaries (this runs at every right-hand side).
-double RunningCost(const SdcMatrices& s, const Eigen::Ref<const Eigen::VectorXd>& x,
-                   const Eigen::Ref<const Eigen::VectorXd>& u) {
-  double c = 0.0;
-  const Eigen::Index n = x.size(), m = u.size();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double col = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) col += s.Q(i, j) * x(i);
-    c += col * x(j);
-  }
-  for (Eigen::Index j = 0; j < m; ++j) {
-    double col = 0.0;
-    for (Eigen::Index i = 0; i < m; ++i) col += s.R(i, j) * u(i);
-    c += col * u(j);
-  }
-  return c;
-}
-
-// u = -K x without temporaries.
-void Feedback(const Eigen::MatrixXd& K, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> u) {
-  const Eigen::Index m = K.rows(), n = K.cols();
-  for (Eigen::Index i = 0; i < m; ++i) {
-    double acc = 0.0;
-    for (Eigen::Index j = 0; j < n; ++j) acc -= K(i, j) * x(j);
-    u(i) = acc;
-  }
-}
-
 // The loop's shared state: the model evaluator, the controller, the stepper and the output.
 class Loop {
  public:
   Loop(const Model& model, Controller& controller, const SimOptions& options)
-      : o_(options), ctrl_(controller), eval_(model), n_(model.num_states), m_(model.num_inputs) {
+      : o_(options),
+        ctrl_(controller),
+        eval_(model),
+        n_(model.num_states),
+        m_(model.num_inputs),
+        kernels_(KernelsFor(n_, m_)) {
     if (o_.integrator == IntegratorKind::kOde45) {
       Ode45Options ode = o_.ode45;
       ode.max_evaluations = o_.EvaluationBudget();
-      stepper_ = std::make_unique<Ode45Stepper>(ode, n_ + 1, n_, o_.t0, o_.t_final);
+      auto ode45 = std::make_unique<Ode45Stepper>(ode, n_ + 1, n_, o_.t0, o_.t_final);
+      ode45_ = ode45.get();
+      stepper_ = std::move(ode45);
     } else {
       FixedStepOptions fixed;
       fixed.method = o_.integrator == IntegratorKind::kRk4 ? FixedStepMethod::kRk4 : FixedStepMethod::kEuler;
@@ -94,7 +76,7 @@ class Loop {
   void RunContinuous() {
     ContinuousSystem sys(*this);
     if (!Started(sys, o_.t0)) return;
-    Record(o_.t0, z_.head(n_), sys.u, sys.gain.K, sys.running);
+    Record(o_.t0, z_.data(), sys.u.data(), sys.gain.K, sys.running);
     ctrl_.Commit(sys.gain);
     GainOutput point = MakeGainOutput(m_, n_);
     while (stepper_->t() < o_.t_final) {
@@ -104,19 +86,16 @@ class Loop {
       // committed state of the step's start.
       for (int k = 0; k < stepper_->InteriorPoints(); ++k) {
         const double tk = stepper_->InteriorPoint(k, point_);
-        if (!GainAt(tk, point_.head(n_), point)) return Finish(IntegrationStatus::kNonFiniteDerivative);
-        Feedback(point.K, point_.head(n_), u_);
-        Record(tk, point_.head(n_), u_, point.K, RunningCost(eval_.Sdc(tk, point_.head(n_)), point_.head(n_), u_));
+        if (!RecordGainAt(tk, point_.data(), sys.constant ? sys.gain : point))
+          return Finish(IntegrationStatus::kNonFiniteDerivative);
       }
       const double t = stepper_->t();
       const auto x = stepper_->x().head(n_);
-      if (sys.At(t, x)) {
-        Record(t, x, sys.u, sys.gain.K, sys.running);
+      if (sys.At(t, x.data())) {
+        Record(t, x.data(), sys.u.data(), sys.gain.K, sys.running);
         ctrl_.Commit(sys.gain);
       } else {  // a fixed-step method: no evaluation at the step's end
-        if (!GainAt(t, x, point)) return Finish(IntegrationStatus::kNonFiniteDerivative);
-        Feedback(point.K, x, u_);
-        Record(t, x, u_, point.K, RunningCost(eval_.Sdc(t, x), x, u_));
+        if (!RecordGainAt(t, x.data(), point)) return Finish(IntegrationStatus::kNonFiniteDerivative);
         ctrl_.Commit(point);
       }
     }
@@ -240,27 +219,38 @@ class Loop {
   // The right-hand side with the controller at every evaluation.
   struct ContinuousSystem final : OdeSystem {
     explicit ContinuousSystem(Loop& l)
-        : loop(l), gain(MakeGainOutput(l.m_, l.n_)), u(Eigen::VectorXd::Zero(l.m_)), last_x(Eigen::VectorXd::Zero(l.n_)) {}
+        : loop(l),
+          gain(MakeGainOutput(l.m_, l.n_)),
+          u(Eigen::VectorXd::Zero(l.m_)),
+          last_x(Eigen::VectorXd::Zero(l.n_)),
+          constant(l.ctrl_.ConstantGain()) {}
     bool Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dz) override {
-      const auto x = z.head(loop.n_);
+      return (*this)(t, z.data(), dz.data());
+    }
+    // The same on raw storage, as the ode45 step calls it (inlined there).
+    bool operator()(double t, const double* z, double* dz) {
+      const Eigen::Index n = loop.n_;
+      const Eigen::Map<const Eigen::VectorXd> x(z, n);
       const SdcMatrices& s = loop.eval_.Sdc(t, x);
-      loop.ctrl_.Compute(t, x, s, gain);
-      ++loop.out_.gain_updates;
-      loop.out_.last_update_t = t;
-      if (!gain.ok()) {
-        loop.NoteFailure(t, x, gain);
-        return false;
+      if (!constant || !gain.ok()) {  // a constant gain is computed once
+        loop.ctrl_.Compute(t, x, s, gain);
+        ++loop.out_.gain_updates;
+        loop.out_.last_update_t = t;
+        if (!gain.ok()) {
+          loop.NoteFailure(t, x, gain);
+          return false;
+        }
       }
-      Feedback(gain.K, x, u);
-      loop.eval_.PlantRhs(t, x, s, u, dz.head(loop.n_));
-      running = RunningCost(s, x, u);
-      dz(loop.n_) = running;
+      loop.Feedback(gain.K, z, u.data());
+      loop.eval_.PlantRhs(t, z, s, u.data(), dz);
+      running = loop.Cost(s, z, u.data());
+      dz[n] = running;
       last_t = t;
-      last_x = x;
+      for (Eigen::Index i = 0; i < n; ++i) last_x(i) = z[i];
       return true;
     }
     // Whether the last evaluation was at (t, x).
-    bool At(double t, const Eigen::Ref<const Eigen::VectorXd>& x) const { return t == last_t && x == last_x; }
+    bool At(double t, const double* x) const { return t == last_t && std::equal(x, x + loop.n_, last_x.data()); }
 
     Loop& loop;
     GainOutput gain;  // of the last evaluation
@@ -268,6 +258,7 @@ class Loop {
     double running = 0.0;
     double last_t = kNaN;
     Eigen::VectorXd last_x;
+    bool constant;  // the controller's gain does not depend on the point
   };
 
   // The right-hand side with the held input (or gain) of the last update.
@@ -275,23 +266,26 @@ class Loop {
     HeldSystem(Loop& l, bool hold_input)
         : loop(l), hold_input(hold_input), u(Eigen::VectorXd::Zero(l.m_)), last_x(Eigen::VectorXd::Zero(l.n_)) {}
     bool Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dz) override {
-      const auto x = z.head(loop.n_);
-      const SdcMatrices& s = loop.eval_.Sdc(t, x);
-      Input(x, u);
-      loop.eval_.PlantRhs(t, x, s, u, dz.head(loop.n_));
-      running = RunningCost(s, x, u);
-      dz(loop.n_) = running;
+      return (*this)(t, z.data(), dz.data());
+    }
+    bool operator()(double t, const double* z, double* dz) {
+      const Eigen::Index n = loop.n_;
+      const SdcMatrices& s = loop.eval_.Sdc(t, Eigen::Map<const Eigen::VectorXd>(z, n));
+      Input(z, u.data());
+      loop.eval_.PlantRhs(t, z, s, u.data(), dz);
+      running = loop.Cost(s, z, u.data());
+      dz[n] = running;
       last_t = t;
-      last_x = x;
+      for (Eigen::Index i = 0; i < n; ++i) last_x(i) = z[i];
       return true;
     }
-    void Input(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> into) const {
+    void Input(const double* x, double* into) const {
       if (hold_input)
-        into = loop.held_u_;
+        std::copy(loop.held_u_.data(), loop.held_u_.data() + loop.m_, into);
       else
-        Feedback(loop.held_.K, x, into);
+        loop.Feedback(loop.held_.K, x, into);
     }
-    bool At(double t, const Eigen::Ref<const Eigen::VectorXd>& x) const { return t == last_t && x == last_x; }
+    bool At(double t, const double* x) const { return t == last_t && std::equal(x, x + loop.n_, last_x.data()); }
 
     Loop& loop;
     bool hold_input;
@@ -301,23 +295,28 @@ class Loop {
     Eigen::VectorXd last_x;
   };
 
-  void Record(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-              const Eigen::MatrixXd& K, double running) {
+  // x'Qx + u'Ru and u = -K x with the kernels of this (n, m).
+  double Cost(const SdcMatrices& s, const double* x, const double* u) const {
+    return kernels_.running_cost(s.Q.data(), s.R.data(), x, u, n_, m_);
+  }
+  void Feedback(const Eigen::MatrixXd& K, const double* x, double* u) const { kernels_.feedback(K.data(), x, u, n_, m_); }
+
+  void Record(double t, const double* x, const double* u, const Eigen::MatrixXd& K, double running) {
     out_.t.push_back(t);
-    out_.x.Append() = x;
-    out_.u.Append() = u;
-    out_.K.Append() = K;
+    out_.x.push_back(x);
+    out_.u.push_back(u);
+    out_.K.push_back(K.data());
     out_.running.push_back(running);
   }
 
   // An output point of a held segment, with the held law's u there.
   void RecordHeld(HeldSystem& sys, double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
-    if (sys.At(t, x)) {
-      Record(t, x, sys.u, held_.K, sys.running);
+    if (sys.At(t, x.data())) {
+      Record(t, x.data(), sys.u.data(), held_.K, sys.running);
       return;
     }
-    sys.Input(x, u_);
-    Record(t, x, u_, held_.K, RunningCost(eval_.Sdc(t, x), x, u_));
+    sys.Input(x.data(), u_.data());
+    Record(t, x.data(), u_.data(), held_.K, Cost(eval_.Sdc(t, x), x.data(), u_.data()));
   }
 
   void RecordHeldStep(HeldSystem& sys) {
@@ -335,8 +334,12 @@ class Loop {
     return false;
   }
 
-  bool Stepped(OdeSystem& sys, double t_stop) {
-    const IntegrationStatus st = stepper_->Step(sys, t_stop);
+  // One step; ode45 calls the system directly (inlined at every stage), a fixed-step method
+  // through the OdeSystem interface.
+  template <typename System>
+  bool Stepped(System& sys, double t_stop) {
+    const IntegrationStatus st =
+        ode45_ != nullptr ? detail::Ode45Access::Step(*ode45_, sys, t_stop) : stepper_->Step(sys, t_stop);
     if (st == IntegrationStatus::kSuccess) return true;
     Finish(st);
     return false;
@@ -356,12 +359,19 @@ class Loop {
     out_.fail_message = g.message;
   }
 
-  // The controller's gain at an output point (not committed).
-  bool GainAt(double t, const Eigen::Ref<const Eigen::VectorXd>& x, GainOutput& g) {
-    ctrl_.Compute(t, x, eval_.Sdc(t, x), g);
-    if (g.ok()) return true;
-    NoteFailure(t, x, g);
-    return false;
+  // The controller's gain at an output point (not committed; a constant gain is taken as it
+  // is), and the point's row with it.
+  bool RecordGainAt(double t, const double* x, GainOutput& g) {
+    const Eigen::Map<const Eigen::VectorXd> xm(x, n_);
+    const SdcMatrices& s = eval_.Sdc(t, xm);
+    if (!ctrl_.ConstantGain() || !g.ok()) ctrl_.Compute(t, xm, s, g);
+    if (!g.ok()) {
+      NoteFailure(t, xm, g);
+      return false;
+    }
+    Feedback(g.K, x, u_.data());
+    Record(t, x, u_.data(), g.K, Cost(s, x, u_.data()));
+    return true;
   }
 
   // A gain update at (t, x): the new held gain, committed, and the row after the update.
@@ -383,8 +393,8 @@ class Loop {
     t_j_ = t;
     x_j_ = x;
     A_j_ = s.A;
-    Feedback(held_.K, x, held_u_);
-    Record(t, x, held_u_, held_.K, RunningCost(s, x, held_u_));
+    Feedback(held_.K, x.data(), held_u_.data());
+    Record(t, x.data(), held_u_.data(), held_.K, Cost(s, x.data(), held_u_.data()));
     return true;
   }
 
@@ -413,8 +423,8 @@ class Loop {
     if (tr.sdc) g[0] = (s.A - A_j_).norm() - *tr.sdc;
     if (tr.lyapunov) {
       // V_j = x'P_j x decreases at least at the rate sigma x'Qx while g < 0.
-      Feedback(held_.K, x, u_);
-      eval_.PlantRhs(t, x, s, u_, dx_);
+      Feedback(held_.K, x.data(), u_.data());
+      eval_.PlantRhs(t, x.data(), s, u_.data(), dx_.data());
       double pxdot = 0.0, xqx = 0.0;
       for (Eigen::Index i = 0; i < n_; ++i)
         for (Eigen::Index k = 0; k < n_; ++k) {
@@ -442,7 +452,9 @@ class Loop {
   Controller& ctrl_;
   ModelEvaluator eval_;
   int n_, m_;
+  SmallKernels kernels_;
   std::unique_ptr<Stepper> stepper_;
+  Ode45Stepper* ode45_ = nullptr;  // stepper_ when it is ode45
   LoopOutput out_;
   Eigen::VectorXd z_;      // the state with the cost quadrature at the current point
   Eigen::VectorXd point_;  // an output point (state and quadrature)

@@ -404,3 +404,59 @@ TEST(Irl, InvalidArgumentsThrowNamingTheOption) {
 
 }  // namespace
 }  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// A source that only has Collect(): the learner's batch goes through the default, one rollout
+// at a time, which is what EulerLocalModel's batched loop must reproduce to the bit.
+class OneByOne final : public DataSource {
+ public:
+  explicit OneByOne(const DataSource& inner) : inner_(inner) {}
+  Rollout Collect(const MatrixXd& K, const VectorXd& x0, const MatrixXd& noise, double ts, const MatrixXd& Q,
+                  const MatrixXd& R) const override {
+    return inner_.Collect(K, x0, noise, ts, Q, R);
+  }
+
+ private:
+  const DataSource& inner_;
+};
+
+TEST(Irl, BatchedEulerRolloutsAreTheOneByOneRolloutsToTheBit) {
+  for (const auto [n, m] : {std::pair{2, 1}, std::pair{3, 1}, std::pair{3, 2}}) {
+    std::mt19937_64 gen(5 + n + m);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    MatrixXd A(n, n), B(n, m), K(m, n), L(n, n);
+    for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = normal(gen);
+    for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = normal(gen);
+    for (Eigen::Index i = 0; i < K.size(); ++i) K.data()[i] = normal(gen);
+    for (Eigen::Index i = 0; i < L.size(); ++i) L.data()[i] = normal(gen);
+    const MatrixXd Q = L * L.transpose(), R = MatrixXd::Identity(m, m) * 2.0;
+    const EulerLocalModel euler(A, B);
+    const OneByOne one(euler);
+    for (const IrlQuadrature quadrature : {IrlQuadrature::kPaperTrapz, IrlQuadrature::kTrapz}) {
+      RolloutBatch a;
+      a.x0 = MatrixXd(n, 7);
+      a.noise = MatrixXd(m, 7 * 50);
+      for (Eigen::Index i = 0; i < a.x0.size(); ++i) a.x0.data()[i] = normal(gen);
+      for (Eigen::Index i = 0; i < a.noise.size(); ++i) a.noise.data()[i] = 0.01 * normal(gen);
+      a.x_end = MatrixXd(n, 7);
+      a.cost = VectorXd(7);
+      RolloutBatch b = a;
+      ASSERT_TRUE(euler.CollectBatch(K, 1e-3, Q, R, quadrature, a));
+      ASSERT_TRUE(one.CollectBatch(K, 1e-3, Q, R, quadrature, b));
+      EXPECT_TRUE((a.x_end.array() == b.x_end.array()).all()) << n << "x" << m;
+      EXPECT_TRUE((a.cost.array() == b.cost.array()).all()) << n << "x" << m << ": " << a.cost.transpose() << " vs "
+                                                            << b.cost.transpose();
+    }
+    RolloutBatch c;
+    c.x0 = MatrixXd::Zero(n, 1);
+    c.noise = MatrixXd::Zero(m, 10);
+    c.x_end = MatrixXd::Zero(n, 1);
+    c.cost = VectorXd::Zero(1);
+    EXPECT_FALSE(euler.CollectBatch(K, 1e-3, Q, R, IrlQuadrature::kSource, c));  // Euler measures no integral
+  }
+}
+
+}  // namespace
+}  // namespace sdre

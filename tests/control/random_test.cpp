@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -21,7 +22,6 @@ std::vector<double> Draw(NormalRng& rng, int count) {
 TEST(NormalRng, SameSeedSameStream) {
   for (std::uint64_t seed : {0ull, 1ull, 42ull, 0xdeadbeefcafef00dull}) {
     NormalRng a(seed), b(seed);
-    // an odd count, so the cached second value of the polar method is exercised too
     EXPECT_EQ(Draw(a, 1001), Draw(b, 1001)) << "seed " << seed;
   }
 }
@@ -97,6 +97,46 @@ TEST(NormalRng, CopyAtEvenPositionAlsoMatches) {
   const std::vector<double> first = Draw(original, 7);
   NormalRng replay = snapshot;
   EXPECT_EQ(Draw(replay, 7), first);
+}
+
+}  // namespace
+}  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// The ziggurat's distribution against the normal CDF: a Kolmogorov-Smirnov statistic on 10^6
+// draws (sqrt(N) D above 1.95 has probability below 0.1 % for a correct generator), and the
+// mass beyond the base layer's edge R = 3.6541528853610088, which only the tail algorithm draws
+// (2 Phi(-R) = 2.5816e-4; five standard errors 8e-5).
+TEST(NormalRng, ZigguratMatchesTheNormalDistribution) {
+  constexpr int kN = 1000000;
+  NormalRng rng(2718);
+  std::vector<double> v(kN);
+  long beyond = 0;
+  for (double& x : v) {
+    x = rng();
+    beyond += std::abs(x) > 3.6541528853610088;
+  }
+  std::sort(v.begin(), v.end());
+  double d = 0.0;
+  for (int i = 0; i < kN; ++i) {
+    const double F = 0.5 * std::erfc(-v[i] / std::sqrt(2.0));
+    d = std::max({d, std::abs(F - static_cast<double>(i) / kN), std::abs(F - static_cast<double>(i + 1) / kN)});
+  }
+  EXPECT_LT(std::sqrt(static_cast<double>(kN)) * d, 1.95);
+  EXPECT_NEAR(static_cast<double>(beyond) / kN, 2.5816e-4, 8e-5);
+}
+
+// The library's own exp and log (used for the tables at compile time and the rare draws) against
+// the C library: the same to the 1e-15 relative error random.hpp promises (the last bit may
+// differ, which is why the generator does not use the C library's).
+TEST(NormalRng, OwnExpAndLogAreAccurate) {
+  for (double x = -40.0; x <= 40.0; x += 0.37) EXPECT_NEAR(detail::Exp(x), std::exp(x), 1e-15 * std::exp(x)) << x;
+  for (double y = 1e-300; y < 1e300; y *= 7.3)
+    EXPECT_NEAR(detail::Log(y), std::log(y), 1e-15 * std::abs(std::log(y))) << y;
+  EXPECT_EQ(detail::Log(1.0), 0.0);
+  EXPECT_EQ(detail::Exp(0.0), 1.0);
 }
 
 }  // namespace

@@ -78,6 +78,9 @@ class Controller {
   virtual void Commit(const GainOutput& out) { (void)out; }
   /// Asks Compute() to fill P (a Lyapunov trigger needs it); false when the controller has none.
   virtual bool EnableP() { return false; }
+  /// True when the gain is the same at every point (the uncontrolled plant's K = 0): the loop then
+  /// computes it once instead of at every evaluation.
+  virtual bool ConstantGain() const { return false; }
   /// Work counters, quality measures and warnings of the run so far.
   virtual ControllerReport Report() const { return {}; }
 };

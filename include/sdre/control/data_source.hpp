@@ -9,6 +9,31 @@
 
 namespace sdre {
 
+/// How the learner integrates the running cost from the samples of a rollout.
+enum class IrlQuadrature {
+  /// trapz over r_0 .. r_{Nt-2}: the last interval [T - Ts, T] is left out, exactly as the
+  /// reference code does (it biases P by about -0.9% on the paper's problem).
+  kPaperTrapz,
+  /// trapz over all Nt samples, the last input held (zero-order hold) for r_{Nt-1}.
+  kTrapz,
+  /// the integral the data source measures itself (Rk4LocalModel); an error if it has none.
+  kSource,
+};
+
+/// The integral of x'Qx + u'Ru over a rollout by the quadrature asked for (Rollout::integral for
+/// kSource; empty when the rollout has none).
+std::optional<double> RunningCostIntegral(const struct Rollout& rollout, const Eigen::MatrixXd& Q,
+                                          const Eigen::MatrixXd& R, double ts, IrlQuadrature quadrature);
+
+/// The rollouts of one policy evaluation, in storage the learner owns and reuses across
+/// iterations: the starts and the exploration it draws, and what the source measures.
+struct RolloutBatch {
+  Eigen::MatrixXd x0;     ///< n x M: where each rollout starts (a source that starts elsewhere overwrites it)
+  Eigen::MatrixXd noise;  ///< m x M (Nt - 1): rollout r's noise in columns r (Nt - 1) .. (r + 1)(Nt - 1) - 1
+  Eigen::MatrixXd x_end;  ///< n x M: x(T) of each rollout (filled by the source)
+  Eigen::VectorXd cost;   ///< M: the running cost's integral over each rollout (filled by the source)
+};
+
 /// One rollout of Nt samples over [0, (Nt - 1) Ts].
 struct Rollout {
   Eigen::MatrixXd X;  ///< n x Nt: x(t_k)
@@ -27,6 +52,12 @@ class DataSource {
   virtual Rollout Collect(const Eigen::MatrixXd& K, const Eigen::VectorXd& x0,
                           const Eigen::MatrixXd& noise, double ts, const Eigen::MatrixXd& Q,
                           const Eigen::MatrixXd& R) const = 0;
+  /// Every rollout of one policy evaluation at once (batch.x0 and batch.noise given, x_end and cost
+  /// filled, sized already). The default runs Collect() per rollout; a source overrides it with a
+  /// loop that allocates nothing. Returns false when the source measures no integral and the
+  /// quadrature is kSource.
+  virtual bool CollectBatch(const Eigen::MatrixXd& K, double ts, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                            IrlQuadrature quadrature, RolloutBatch& batch) const;
 };
 
 /// The reference code's source: forward Euler on the frozen local model x' = A x + B u,
@@ -36,6 +67,10 @@ class EulerLocalModel final : public DataSource {
   EulerLocalModel(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) : A_(A), B_(B) {}
   Rollout Collect(const Eigen::MatrixXd& K, const Eigen::VectorXd& x0, const Eigen::MatrixXd& noise,
                   double ts, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R) const override;
+  /// The same arithmetic as Collect() per rollout, with the rollouts advanced together (their
+  /// steps are independent, so the processor overlaps them) and the cost summed on the fly.
+  bool CollectBatch(const Eigen::MatrixXd& K, double ts, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                    IrlQuadrature quadrature, RolloutBatch& batch) const override;
 
  private:
   Eigen::MatrixXd A_, B_;

@@ -18,17 +18,6 @@
 
 namespace sdre {
 
-/// How the learner integrates the running cost from the samples of a rollout.
-enum class IrlQuadrature {
-  /// trapz over r_0 .. r_{Nt-2}: the last interval [T - Ts, T] is left out, exactly as the
-  /// reference code does (it biases P by about -0.9% on the paper's problem).
-  kPaperTrapz,
-  /// trapz over all Nt samples, the last input held (zero-order hold) for r_{Nt-1}.
-  kTrapz,
-  /// the integral the data source measures itself (Rk4LocalModel); an error if it has none.
-  kSource,
-};
-
 /// Options of SolveIrl(). Defaults are the paper's (Section V-B).
 struct IrlOptions {
   int max_iterations = 100;   ///< N, policy iterations at most
@@ -81,6 +70,29 @@ struct IrlResult {
   double last_change = 0.0;       ///< ||K_{j+1} - K_j||_2 of the last iteration
   std::string message;
   bool usable() const { return status == IrlStatus::kConverged || status == IrlStatus::kMaxIterations; }
+};
+
+/// SolveIrl() for many problems of one size (IRL-SDRE's gain requests): the options are checked
+/// once and the rollouts, the least-squares problem and the result live in the solver, reused by
+/// every call.
+class IrlSolver {
+ public:
+  /// @throws std::invalid_argument on invalid options for n states, or m < 1.
+  IrlSolver(Eigen::Index n, Eigen::Index m, const IrlOptions& options);
+  /// As SolveIrl(); the result is valid until the next call.
+  const IrlResult& Solve(const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                         const Eigen::MatrixXd& K0, const DataSource& source, NormalRng& rng);
+
+ private:
+  Eigen::Index n_, m_;
+  IrlOptions options_;
+  RolloutBatch batch_;
+  Eigen::MatrixXd phi_;
+  Eigen::VectorXd sai_, pbar_;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
+  Eigen::LLT<Eigen::MatrixXd> r_chol_;
+  Eigen::MatrixXd K_next_;
+  IrlResult result_;
 };
 
 /// Policy iteration from data. B (n x m), Q (n x n), R (m x m, positive definite), K0 (m x n)

@@ -28,11 +28,16 @@ template <typename Value>
 class BoundFunction {
  public:
   virtual ~BoundFunction() = default;
-  /// Writes the value at (t, x) into out, which has the function's size.
-  virtual void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out) = 0;
+  /// Writes the value at (t, x) into out: rows x cols entries, column major (the size Bind() was
+  /// given).
+  virtual void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) = 0;
 };
 
 /// The immutable part of a model function, shared by copies.
+/// Throws std::invalid_argument: "model: NAME must be R x C, got r x c at x = [...]".
+[[noreturn]] void ThrowSize(const std::string& name, Eigen::Index rows, Eigen::Index cols, Eigen::Index got_rows,
+                            Eigen::Index got_cols, const Eigen::VectorXd& x);
+
 template <typename Value>
 class FunctionSource {
  public:
@@ -41,6 +46,63 @@ class FunctionSource {
   /// the function is called `name` in messages.
   virtual std::unique_ptr<BoundFunction<Value>> Bind(const std::string& name, Eigen::Index rows,
                                                      Eigen::Index cols) const = 0;
+};
+
+/// The size of a function's value where it is used (rows x cols), for the typed sources below.
+struct Shape {
+  Eigen::Index rows = 0, cols = 0;
+};
+
+/// A callable `void(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Value> out)`
+/// stored by its own type, so an evaluation is one virtual call into which the callable inlines
+/// (no std::function between them).
+template <typename Value, typename F>
+class IntoSource final : public FunctionSource<Value> {
+ public:
+  explicit IntoSource(F f) : f_(std::move(f)) {}
+  std::unique_ptr<BoundFunction<Value>> Bind(const std::string&, Eigen::Index rows, Eigen::Index cols) const override {
+    return std::make_unique<Bound>(f_, Shape{rows, cols});
+  }
+
+ private:
+  struct Bound final : BoundFunction<Value> {
+    Bound(const F& f, Shape shape) : f(f), shape(shape) {}
+    void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) override {
+      Eigen::Map<Value> value(out, shape.rows, Value::ColsAtCompileTime == 1 ? 1 : shape.cols);
+      f(t, x, Eigen::Ref<Value>(value));
+    }
+    F f;  // a copy: a binding may outlive the model it came from
+    Shape shape;
+  };
+  F f_;
+};
+
+/// A callable `Value(const Eigen::VectorXd& x)` stored by its own type; the size of what it
+/// returns is checked at every call.
+template <typename Value, typename F>
+class ReturningSource final : public FunctionSource<Value> {
+ public:
+  explicit ReturningSource(F f) : f_(std::move(f)) {}
+  std::unique_ptr<BoundFunction<Value>> Bind(const std::string& name, Eigen::Index rows,
+                                             Eigen::Index cols) const override {
+    return std::make_unique<Bound>(f_, name, Shape{rows, cols});
+  }
+
+ private:
+  struct Bound final : BoundFunction<Value> {
+    Bound(const F& f, std::string name, Shape shape) : f(f), name(std::move(name)), shape(shape) {}
+    void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) override {
+      arg = x;
+      const Value v = f(arg);
+      if (v.rows() != shape.rows || v.cols() != shape.cols) ThrowSize(name, shape.rows, shape.cols, v.rows(), v.cols(), arg);
+      Eigen::Map<Value>(out, v.rows(), v.cols()) = v;
+    }
+    F f;
+    std::string name;
+    Shape shape;
+    Eigen::VectorXd arg;
+  };
+  F f_;
 };
 
 }  // namespace detail
@@ -69,9 +131,9 @@ class ModelFunction {
                                          std::is_invocable_v<F&, const Eigen::VectorXd&>)>>
   ModelFunction(F f) {  // NOLINT: implicit, so that `m.A = [](...) {...}` reads naturally
     if constexpr (std::is_invocable_v<F&, double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Value>>)
-      *this = FromInto(Into(std::move(f)));
+      source_ = std::make_shared<detail::IntoSource<Value, F>>(std::move(f));
     else
-      *this = FromReturning(Returning(std::move(f)));
+      source_ = std::make_shared<detail::ReturningSource<Value, F>>(std::move(f));
   }
   /// A constant: evaluated once per evaluator.
   static ModelFunction Constant(Value value);
@@ -158,6 +220,8 @@ class ModelEvaluator {
   /// defaults f = A(x) x and g = B(x) reuse it instead of evaluating A and B again.
   void PlantRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& sdc,
                 const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> dx);
+  /// The same on raw storage (n, m and n entries), for the hot loop.
+  void PlantRhs(double t, const double* x, const SdcMatrices& sdc, const double* u, double* dx);
   /// Which SDC matrices do not depend on the state: checks of them need to be made only once.
   bool A_constant() const { return a_const_; }
   bool B_constant() const { return b_const_; }
@@ -166,6 +230,9 @@ class ModelEvaluator {
 
  private:
   int n_ = 0, m_ = 0;
+  // The plant's arithmetic for this (n, m): fixed trip counts for small sizes (small_kernels.hpp).
+  void (*linear_rhs_)(const double*, const double*, const double*, const double*, double*, long, long) = nullptr;
+  void (*add_input_)(const double*, const double*, double*, long, long) = nullptr;
   std::unique_ptr<detail::BoundFunction<Eigen::MatrixXd>> A_, B_, Q_, R_, g_;
   std::unique_ptr<detail::BoundFunction<Eigen::VectorXd>> f_;
   bool a_const_ = false, b_const_ = false, q_const_ = false, r_const_ = false;

@@ -11,6 +11,10 @@
 
 namespace sdre {
 
+namespace detail {
+struct Ode45Access;
+}
+
 /// Options of Ode45(). Defaults are MATLAB's.
 struct Ode45Options {
   double rel_tol = 1e-3;             ///< RelTol, > 0
@@ -45,7 +49,12 @@ class Ode45Stepper final : public Stepper {
   void Interpolate(double t, Eigen::Ref<Eigen::VectorXd> x) const override;
 
  private:
+  friend struct detail::Ode45Access;
   bool Stage(OdeSystem& f, double t, const Eigen::VectorXd& y, int col);
+  template <typename Rhs>
+  IntegrationStatus StepDispatch(Rhs& f, double t_stop);
+  template <int N, typename Rhs>
+  IntegrationStatus StepN(Rhs& f, double t_stop);  // N: the state size, 0 for any
 
   double rtol_ = 0.0, hmax_ = 0.0, span_ = 0.0, initial_step_ = 0.0;
   int refine_ = 4;

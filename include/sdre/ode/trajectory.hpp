@@ -75,7 +75,13 @@ class Series {
     rows_ = 0;
     for (std::size_t k = 0; k < count; ++k) push_back(value);
   }
-  /// Appends an uninitialized point and returns it, to be written in place.
+  /// Appends the point stored at `values` (rows * cols entries, column major): the fast way, no
+  /// temporary and no zero fill.
+  void push_back(const double* values) {
+    data_.insert(data_.end(), values, values + stride());
+    ++count_;
+  }
+  /// Appends a zero point and returns it, to be written in place.
   Map Append() {
     data_.resize(data_.size() + static_cast<std::size_t>(stride()));
     ++count_;

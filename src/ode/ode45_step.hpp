@@ -1,0 +1,255 @@
+#pragma once
+// ode45's step as a template on the right-hand side, so that the closed loop's systems are called
+// directly (and inlined) at every stage instead of through the OdeSystem interface; Ode45Stepper::
+// Step() instantiates it for that interface. Internal to the library.
+
+#include <sdre/ode/ode45.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+
+namespace sdre {
+namespace detail {
+namespace ode45 {
+
+// Dormand-Prince 5(4). The coefficients are written as the same double quotients MATLAB
+// evaluates, so the step sequence matches MATLAB's to rounding.
+constexpr double kC[7] = {0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0};
+
+// kA[i][j]: weight of stage j in the argument of stage i + 1 (row 6 gives the solution).
+constexpr double kA[7][6] = {
+    {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    {3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0},
+    {44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0},
+    {19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0},
+    {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0},
+    {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0},
+};
+
+constexpr double kE[7] = {71.0 / 57600.0,     0.0,           -71.0 / 16695.0, 71.0 / 1920.0,
+                          -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0};
+
+constexpr double kBi[7][4] = {
+    {1.0, -183.0 / 64.0, 37.0 / 12.0, -145.0 / 128.0},
+    {0.0, 0.0, 0.0, 0.0},
+    {0.0, 1500.0 / 371.0, -1000.0 / 159.0, 1000.0 / 371.0},
+    {0.0, -125.0 / 32.0, 125.0 / 12.0, -375.0 / 64.0},
+    {0.0, 9477.0 / 3392.0, -729.0 / 106.0, 25515.0 / 6784.0},
+    {0.0, -11.0 / 7.0, 11.0 / 3.0, -55.0 / 28.0},
+    {0.0, 3.0 / 2.0, -4.0, 5.0 / 2.0},
+};
+
+constexpr double kPow = 1.0 / 5.0;
+
+// MATLAB's eps(t): the gap to the next larger double in magnitude.
+inline double Eps(double t) {
+  const double a = std::abs(t);
+  return std::nextafter(a, std::numeric_limits<double>::infinity()) - a;
+}
+
+// Shortest round-trip text, so that an error message shows exactly the value the caller passed.
+inline std::string Format(double value) {
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
+}
+
+inline std::string FormatShort(double value, int precision) {
+  std::ostringstream out;
+  out.precision(precision);
+  out << value;
+  return out.str();
+}
+
+
+}  // namespace ode45
+
+/// A right-hand side as the step template calls it: bool f(t, y, dy) on raw storage.
+struct SystemStages {
+  OdeSystem& system;
+  Eigen::Index n;
+  bool operator()(double t, const double* y, double* dy) const {
+    return system.Evaluate(t, Eigen::Map<const Eigen::VectorXd>(y, n), Eigen::Map<Eigen::VectorXd>(dy, n));
+  }
+};
+
+/// One stage: f(t, y) into dy, counted; false when it cannot be evaluated or is not finite.
+template <typename F>
+inline bool EvaluateStage(F& f, double t, const double* y, double* dy, Eigen::Index n, long& evaluations) {
+  ++evaluations;
+  if (!f(t, y, dy)) return false;
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!std::isfinite(dy[i])) return false;
+  return true;
+}
+
+/// The library's loops call Ode45Stepper's step with their own right-hand side type.
+struct Ode45Access {
+  template <typename F>
+  static IntegrationStatus Step(Ode45Stepper& s, F& f, double t_stop) {
+    if (!s.started_) throw std::logic_error("Ode45Stepper::Step: Start() must come first (after a cut, too)");
+    if (!(t_stop > s.t_)) throw std::logic_error("Ode45Stepper::Step: t_stop must lie ahead of t()");
+    return s.StepDispatch(f, t_stop);
+  }
+};
+
+}  // namespace detail
+
+using namespace detail::ode45;  // NOLINT: the tables, in this internal header only
+
+template <typename Rhs>
+IntegrationStatus Ode45Stepper::StepDispatch(Rhs& f, double t_stop) {
+  if (!started_) throw std::logic_error("Ode45Stepper::Step: Start() must come first (after a cut, too)");
+  if (!(t_stop > t_)) throw std::logic_error("Ode45Stepper::Step: t_stop must lie ahead of t()");
+  message_.clear();
+  // The stage arithmetic with the state's size known to the compiler for the sizes SDRE lives on
+  // (a few states and the cost quadrature): the loops unroll, and the sums are the same in the
+  // same order, so the results do not depend on the instantiation.
+  switch (n_) {
+    case 2: return StepN<2>(f, t_stop);
+    case 3: return StepN<3>(f, t_stop);
+    case 4: return StepN<4>(f, t_stop);
+    case 5: return StepN<5>(f, t_stop);
+    case 6: return StepN<6>(f, t_stop);
+    default: return StepN<0>(f, t_stop);
+  }
+}
+
+template <int N, typename Rhs>
+IntegrationStatus Ode45Stepper::StepN(Rhs& f, double t_stop) {
+  const double t = t_;
+  const Eigen::VectorXd& y = x_;
+  double hmin = 16.0 * Eps(t);
+  absh_ = std::min(hmax_, std::max(hmin, absh_));
+  double h = absh_;
+  bool last = false;  // this step lands on t_stop
+  if (1.1 * absh_ >= std::abs(t_stop - t)) {
+    h = t_stop - t;
+    absh_ = std::abs(h);
+    last = true;
+  }
+
+  bool no_failed = true;
+  double t_new = t;
+  double err = 0.0;
+  for (;;) {
+    if (accepted_ + rejected_ >= max_steps_) {
+      message_ = "ode45: reached max_steps = " + std::to_string(max_steps_) + " attempted steps at t = " +
+                 FormatShort(t, 6);
+      return IntegrationStatus::kMaxStepsReached;
+    }
+    if (max_evaluations_ > 0 && evaluations_ + 6 > max_evaluations_) {
+      message_ = "ode45: the next step would exceed the evaluation budget max_evaluations = " +
+                 std::to_string(max_evaluations_) + " at t = " + FormatShort(t, 6);
+      return IntegrationStatus::kMaxEvaluations;
+    }
+    // Locals for the arrays: the compiler cannot know that writing a stage does not move them.
+    const Eigen::Index n = N > 0 ? N : n_;
+    double* F = f_.data();  // column j at F + j n
+    const double* yp = y.data();
+    double* ys = y_stage_.data();
+    double* yn = y_new_.data();
+    for (int stage = 1; stage < 6; ++stage) {
+      double w[6];
+      for (int j = 0; j < stage; ++j) w[j] = h * kA[stage][j];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        double increment = 0.0;
+        for (int j = 0; j < stage; ++j) increment += F[i + j * n] * w[j];
+        ys[i] = yp[i] + increment;
+      }
+      if (!detail::EvaluateStage(f, t + h * kC[stage], ys, F + stage * n, n, evaluations_)) {
+        message_ = "ode45: the right-hand side returned a non-finite value at t = " +
+                   FormatShort(t + h * kC[stage], 6) + " (last good point t = " + FormatShort(t, 6) + ")";
+        return IntegrationStatus::kNonFiniteDerivative;
+      }
+    }
+    t_new = t + h * kC[6];
+    // Landing exactly on t_stop matters: callers compare the last time with it.
+    if (last) t_new = t_stop;
+    h = t_new - t;
+    {
+      double w[6];
+      for (int j = 0; j < 6; ++j) w[j] = h * kA[6][j];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        double increment = 0.0;
+        for (int j = 0; j < 6; ++j) increment += F[i + j * n] * w[j];
+        yn[i] = yp[i] + increment;
+      }
+    }
+    if (!detail::EvaluateStage(f, t_new, yn, F + 6 * n, n, evaluations_)) {
+      message_ = "ode45: the right-hand side returned a non-finite value at t = " + FormatShort(t_new, 6) +
+                 " (last good point t = " + FormatShort(t, 6) + ")";
+      return IntegrationStatus::kNonFiniteDerivative;
+    }
+
+    double norm = 0.0;
+    const double* thr = threshold_.data();
+    const Eigen::Index n_error = N > 0 && n_error_ == N - 1 ? N - 1 : n_error_;
+    for (Eigen::Index i = 0; i < n_error; ++i) {
+      double fe = 0.0;
+      for (int j = 0; j < 7; ++j) fe += F[i + j * n] * kE[j];
+      const double scale = std::max(std::max(std::abs(yp[i]), std::abs(yn[i])), thr[i]);
+      norm = std::max(norm, std::abs(fe) / scale);
+    }
+    err = absh_ * norm;
+    // Finite stages can still overflow in the combination; an unusable estimate must reject
+    // the step rather than slip through the comparison below as NaN.
+    if (!std::isfinite(err)) err = std::numeric_limits<double>::infinity();
+
+    if (err <= rtol_) break;
+
+    ++rejected_;
+    if (absh_ <= hmin) {
+      message_ = "ode45: unable to meet integration tolerances at t = " + FormatShort(t, 6) + " (step size " +
+                 FormatShort(absh_, 2) + " fell to hmin)";
+      return IntegrationStatus::kToleranceNotMet;
+    }
+    if (no_failed) {
+      no_failed = false;
+      absh_ = std::max(hmin, absh_ * std::max(0.1, 0.8 * std::pow(rtol_ / err, kPow)));
+    } else {
+      absh_ = std::max(hmin, 0.5 * absh_);
+    }
+    h = absh_;
+    last = false;
+  }
+  ++accepted_;
+
+  {
+    const Eigen::Index n = N > 0 ? N : n_;
+    const double* F = f_.data();
+    double* q = q_.data();
+    for (int c = 0; c < 4; ++c) {
+      double w[7];
+      for (int j = 0; j < 7; ++j) w[j] = h * kBi[j][c];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        double sum = 0.0;
+        for (int j = 0; j < 7; ++j) sum += F[i + j * n] * w[j];
+        q[i + c * n] = sum;
+      }
+    }
+  }
+  // After a failure MATLAB does not enlarge the step: the failed size is a measured bound.
+  if (no_failed) {
+    const double temp = 1.25 * std::pow(err / rtol_, kPow);
+    absh_ = temp > 0.2 ? absh_ / temp : 5.0 * absh_;
+  }
+  h_ = h;
+  t_prev_ = t;
+  t_ = t_new;
+  x_prev_.swap(x_);  // x_ becomes y_new_ below; no copies of whole vectors
+  x_.swap(y_new_);
+  {
+    double* F = f_.data();
+    for (Eigen::Index i = 0; i < n_; ++i) F[i] = F[i + 6 * n_];
+  }
+  return IntegrationStatus::kSuccess;
+}
+
+
+}  // namespace sdre
