@@ -1,15 +1,87 @@
-// Speed of the paper's experiment: one CARE solve on the paper's 2 x 2 problem, and each row of
-// `sdre paper` (integration plus trapz post-processing, the work the paper timed; the true-cost
-// pass is left out as in the paper's timing).
+// Speed of the paper's experiment: one CARE solve on the paper's 2 x 2 problem (through SolveCare
+// and through the allocation-free CareSolver the SDRE controller uses), and each row of
+// `sdre paper` (the whole simulation: set-up, integration, the outputs and the trapz cost; the
+// tolerance check is off, as the paper timed one run).
 //
 //   build/benchmarks/paper_benchmark --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+//
+// The machines are shared and noisy, so BM_Baseline times a fixed piece of plain arithmetic (RK4
+// on a linear 2 x 2 system, written out here) in the same run: quote each row also as its ratio
+// to the baseline. The counter `allocs` is the number of heap allocations per iteration (this
+// program interposes glibc's malloc family, which both operator new and Eigen's allocator use);
+// `allocs_per_step` for the SDRE row is what a longer run adds per accepted step (the hot path's
+// allocations: the goal is 0).
 #include <benchmark/benchmark.h>
 
 #include <sdre/io/scenario.hpp>
 #include <sdre/linalg/care.hpp>
 #include <sdre/sim/simulate.hpp>
 
+#include <atomic>
+#include <cstddef>
+
 namespace {
+
+std::atomic<long> g_allocations{0};
+
+}  // namespace
+
+// glibc's own entry points, under the names it exports for interposers.
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+
+void* malloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(count, size);
+}
+void* realloc(void* p, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, size);
+}
+}
+
+namespace {
+
+// Allocations made by f().
+template <typename F>
+long AllocationsOf(F&& f) {
+  const long before = g_allocations.load();
+  f();
+  return g_allocations.load() - before;
+}
+
+// A fixed amount of arithmetic independent of the library: 20,000 RK4 steps of x' = M x.
+void BM_Baseline(benchmark::State& state) {
+  for (auto _ : state) {
+    double x1 = 1.0, x2 = 0.0;
+    const double h = 1e-3, a = -0.5, b = 1.0, c = -1.0, d = -0.3;
+    for (int k = 0; k < 20000; ++k) {
+      const double k1a = a * x1 + b * x2, k1b = c * x1 + d * x2;
+      const double y1 = x1 + 0.5 * h * k1a, y2 = x2 + 0.5 * h * k1b;
+      const double k2a = a * y1 + b * y2, k2b = c * y1 + d * y2;
+      const double z1 = x1 + 0.5 * h * k2a, z2 = x2 + 0.5 * h * k2b;
+      const double k3a = a * z1 + b * z2, k3b = c * z1 + d * z2;
+      const double w1 = x1 + h * k3a, w2 = x2 + h * k3b;
+      const double k4a = a * w1 + b * w2, k4b = c * w1 + d * w2;
+      x1 += h / 6.0 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
+      x2 += h / 6.0 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b);
+    }
+    benchmark::DoNotOptimize(x1);
+    benchmark::DoNotOptimize(x2);
+  }
+}
+BENCHMARK(BM_Baseline)->Unit(benchmark::kMicrosecond);
 
 void BM_CarePaper2x2(benchmark::State& state) {
   const sdre::Model model = sdre::PaperModel();
@@ -18,8 +90,27 @@ void BM_CarePaper2x2(benchmark::State& state) {
     sdre::CareResult r = sdre::SolveCare(s.A, s.B, s.Q, s.R);
     benchmark::DoNotOptimize(r.P.data());
   }
+  state.counters["allocs"] = static_cast<double>(AllocationsOf([&] {
+    sdre::CareResult r = sdre::SolveCare(s.A, s.B, s.Q, s.R);
+    benchmark::DoNotOptimize(r.P.data());
+  }));
 }
 BENCHMARK(BM_CarePaper2x2);
+
+void BM_CareSolverPaper2x2(benchmark::State& state) {
+  const sdre::Model model = sdre::PaperModel();
+  const sdre::SdcMatrices s = model.Evaluate(Eigen::Vector2d(3.0, 1.0));
+  sdre::CareSolver solver(2, 1);
+  for (auto _ : state) {
+    const sdre::CareResult& r = solver.Solve(s.A, s.B, s.Q, s.R);
+    benchmark::DoNotOptimize(r.K.data());
+  }
+  state.counters["allocs"] = static_cast<double>(AllocationsOf([&] {
+    const sdre::CareResult& r = solver.Solve(s.A, s.B, s.Q, s.R);
+    benchmark::DoNotOptimize(r.K.data());
+  }));
+}
+BENCHMARK(BM_CareSolverPaper2x2);
 
 void RunRow(benchmark::State& state, const sdre::ControllerSpec& spec) {
   sdre::Scenario sc = sdre::PaperScenario(1);
@@ -27,6 +118,21 @@ void RunRow(benchmark::State& state, const sdre::ControllerSpec& spec) {
   for (auto _ : state) {
     sdre::Run run = sdre::Simulate(sc.model, spec, sc.sim);
     benchmark::DoNotOptimize(run.cost_trapz);
+  }
+  auto once = [&](const sdre::SimOptions& o) {
+    sdre::Run run = sdre::Simulate(sc.model, spec, o);
+    benchmark::DoNotOptimize(run.cost_trapz);
+    return run.stats.accepted_steps;
+  };
+  const long allocs = AllocationsOf([&] { once(sc.sim); });
+  state.counters["allocs"] = static_cast<double>(allocs);
+  if (std::holds_alternative<sdre::SdreSpec>(spec)) {
+    // A run twice as long (to t = 20, the state at rest): what the extra accepted steps allocate.
+    sdre::SimOptions longer = sc.sim;
+    longer.t_final = 20.0;
+    const long extra_steps = once(longer) - once(sc.sim);
+    const long extra = AllocationsOf([&] { once(longer); }) - allocs;
+    state.counters["allocs_per_step"] = extra_steps > 0 ? static_cast<double>(extra) / extra_steps : 0.0;
   }
 }
 

@@ -5,7 +5,7 @@ namespace sdre {
 GainOutput MakeGainOutput(int m, int n) {
   GainOutput out;
   out.K = Eigen::MatrixXd::Zero(m, n);
-  out.P = Eigen::MatrixXd::Zero(n, n);
+  // P is sized by the controllers that fill it (has_P), on their first fill.
   return out;
 }
 

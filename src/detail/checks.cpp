@@ -1,10 +1,19 @@
 #include "detail/checks.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 namespace sdre::detail {
+
+std::string FormatG(double v, int precision) {
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general, precision);
+  if (ec != std::errc()) return "?";
+  std::string out(buffer, end);
+  return out;
+}
 
 std::string Show(const Eigen::MatrixXd& M) {
   std::ostringstream os;
@@ -23,13 +32,13 @@ std::string Show(const Eigen::MatrixXd& M) {
 }
 
 std::string ShowVector(const Eigen::VectorXd& v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << "[";
-  for (Eigen::Index i = 0; i < v.size() && i < 10; ++i) os << (i ? ", " : "") << v(i);
-  if (v.size() > 10) os << ", ...";
-  os << "]";
-  return os.str();
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size() && i < 10; ++i) {
+    if (i > 0) out += ", ";
+    out += FormatG(v(i));
+  }
+  if (v.size() > 10) out += ", ...";
+  return out + "]";
 }
 
 void CheckFinite(const std::string& name, const Eigen::MatrixXd& M) {

@@ -7,6 +7,10 @@
 
 namespace sdre::detail {
 
+/// v as printf's %.*g (what an ostream with that precision prints), without a stream: cheap
+/// enough for the messages of a failed run.
+std::string FormatG(double v, int precision = 6);
+
 /// Matrix as "[[a, b], [c, d]]" with up to 6 significant digits, truncated for large matrices.
 std::string Show(const Eigen::MatrixXd& M);
 /// Vector as "[a, b, c]".

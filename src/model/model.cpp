@@ -140,39 +140,49 @@ ModelEvaluator::ModelEvaluator(const Model& model) : n_(model.num_states), m_(mo
   const detail::SmallKernels kernels = detail::KernelsFor(n, m);
   linear_rhs_ = kernels.linear_rhs;
   add_input_ = kernels.add_input;
-  A_ = model.A.Bind("A(x)", n, n);
-  B_ = model.B.Bind("B(x)", n, m);
-  Q_ = model.Q.Bind("Q(x)", n, n);
-  R_ = model.R.Bind("R(x)", m, m);
-  if (model.f) f_ = model.f.Bind("f(x)", n, 1);
-  if (model.g) g_ = model.g.Bind("g(x)", n, m);
-  a_const_ = model.A.is_constant();
-  b_const_ = model.B.is_constant();
-  q_const_ = model.Q.is_constant();
-  r_const_ = model.R.is_constant();
   sdc_.A = Eigen::MatrixXd::Zero(n, n);
   sdc_.B = Eigen::MatrixXd::Zero(n, m);
   sdc_.Q = Eigen::MatrixXd::Zero(n, n);
   sdc_.R = Eigen::MatrixXd::Zero(m, m);
-  const Eigen::VectorXd origin = Eigen::VectorXd::Zero(n);
-  if (a_const_) A_->Evaluate(0.0, origin, sdc_.A.data());
-  if (b_const_) B_->Evaluate(0.0, origin, sdc_.B.data());
-  if (q_const_) Q_->Evaluate(0.0, origin, sdc_.Q.data());
-  if (r_const_) R_->Evaluate(0.0, origin, sdc_.R.data());
-  g_value_ = Eigen::MatrixXd::Zero(n, m);
-  f_value_ = Eigen::VectorXd::Zero(n);
+  // A constant is copied once and needs no binding; a function is bound for this evaluator.
+  auto take = [](const MatrixFunction& f, const char* name, Eigen::MatrixXd& into, bool& constant,
+                 std::unique_ptr<detail::BoundFunction<Eigen::MatrixXd>>& bound) {
+    constant = f.is_constant();
+    if (!constant) {
+      bound = f.Bind(name, into.rows(), into.cols());
+      return;
+    }
+    const Eigen::MatrixXd& v = f.constant_value();
+    if (v.rows() != into.rows() || v.cols() != into.cols()) {
+      std::ostringstream os;
+      os << "model: " << name << " must be " << into.rows() << " x " << into.cols() << ", got the constant "
+         << v.rows() << " x " << v.cols();
+      throw std::invalid_argument(os.str());
+    }
+    into = v;
+  };
+  take(model.A, "A(x)", sdc_.A, a_const_, A_);
+  take(model.B, "B(x)", sdc_.B, b_const_, B_);
+  take(model.Q, "Q(x)", sdc_.Q, q_const_, Q_);
+  take(model.R, "R(x)", sdc_.R, r_const_, R_);
+  if (model.f) {
+    f_ = model.f.Bind("f(x)", n, 1);
+    f_value_ = Eigen::VectorXd::Zero(n);
+  }
+  if (model.g) {
+    g_ = model.g.Bind("g(x)", n, m);
+    g_value_ = Eigen::MatrixXd::Zero(n, m);
+  }
 }
 
 ModelEvaluator::ModelEvaluator(ModelEvaluator&&) noexcept = default;
 ModelEvaluator& ModelEvaluator::operator=(ModelEvaluator&&) noexcept = default;
 ModelEvaluator::~ModelEvaluator() = default;
 
-const SdcMatrices& ModelEvaluator::Sdc(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  if (!a_const_) A_->Evaluate(t, x, sdc_.A.data());
-  if (!b_const_) B_->Evaluate(t, x, sdc_.B.data());
+ModelEvaluator::Weights ModelEvaluator::WeightsAt(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
   if (!q_const_) Q_->Evaluate(t, x, sdc_.Q.data());
   if (!r_const_) R_->Evaluate(t, x, sdc_.R.data());
-  return sdc_;
+  return {sdc_.Q, sdc_.R};
 }
 
 void ModelEvaluator::PlantRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& sdc,

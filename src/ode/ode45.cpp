@@ -71,7 +71,6 @@ Ode45Stepper::Ode45Stepper(const Ode45Options& options, Eigen::Index n, Eigen::I
   q_ = Eigen::MatrixXd::Zero(n, 4);
   y_stage_.resize(n);
   y_new_.resize(n);
-  dx_.resize(n);
 }
 
 // Evaluates the right-hand side into column `col` of the stage matrix; false when it could not

@@ -6,6 +6,8 @@
 #include <sdre/ode/ode45.hpp>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -48,11 +50,15 @@ constexpr double kPow = 1.0 / 5.0;
 
 // MATLAB's eps(t): the gap to the next larger double in magnitude.
 inline double Eps(double t) {
+  // The spacing of doubles at |t|: 2^(e - 52) for a normal |t| with exponent e (what
+  // nextafter(|t|, inf) - |t| gives, without the call).
   const double a = std::abs(t);
-  return std::nextafter(a, std::numeric_limits<double>::infinity()) - a;
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(a);
+  const int e = static_cast<int>(bits >> 52);  // biased exponent; a >= 0
+  if (e >= 53 && e < 2047) return std::bit_cast<double>(static_cast<std::uint64_t>(e - 52) << 52);
+  return std::nextafter(a, std::numeric_limits<double>::infinity()) - a;  // tiny, subnormal, inf or NaN
 }
 
-// Shortest round-trip text, so that an error message shows exactly the value the caller passed.
 inline std::string Format(double value) {
   char buffer[64];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
@@ -60,10 +66,9 @@ inline std::string Format(double value) {
 }
 
 inline std::string FormatShort(double value, int precision) {
-  std::ostringstream out;
-  out.precision(precision);
-  out << value;
-  return out.str();
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, precision);
+  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
 }
 
 
@@ -90,6 +95,19 @@ inline bool EvaluateStage(F& f, double t, const double* y, double* dy, Eigen::In
 
 /// The library's loops call Ode45Stepper's step with their own right-hand side type.
 struct Ode45Access {
+  /// Ode45Stepper::InteriorPoint() inlined, with the state's size N known (0: any).
+  template <int N>
+  static double InteriorPoint(const Ode45Stepper& s, int k, double* out) {
+    const double t_interp = s.t_prev_ + s.h_ * (static_cast<double>(k + 1) / s.refine_);
+    const double u = (t_interp - s.t_prev_) / s.h_;
+    const double u2 = u * u, u3 = u2 * u, u4 = u3 * u;
+    const Eigen::Index n = N > 0 ? N : s.n_;
+    const double* y = s.x_prev_.data();
+    const double* q = s.q_.data();
+    for (Eigen::Index i = 0; i < n; ++i)
+      out[i] = y[i] + (q[i] * u + q[i + n] * u2 + q[i + 2 * n] * u3 + q[i + 3 * n] * u4);
+    return t_interp;
+  }
   template <typename F>
   static IntegrationStatus Step(Ode45Stepper& s, F& f, double t_stop) {
     if (!s.started_) throw std::logic_error("Ode45Stepper::Step: Start() must come first (after a cut, too)");

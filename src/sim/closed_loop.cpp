@@ -39,7 +39,7 @@ class Loop {
     out_.x = VectorSeries(n_);
     out_.u = VectorSeries(m_);
     out_.K = MatrixSeries(m_, n_);
-    const std::size_t reserve = 256;
+    const std::size_t reserve = 1024;
     out_.t.reserve(reserve);
     out_.x.reserve(reserve);
     out_.u.reserve(reserve);
@@ -49,17 +49,24 @@ class Loop {
     z_.head(n_) = o_.x0;
     point_ = Eigen::VectorXd::Zero(n_ + 1);
     u_ = Eigen::VectorXd::Zero(m_);
-    dx_ = Eigen::VectorXd::Zero(n_);
-    held_ = MakeGainOutput(m_, n_);
-    held_u_ = Eigen::VectorXd::Zero(m_);
-    locate_ = Eigen::VectorXd::Zero(n_ + 1);
-    x_j_ = o_.x0;
-    A_j_ = Eigen::MatrixXd::Zero(n_, n_);
+    if (o_.control.mode != ControlMode::kContinuous) {  // what the held modes need
+      dx_ = Eigen::VectorXd::Zero(n_);
+      held_ = MakeGainOutput(m_, n_);
+      held_u_ = Eigen::VectorXd::Zero(m_);
+      locate_ = Eigen::VectorXd::Zero(n_ + 1);
+      x_j_ = o_.x0;
+      A_j_ = Eigen::MatrixXd::Zero(n_, n_);
+    }
   }
 
   LoopOutput Run() {
     switch (o_.control.mode) {
-      case ControlMode::kContinuous: RunContinuous(); break;
+      case ControlMode::kContinuous:
+        // The paper's sizes with the per-evaluation arithmetic inlined (small_kernels.hpp).
+        if (n_ == 2 && m_ == 1) RunContinuous<2, 1>();
+        else if (n_ == 3 && m_ == 1) RunContinuous<3, 1>();
+        else RunContinuous<0, 0>();
+        break;
       case ControlMode::kSampled: RunSampled(); break;
       case ControlMode::kTriggered: RunTriggered(); break;
     }
@@ -73,8 +80,9 @@ class Loop {
   // ---- the three modes --------------------------------------------------------------------
 
   // The gain at every right-hand-side evaluation.
+  template <int N, int M>
   void RunContinuous() {
-    ContinuousSystem sys(*this);
+    ContinuousSystem<N, M> sys(*this);
     if (!Started(sys, o_.t0)) return;
     Record(o_.t0, z_.data(), sys.u.data(), sys.gain.K, sys.running);
     ctrl_.Commit(sys.gain);
@@ -85,8 +93,9 @@ class Loop {
       // The output points inside the step get the law evaluated at their state, against the
       // committed state of the step's start.
       for (int k = 0; k < stepper_->InteriorPoints(); ++k) {
-        const double tk = stepper_->InteriorPoint(k, point_);
-        if (!RecordGainAt(tk, point_.data(), sys.constant ? sys.gain : point))
+        const double tk = ode45_ != nullptr ? detail::Ode45Access::InteriorPoint<N == 0 ? 0 : N + 1>(*ode45_, k, point_.data())
+                                            : stepper_->InteriorPoint(k, point_);
+        if (!RecordGainAt<N, M>(tk, point_.data(), sys.constant ? sys.gain : point))
           return Finish(IntegrationStatus::kNonFiniteDerivative);
       }
       const double t = stepper_->t();
@@ -95,7 +104,7 @@ class Loop {
         Record(t, x.data(), sys.u.data(), sys.gain.K, sys.running);
         ctrl_.Commit(sys.gain);
       } else {  // a fixed-step method: no evaluation at the step's end
-        if (!RecordGainAt(t, x.data(), point)) return Finish(IntegrationStatus::kNonFiniteDerivative);
+        if (!RecordGainAt<N, M>(t, x.data(), point)) return Finish(IntegrationStatus::kNonFiniteDerivative);
         ctrl_.Commit(point);
       }
     }
@@ -216,20 +225,23 @@ class Loop {
   }
 
  private:
-  // The right-hand side with the controller at every evaluation.
+  // The right-hand side with the controller at every evaluation; N, M > 0: the sizes, known to
+  // the compiler so that the kernels inline (0: any size, through kernels_).
+  template <int N, int M>
   struct ContinuousSystem final : OdeSystem {
     explicit ContinuousSystem(Loop& l)
         : loop(l),
           gain(MakeGainOutput(l.m_, l.n_)),
           u(Eigen::VectorXd::Zero(l.m_)),
           last_x(Eigen::VectorXd::Zero(l.n_)),
-          constant(l.ctrl_.ConstantGain()) {}
+          constant(l.ctrl_.ConstantGain()),
+          sdc_plant(l.eval_.sdc_plant()) {}
     bool Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dz) override {
       return (*this)(t, z.data(), dz.data());
     }
     // The same on raw storage, as the ode45 step calls it (inlined there).
     bool operator()(double t, const double* z, double* dz) {
-      const Eigen::Index n = loop.n_;
+      const Eigen::Index n = N > 0 ? N : loop.n_;
       const Eigen::Map<const Eigen::VectorXd> x(z, n);
       const SdcMatrices& s = loop.eval_.Sdc(t, x);
       if (!constant || !gain.ok()) {  // a constant gain is computed once
@@ -241,9 +253,16 @@ class Loop {
           return false;
         }
       }
-      loop.Feedback(gain.K, z, u.data());
-      loop.eval_.PlantRhs(t, z, s, u.data(), dz);
-      running = loop.Cost(s, z, u.data());
+      if constexpr (N > 0) {
+        FeedbackFixed<N, M>(gain.K.data(), z, u.data());
+        if (sdc_plant) LinearRhsFixed<N, M>(s.A.data(), s.B.data(), z, u.data(), dz);
+        else loop.eval_.PlantRhs(t, z, s, u.data(), dz);
+        running = RunningCostFixed<N, M>(s.Q.data(), s.R.data(), z, u.data());
+      } else {
+        loop.Feedback(gain.K, z, u.data());
+        loop.eval_.PlantRhs(t, z, s, u.data(), dz);
+        running = loop.Cost(s, z, u.data());
+      }
       dz[n] = running;
       last_t = t;
       for (Eigen::Index i = 0; i < n; ++i) last_x(i) = z[i];
@@ -258,7 +277,8 @@ class Loop {
     double running = 0.0;
     double last_t = kNaN;
     Eigen::VectorXd last_x;
-    bool constant;  // the controller's gain does not depend on the point
+    bool constant;   // the controller's gain does not depend on the point
+    bool sdc_plant;  // the plant is A(x) x + B(x) u
   };
 
   // The right-hand side with the held input (or gain) of the last update.
@@ -298,6 +318,9 @@ class Loop {
   // x'Qx + u'Ru and u = -K x with the kernels of this (n, m).
   double Cost(const SdcMatrices& s, const double* x, const double* u) const {
     return kernels_.running_cost(s.Q.data(), s.R.data(), x, u, n_, m_);
+  }
+  double Cost(const ModelEvaluator::Weights& w, const double* x, const double* u) const {
+    return kernels_.running_cost(w.Q.data(), w.R.data(), x, u, n_, m_);
   }
   void Feedback(const Eigen::MatrixXd& K, const double* x, double* u) const { kernels_.feedback(K.data(), x, u, n_, m_); }
 
@@ -361,16 +384,34 @@ class Loop {
 
   // The controller's gain at an output point (not committed; a constant gain is taken as it
   // is), and the point's row with it.
+  template <int N, int M>
   bool RecordGainAt(double t, const double* x, GainOutput& g) {
     const Eigen::Map<const Eigen::VectorXd> xm(x, n_);
-    const SdcMatrices& s = eval_.Sdc(t, xm);
-    if (!ctrl_.ConstantGain() || !g.ok()) ctrl_.Compute(t, xm, s, g);
-    if (!g.ok()) {
-      NoteFailure(t, xm, g);
-      return false;
+    const double* q = nullptr;
+    const double* r = nullptr;
+    if (ctrl_.ConstantGain() && g.ok()) {  // only the cost's weights are needed there
+      const ModelEvaluator::Weights w = eval_.WeightsAt(t, xm);
+      q = w.Q.data();
+      r = w.R.data();
+    } else {
+      const SdcMatrices& s = eval_.Sdc(t, xm);
+      ctrl_.Compute(t, xm, s, g);
+      if (!g.ok()) {
+        NoteFailure(t, xm, g);
+        return false;
+      }
+      q = s.Q.data();
+      r = s.R.data();
     }
-    Feedback(g.K, x, u_.data());
-    Record(t, x, u_.data(), g.K, Cost(s, x, u_.data()));
+    double cost;
+    if constexpr (N > 0) {
+      FeedbackFixed<N, M>(g.K.data(), x, u_.data());
+      cost = RunningCostFixed<N, M>(q, r, x, u_.data());
+    } else {
+      Feedback(g.K, x, u_.data());
+      cost = kernels_.running_cost(q, r, x, u_.data(), n_, m_);
+    }
+    Record(t, x, u_.data(), g.K, cost);
     return true;
   }
 

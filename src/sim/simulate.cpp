@@ -130,10 +130,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string Where(double t, const Eigen::VectorXd& x) {
-  std::ostringstream os;
-  os.precision(8);
-  os << "t = " << t << ", x = " << detail::ShowVector(x);
-  return os.str();
+  return "t = " + detail::FormatG(t, 8) + ", x = " + detail::ShowVector(x);
 }
 
 // The run's status, cause and message from how the loop ended and where the state is.

@@ -40,14 +40,14 @@ struct EnumNames<GainStatus> {
 struct GainOutput {
   GainStatus status = GainStatus::kNotRun;
   Eigen::MatrixXd K;    ///< m x n; u = -K x
-  Eigen::MatrixXd P;    ///< n x n, filled when has_P (a Riccati solution, computed or learned)
+  Eigen::MatrixXd P;    ///< n x n, filled when has_P (a Riccati solution, computed or learned); else empty
   bool has_P = false;
   Cause cause;          ///< why, when status == kFailed
   std::string message;  ///< one line naming the point, when status == kFailed
   bool ok() const { return status == GainStatus::kOk; }
 };
 
-/// A GainOutput sized for m inputs and n states.
+/// A GainOutput with K sized for m inputs and n states.
 GainOutput MakeGainOutput(int m, int n);
 
 /// One number a controller reports about its run: work (CARE solves, IRL iterations) or quality

@@ -215,13 +215,28 @@ class ModelEvaluator {
   int num_inputs() const { return m_; }
 
   /// A, B, Q, R at (t, x), in storage owned by the evaluator (valid until the next call).
-  const SdcMatrices& Sdc(double t, const Eigen::Ref<const Eigen::VectorXd>& x);
+  const SdcMatrices& Sdc(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
+    if (!a_const_) A_->Evaluate(t, x, sdc_.A.data());
+    if (!b_const_) B_->Evaluate(t, x, sdc_.B.data());
+    if (!q_const_) Q_->Evaluate(t, x, sdc_.Q.data());
+    if (!r_const_) R_->Evaluate(t, x, sdc_.R.data());
+    return sdc_;
+  }
+  /// Q and R only at (t, x) (the running cost's weights, where no gain is computed): no evaluation
+  /// at all when both are constant. Valid until the next call.
+  struct Weights {
+    const Eigen::MatrixXd& Q;
+    const Eigen::MatrixXd& R;
+  };
+  Weights WeightsAt(double t, const Eigen::Ref<const Eigen::VectorXd>& x);
   /// The plant's f(x, t) + g(x, t) u into dx. `sdc` must be Sdc(t, x) of the same point: the SDC
   /// defaults f = A(x) x and g = B(x) reuse it instead of evaluating A and B again.
   void PlantRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& sdc,
                 const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> dx);
   /// The same on raw storage (n, m and n entries), for the hot loop.
   void PlantRhs(double t, const double* x, const SdcMatrices& sdc, const double* u, double* dx);
+  /// True when the plant is the SDC form A(x) x + B(x) u (no f, no g).
+  bool sdc_plant() const { return !f_ && !g_; }
   /// Which SDC matrices do not depend on the state: checks of them need to be made only once.
   bool A_constant() const { return a_const_; }
   bool B_constant() const { return b_const_; }

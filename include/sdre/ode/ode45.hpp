@@ -65,7 +65,7 @@ class Ode45Stepper final : public Stepper {
   double h_ = 0.0;             // the last accepted step
   Eigen::MatrixXd f_;          // stages f1..f7 as columns
   Eigen::MatrixXd q_;          // F * (h * BI): the continuous extension of the last step
-  Eigen::VectorXd y_stage_, y_new_, dx_;
+  Eigen::VectorXd y_stage_, y_new_;
 };
 
 /// Integrates x' = rhs(t, x) from (t0, x0) to t_final with MATLAB's ode45 algorithm: output

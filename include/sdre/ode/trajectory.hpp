@@ -78,7 +78,8 @@ class Series {
   /// Appends the point stored at `values` (rows * cols entries, column major): the fast way, no
   /// temporary and no zero fill.
   void push_back(const double* values) {
-    data_.insert(data_.end(), values, values + stride());
+    const Eigen::Index k = stride();
+    for (Eigen::Index i = 0; i < k; ++i) data_.push_back(values[i]);
     ++count_;
   }
   /// Appends a zero point and returns it, to be written in place.
