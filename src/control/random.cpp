@@ -111,8 +111,6 @@ std::uint64_t SplitMix(std::uint64_t& state) {
   return z ^ (z >> 31);
 }
 
-inline std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
 // A uniform in (0, 1] from 53 bits (never 0, so its log is finite).
 // (53 bits fit a signed integer, whose conversion to double is one instruction on x86-64.)
 inline double UniformOpenZero(std::uint64_t bits) {
@@ -124,6 +122,14 @@ inline double UniformOpenZero(std::uint64_t bits) {
 double Exp(double x) { return ExpImpl(x); }
 double Log(double x) { return LogImpl(x); }
 
+// Constant-initialized (no code runs at start-up): the tables exist before any draw.
+constexpr ZigguratTables kZigguratTables = [] {
+  ZigguratTables t{};
+  for (int i = 0; i <= kLayers; ++i) t.x[i] = kZig.x[i];
+  for (int i = 0; i < kLayers; ++i) t.ratio[i] = kZig.ratio[i];
+  return t;
+}();
+
 }  // namespace detail
 
 NormalRng::NormalRng(std::uint64_t seed) {
@@ -132,27 +138,9 @@ NormalRng::NormalRng(std::uint64_t seed) {
   for (auto& word : s_) word = detail::SplitMix(sm);
 }
 
-std::uint64_t NormalRng::Bits() {
-  // xoshiro256++ (Blackman & Vigna).
-  const std::uint64_t result = detail::Rotl(s_[0] + s_[3], 23) + s_[0];
-  const std::uint64_t t = s_[1] << 17;
-  s_[2] ^= s_[0];
-  s_[3] ^= s_[1];
-  s_[1] ^= s_[2];
-  s_[0] ^= s_[3];
-  s_[2] ^= t;
-  s_[3] = detail::Rotl(s_[3], 45);
-  return result;
-}
-
-double NormalRng::operator()() {
+double NormalRng::Rare(int i, double u) {
   using detail::kZig;
   for (;;) {
-    // One word: its low 8 bits pick the layer, its high 53 bits the position u in [-1, 1).
-    const std::uint64_t bits = Bits();
-    const int i = static_cast<int>(bits & 0xff);
-    const double u = static_cast<double>(static_cast<std::int64_t>(bits >> 11)) * 0x1.0p-52 - 1.0;
-    if (std::abs(u) < kZig.ratio[i]) return u * kZig.x[i];  // inside the layer's core: 98.8 % of draws
     if (i == 0) {
       // The base layer beyond R: the normal tail, by Marsaglia's exponential rejection.
       double a, b;
@@ -166,6 +154,11 @@ double NormalRng::operator()() {
     const double x = u * kZig.x[i];
     const double y = kZig.f[i] + detail::UniformOpenZero(Bits()) * (kZig.f[i + 1] - kZig.f[i]);
     if (y < detail::Exp(-0.5 * x * x)) return x;
+    // Rejected: a fresh draw, as operator() makes it.
+    const std::uint64_t bits = Bits();
+    i = static_cast<int>(bits & 0xff);
+    u = static_cast<double>(static_cast<std::int64_t>(bits >> 11)) * 0x1.0p-52 - 1.0;
+    if (std::abs(u) < kZig.ratio[i]) return u * kZig.x[i];
   }
 }
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 namespace sdre {
@@ -23,18 +24,48 @@ namespace detail {
 double Exp(double x);
 double Log(double x);
 
+/// The ziggurat's layers (computed at compile time in random.cpp): widths x[0..256] and the
+/// fractions ratio[i] = x[i + 1] / x[i] of each layer that lies under the curve for sure.
+struct ZigguratTables {
+  std::array<double, 257> x;
+  std::array<double, 256> ratio;
+};
+extern const ZigguratTables kZigguratTables;
+
 }  // namespace detail
 
 /// Standard-normal generator; a value type (copying it copies the stream position).
 class NormalRng {
  public:
   explicit NormalRng(std::uint64_t seed);
-  /// One draw from N(0, 1).
-  double operator()();
-  /// A uniform 64-bit word of the underlying generator (xoshiro256++).
-  std::uint64_t Bits();
+  /// One draw from N(0, 1). The common case (98.8 % of draws: a point inside a layer's core) is
+  /// inline; the wedges and the tail are out of line.
+  double operator()() {
+    const std::uint64_t bits = Bits();
+    const int i = static_cast<int>(bits & 0xff);
+    const double u = static_cast<double>(static_cast<std::int64_t>(bits >> 11)) * 0x1.0p-52 - 1.0;
+    if (std::abs(u) < detail::kZigguratTables.ratio[i]) return u * detail::kZigguratTables.x[i];
+    return Rare(i, u);
+  }
+  /// A uniform 64-bit word of the underlying generator (xoshiro256++, Blackman & Vigna).
+  std::uint64_t Bits() {
+    const std::uint64_t result = Rotl(s_[0] + s_[3], 23) + s_[0];
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = Rotl(s_[3], 45);
+    return result;
+  }
 
  private:
+  static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  // The draw that began in layer i at position u fell outside the layer's core: the tail (i = 0)
+  // or the wedge test, then new draws as needed.
+  double Rare(int i, double u);
+
   std::array<std::uint64_t, 4> s_;
 };
 
