@@ -215,10 +215,14 @@ void Costs(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
 
 // The options of the tolerance check: the integrator 100 times more accurate (ode45's error per
 // step scales with the tolerances, RK4's global error with step^4).
-SimOptions Tighter(const SimOptions& o) {
+// Its work is bounded by three times the run's (ode45's steps grow like the tolerance ratio to the
+// 1/5, 100^(1/5) = 2.5; RK4's by 4 here) plus 100 evaluations: a check that needs more is
+// inconclusive rather than slow.
+SimOptions Tighter(const SimOptions& o, long evaluations) {
   SimOptions t = o;
   t.tolerance_check = false;
   t.true_cost = true;
+  t.max_rhs_evaluations = std::min(o.EvaluationBudget(), 3 * evaluations + 100);
   if (o.integrator == IntegratorKind::kOde45) {
     t.ode45.rel_tol = o.ode45.rel_tol / 100.0;
     t.ode45.abs_tol = o.ode45.abs_tol / 100.0;
@@ -245,6 +249,11 @@ void CheckTolerances(Run& run, const Run& check, const SimOptions& o) {
        << Tightened(o) << " (" << 100.0 * std::abs(run.cost - check.cost) / std::abs(check.cost)
        << " % apart): the trajectory is not accurate enough for its cost (a chaotic or stiff system?); tighten "
        << (o.integrator == IntegratorKind::kOde45 ? "rel_tol and abs_tol" : "the step") << " until it settles";
+    run.warnings.push_back(os.str());
+  } else if (check.cause == Cause(IntegrationStatus::kMaxEvaluations) && ended) {
+    os << "the tolerance check (" << Tightened(o) << ") needed more than three times this run's work and "
+       << "stopped: the cost's accuracy is not checked (an adaptive integrator that cannot settle: a random "
+          "gain at every call, or a stiff system)";
     run.warnings.push_back(os.str());
   } else if (ended != check_ended || (ended && run.status != check.status)) {
     os << "the outcome depends on the integrator's accuracy: " << NameOf(run.status) << " here, "
@@ -298,7 +307,8 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   run.warnings.insert(run.warnings.end(), lo.warnings.begin(), lo.warnings.end());
   run.time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   run.cost_check = kNaN;
-  if (options.tolerance_check) CheckTolerances(run, Simulate(model, spec, Tighter(options)), options);
+  if (options.tolerance_check)
+    CheckTolerances(run, Simulate(model, spec, Tighter(options, run.stats.rhs_evaluations)), options);
   return run;
 }
 

@@ -1,7 +1,7 @@
 // IRL policy iteration (SolveIrl) against the independent reference SolveCare: along the
 // paper's SDRE trajectory, on random systems the solver never sees, and for every status and
 // argument check. Tolerances come from the algorithm's known error sources
-// (paper-reproduction.md): the paper variant leaves out the last trapz interval (P about 0.991
+// (docs/paper-reproduction.md): the paper variant leaves out the last trapz interval (P about 0.991
 // times CARE), the RK4 variant is limited only by RK4 and the exploration noise.
 #include <sdre/control/data_source.hpp>
 #include <sdre/control/irl.hpp>

@@ -20,7 +20,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// Independent references (paper-reproduction.md): an independent implementation of ode45.md on
+// Independent references (docs/paper-reproduction.md): an independent implementation of MATLAB's ode45 (docs/paper-reproduction.md) on
 // the paper's SDRE closed loop, and the true cost cross-checked with DOP853.
 constexpr double kPaperSdreTrapzCost = 9.2113285;
 constexpr double kTrueSdreCost = 9.1956177223;
@@ -31,7 +31,7 @@ struct TraceRow {
 };
 
 // tests/data/paper_sdre_ode45_trace.csv: columns t,x1,x2,K1,K2,u, produced by an independent
-// implementation of ode45.md at MATLAB's defaults on the paper's SDRE closed loop.
+// implementation of MATLAB's ode45 at MATLAB's defaults on the paper's SDRE closed loop.
 std::vector<TraceRow> ReadReferenceTrace() {
   const std::string path = std::string(SDRE_TEST_DATA_DIR) + "/paper_sdre_ode45_trace.csv";
   std::ifstream in(path);
@@ -203,7 +203,7 @@ TEST(SimulateIrlSdre, AnotherSeedIsAlsoCloseToPaper) {
   spec.seed = 2;
   const sdre::Run run = Simulate(sc.model, spec, o);
   ASSERT_EQ(run.status, RunStatus::kRegulated) << run.message;
-  // paper-reproduction.md: 9.22681 and 9.22689 for two seeds; Table I: 9.2268.
+  // docs/paper-reproduction.md: 9.22681 and 9.22689 for two seeds; Table I: 9.2268.
   EXPECT_NEAR(run.cost_trapz, 9.2268, 1e-3);
 }
 
