@@ -86,18 +86,18 @@ class IrlSdreController final : public Controller {
 
   void Compute(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& s, GainOutput& out) override {
     out.has_P = false;
-    if (!s.AllFinite()) return Fail(out, ModelFault::kNonFinite, "the SDC matrices are not finite", x);
+    if (!s.AllFinite()) return out.Fail(ModelFault::kNonFinite, "the SDC matrices are not finite", x);
     try {
       detail::CheckCareArguments(s.A, s.B, s.Q, s.R);
     } catch (const std::invalid_argument& e) {
-      return Fail(out, ModelFault::kInvalid, e.what(), x);
+      return out.Fail(ModelFault::kInvalid, e.what(), x);
     }
     // SolveIrl throws on an R that is not positive definite: at a state reached in a simulation
     // that is a numerical outcome, so it is checked here.
     if (Eigen::LLT<Eigen::MatrixXd>(s.R).info() != Eigen::Success)
-      return Fail(out, ModelFault::kInvalid, "R(x) must be positive definite, got R = " + detail::Show(s.R), x);
+      return out.Fail(ModelFault::kInvalid, "R(x) must be positive definite, got R = " + detail::Show(s.R), x);
     const PlaceResult k0 = Place(s.A, s.B, spec_.initial_poles);
-    if (k0.status != PlaceStatus::kPlaced) return Fail(out, k0.status, k0.message, x);
+    if (k0.status != PlaceStatus::kPlaced) return out.Fail(k0.status, k0.message, x);
     NormalRng rng(SeedAt(spec_.seed, t, x));
     const IrlResult& irl = spec_.source == IrlDataSourceKind::kEulerLocalModel
                                ? solver_.Solve(s.B, s.Q, s.R, k0.K, EulerLocalModel(s.A, s.B), rng)
@@ -106,7 +106,7 @@ class IrlSdreController final : public Controller {
     iterations_ += irl.iterations;
     min_rank_ = calls_ == 1 ? irl.rank : std::min(min_rank_, irl.rank);
     max_condition_ = std::max(max_condition_, irl.condition_number);
-    if (!irl.usable()) return Fail(out, irl.status, irl.message, x);
+    if (!irl.usable()) return out.Fail(irl.status, irl.message, x);
     if (irl.status != IrlStatus::kConverged) {
       ++not_converged_;
       if (warnings_.size() < 5) warnings_.push_back(irl.message + " at x = " + detail::ShowVector(x));
@@ -139,12 +139,6 @@ class IrlSdreController final : public Controller {
   }
 
  private:
-  static void Fail(GainOutput& out, Cause cause, const std::string& why, const Eigen::Ref<const Eigen::VectorXd>& x) {
-    out.status = GainStatus::kFailed;
-    out.cause = cause;
-    out.message = why + " at x = " + detail::ShowVector(x);
-  }
-
   IrlSdreSpec spec_;
   IrlSolver solver_;  // its storage is reused by every request
   bool want_P_ = false;

@@ -41,7 +41,7 @@ class SdreController final : public Controller {
     ++requests_;
     out.has_P = false;
     if (!s.AllFinite()) {
-      Fail(out, ModelFault::kNonFinite, "the SDC matrices are not finite", x);
+      out.Fail(ModelFault::kNonFinite, "the SDC matrices are not finite", x);
       return;
     }
     const CareResult* solved = nullptr;
@@ -50,13 +50,13 @@ class SdreController final : public Controller {
                    ? &solver_.SolveFrom(s.A, s.B, s.Q, s.R, committed_P_)
                    : &solver_.Solve(s.A, s.B, s.Q, s.R);
     } catch (const std::invalid_argument& e) {  // Q(x) not symmetric, R(x) not positive definite, ...
-      Fail(out, ModelFault::kInvalid, e.what(), x);
+      out.Fail(ModelFault::kInvalid, e.what(), x);
       return;
     }
     const CareResult& care = *solved;
     ++solves_;
     if (!care.ok()) {
-      Fail(out, care.status, care.message, x);
+      out.Fail(care.status, care.message, x);
       return;
     }
     out.K = care.K;
@@ -86,12 +86,6 @@ class SdreController final : public Controller {
   }
 
  private:
-  static void Fail(GainOutput& out, Cause cause, const std::string& why, const Eigen::Ref<const Eigen::VectorXd>& x) {
-    out.status = GainStatus::kFailed;
-    out.cause = cause;
-    out.message = why + " at x = " + detail::ShowVector(x);
-  }
-
   SdreSpec spec_;
   CareSolver solver_;  // its storage is reused by every solve
   bool want_P_ = false;

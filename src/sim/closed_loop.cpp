@@ -225,6 +225,19 @@ class Loop {
   }
 
  private:
+  // The point of a system's last evaluation, so that an output point reuses its values when the
+  // stepper evaluated exactly there.
+  struct LastPoint {
+    explicit LastPoint(Eigen::Index n) : x(Eigen::VectorXd::Zero(n)) {}
+    void Note(double at, const double* z) {
+      t = at;
+      std::copy(z, z + x.size(), x.data());
+    }
+    bool At(double at, const double* z) const { return at == t && std::equal(z, z + x.size(), x.data()); }
+    double t = kNaN;
+    Eigen::VectorXd x;
+  };
+
   // The right-hand side with the controller at every evaluation; N, M > 0: the sizes, known to
   // the compiler so that the kernels inline (0: any size, through kernels_).
   template <int N, int M>
@@ -233,7 +246,7 @@ class Loop {
         : loop(l),
           gain(MakeGainOutput(l.m_, l.n_)),
           u(Eigen::VectorXd::Zero(l.m_)),
-          last_x(Eigen::VectorXd::Zero(l.n_)),
+          last(l.n_),
           constant(l.ctrl_.ConstantGain()),
           sdc_plant(l.eval_.sdc_plant()) {}
     bool Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dz) override {
@@ -264,19 +277,17 @@ class Loop {
         running = loop.Cost(s, z, u.data());
       }
       dz[n] = running;
-      last_t = t;
-      for (Eigen::Index i = 0; i < n; ++i) last_x(i) = z[i];
+      last.Note(t, z);
       return true;
     }
     // Whether the last evaluation was at (t, x).
-    bool At(double t, const double* x) const { return t == last_t && std::equal(x, x + loop.n_, last_x.data()); }
+    bool At(double t, const double* x) const { return last.At(t, x); }
 
     Loop& loop;
     GainOutput gain;  // of the last evaluation
     Eigen::VectorXd u;
     double running = 0.0;
-    double last_t = kNaN;
-    Eigen::VectorXd last_x;
+    LastPoint last;
     bool constant;   // the controller's gain does not depend on the point
     bool sdc_plant;  // the plant is A(x) x + B(x) u
   };
@@ -284,7 +295,7 @@ class Loop {
   // The right-hand side with the held input (or gain) of the last update.
   struct HeldSystem final : OdeSystem {
     HeldSystem(Loop& l, bool hold_input)
-        : loop(l), hold_input(hold_input), u(Eigen::VectorXd::Zero(l.m_)), last_x(Eigen::VectorXd::Zero(l.n_)) {}
+        : loop(l), hold_input(hold_input), u(Eigen::VectorXd::Zero(l.m_)), last(l.n_) {}
     bool Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dz) override {
       return (*this)(t, z.data(), dz.data());
     }
@@ -295,8 +306,7 @@ class Loop {
       loop.eval_.PlantRhs(t, z, s, u.data(), dz);
       running = loop.Cost(s, z, u.data());
       dz[n] = running;
-      last_t = t;
-      for (Eigen::Index i = 0; i < n; ++i) last_x(i) = z[i];
+      last.Note(t, z);
       return true;
     }
     void Input(const double* x, double* into) const {
@@ -305,14 +315,13 @@ class Loop {
       else
         loop.Feedback(loop.held_.K, x, into);
     }
-    bool At(double t, const double* x) const { return t == last_t && std::equal(x, x + loop.n_, last_x.data()); }
+    bool At(double t, const double* x) const { return last.At(t, x); }
 
     Loop& loop;
     bool hold_input;
     Eigen::VectorXd u;
     double running = 0.0;
-    double last_t = kNaN;
-    Eigen::VectorXd last_x;
+    LastPoint last;
   };
 
   // x'Qx + u'Ru and u = -K x with the kernels of this (n, m).

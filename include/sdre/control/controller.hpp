@@ -45,6 +45,8 @@ struct GainOutput {
   Cause cause;          ///< why, when status == kFailed
   std::string message;  ///< one line naming the point, when status == kFailed
   bool ok() const { return status == GainStatus::kOk; }
+  /// Marks the computation failed: status kFailed, the cause, and `why` followed by the point x.
+  void Fail(Cause why_cause, const std::string& why, const Eigen::Ref<const Eigen::VectorXd>& x);
 };
 
 /// A GainOutput with K sized for m inputs and n states.
