@@ -40,7 +40,9 @@ bool IrlOptions::IsValid(int n, std::string* why) const {
 }
 
 IrlSolver::IrlSolver(Eigen::Index n, Eigen::Index m, const IrlOptions& options)
-    : n_(n), m_(m), options_(options) {
+    // r_chol_ is sized here, not assigned: Eigen's LLT(size) leaves its info member unset, and
+    // moving it would read that (UBSan: not a valid value for type 'ComputationInfo').
+    : n_(n), m_(m), options_(options), r_chol_(m > 0 ? m : 1) {
   if (n < 1 || m < 1)
     throw std::invalid_argument("IrlSolver: n and m must be >= 1, got n = " + std::to_string(n) +
                                 ", m = " + std::to_string(m));
@@ -55,7 +57,6 @@ IrlSolver::IrlSolver(Eigen::Index n, Eigen::Index m, const IrlOptions& options)
   sai_.resize(rows);
   pbar_.resize(unknowns);
   svd_ = Eigen::JacobiSVD<Eigen::MatrixXd>(rows, unknowns, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  r_chol_ = Eigen::LLT<Eigen::MatrixXd>(m);
   K_next_.resize(m, n);
   result_.P.resize(n, n);
   result_.K.resize(m, n);
