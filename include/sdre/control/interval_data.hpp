@@ -1,0 +1,114 @@
+#pragma once
+/// @file
+/// Where interval data (learning.hpp) come from: a linear system integrated with the integrals
+/// as extra states (the frozen local model of IRL-SDRE, or a known plant in tests), and sampled
+/// logs of an experiment with the input held between samples. docs/learning.md, Algorithm D.
+
+#include <sdre/control/learning.hpp>
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <string>
+
+namespace sdre {
+
+/// Exploration for the model-free learner: per input channel c,
+/// e_c(t) = (amplitude / N_f) sum_j sin(w_cj t + phi_cj). The peak is at most `amplitude`.
+struct Exploration {
+  double amplitude = 0.0;       ///< a; 0: no exploration
+  Eigen::MatrixXd frequencies;  ///< m x N_f, rad/s
+  Eigen::MatrixXd phases;       ///< m x N_f, rad
+
+  /// N_f frequencies per channel drawn from U(-max_frequency, max_frequency) with the given seed,
+  /// phases 0 (docs/learning.md 2.4; defaults there: a = 1, N_f = 20, 50 rad/s).
+  static Exploration SumOfSinusoids(Eigen::Index m, double amplitude, int count = 20, double max_frequency = 50.0,
+                                    std::uint64_t seed = 1);
+  bool empty() const { return amplitude == 0.0 || frequencies.size() == 0; }
+  /// u += e(t) (m entries).
+  void Add(double t, double* u) const;
+};
+
+/// How a linear data source integrates.
+enum class DataIntegrator {
+  kRk4,       ///< classical RK4 on the augmented state, `steps` steps per window
+  kAdaptive,  ///< ode45 on the augmented state at rel_tol / abs_tol, each window separately
+};
+
+template <>
+struct EnumNames<DataIntegrator> {
+  static constexpr std::pair<DataIntegrator, std::string_view> kNames[] = {
+      {DataIntegrator::kRk4, "rk4"},
+      {DataIntegrator::kAdaptive, "adaptive"},
+  };
+};
+
+/// Options of LinearDataSource.
+struct DataOptions {
+  double window = 0.01;  ///< T, the length of one interval
+  int steps = 2;         ///< RK4 steps per window (h = T / steps)
+  DataIntegrator integrator = DataIntegrator::kRk4;
+  double rel_tol = 1e-11, abs_tol = 1e-13;  ///< of the adaptive integrator
+  /// True when usable; otherwise false and a message naming the option in *why (if not null).
+  bool IsValid(std::string* why) const;
+};
+
+/// x' = A x + B u with u = -Kb x + e(t) (the behaviour policy plus exploration), integrated with
+/// the state, the integral of x x' and that of x u' as one augmented state (reset at every
+/// interval). Only this class sees A and B; what it returns is IntervalData.
+class LinearDataSource {
+ public:
+  /// @throws std::invalid_argument on wrong sizes or non-finite entries.
+  LinearDataSource(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+  /// The model, replaced (same sizes; no checks: the hot path of IRL-SDRE).
+  void SetModel(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+    A_ = A;
+    B_ = B;
+  }
+  /// One window from each column of starts (rollout r sees e(t + r T)); out gets one row per rollout.
+  /// Returns false when a state became non-finite (out is then incomplete).
+  bool Rollouts(const Eigen::MatrixXd& Kb, const Eigen::MatrixXd& starts, const Exploration& e,
+                const DataOptions& options, IntervalData& out);
+  /// One trajectory from x0 (at t = 0) over `rows` consecutive windows.
+  bool Trajectory(const Eigen::MatrixXd& Kb, const Eigen::VectorXd& x0, Eigen::Index rows, const Exploration& e,
+                  const DataOptions& options, IntervalData& out);
+
+ private:
+  // One window [t, t + T] from x (overwritten with x(t + T)) into row i of out.
+  bool Window(const Eigen::MatrixXd& Kb, double t, Eigen::VectorXd& x, const Exploration& e, const DataOptions& o,
+              IntervalData& out, Eigen::Index i);
+  void Derivative(const Eigen::MatrixXd& Kb, double t, const double* x, const Exploration& e, double* dz);
+  Eigen::MatrixXd A_, B_;
+  Eigen::VectorXd z_, zs_, dz_, acc_, u_;
+};
+
+/// The rollout starts of docs/learning.md 2.3: the unit directions e_i and (e_i + e_j)/sqrt(2),
+/// i < j (n(n+1)/2 of them: their outer products span the symmetric matrices), then, for count
+/// beyond that, (e_i - e_j)/sqrt(2) and (2 e_i + e_j)/sqrt(5). n x count.
+Eigen::MatrixXd RolloutStarts(Eigen::Index n, Eigen::Index count);
+
+/// How integrals over one sample interval are formed from samples (the input held over it).
+enum class SampleQuadrature {
+  kRectangle,  ///< h f_j (consistent with forward Euler; first order)
+  kTrapezoid,  ///< h (f_j + f_j+1) / 2 (second order)
+  kCubic,      ///< the four-point rule h (-f_j-1 + 13 f_j + 13 f_j+1 - f_j+2) / 24, one-sided at the ends
+               ///< (fourth order for smooth x; needs uniform sampling and 4 samples)
+};
+
+template <>
+struct EnumNames<SampleQuadrature> {
+  static constexpr std::pair<SampleQuadrature, std::string_view> kNames[] = {
+      {SampleQuadrature::kRectangle, "rectangle"},
+      {SampleQuadrature::kTrapezoid, "trapezoid"},
+      {SampleQuadrature::kCubic, "cubic"},
+  };
+};
+
+/// Interval data from samples of one experiment: t (N, strictly increasing), X (n x N), U (m x N,
+/// U.col(k) held on [t_k, t_k+1); the last column unused); intervals of `per_interval` sample
+/// steps each (the last incomplete one dropped).
+/// @throws std::invalid_argument on inconsistent sizes, non-finite or non-increasing t, per_interval
+///   < 1, or (cubic) fewer than 4 samples or a sampling step that varies by more than 1e-6 relative.
+IntervalData IntervalsFromSamples(const Eigen::VectorXd& t, const Eigen::MatrixXd& X, const Eigen::MatrixXd& U,
+                                  Eigen::Index per_interval, SampleQuadrature quadrature);
+
+}  // namespace sdre
