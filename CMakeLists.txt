@@ -48,7 +48,8 @@ target_compile_options(sdre PRIVATE -Wall -Wextra -Wpedantic)
 file(GLOB SDRE_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/sdre/*.cpp)
 add_executable(sdre_cli ${SDRE_CLI_SOURCES})
 set_target_properties(sdre_cli PROPERTIES OUTPUT_NAME sdre)
-target_link_libraries(sdre_cli PRIVATE sdre fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(sdre_cli PRIVATE sdre fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
+  tomlplusplus::tomlplusplus)
 target_compile_options(sdre_cli PRIVATE -Wall -Wextra -Wpedantic)
 
 # ---- install / export ----------------------------------------------------

@@ -10,6 +10,7 @@ target_include_directories(sdre_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJ
 target_compile_definitions(sdre_tests PRIVATE
   SDRE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   SDRE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+  SDRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SDRE_CLI_PATH="$<TARGET_FILE:sdre_cli>")
 add_dependencies(sdre_tests sdre_cli)
 gtest_discover_tests(sdre_tests DISCOVERY_TIMEOUT 60)

@@ -13,5 +13,6 @@ using Command = std::function<int()>;
 Command RegisterPaper(CLI::App& app);
 Command RegisterRun(CLI::App& app);
 Command RegisterCare(CLI::App& app);
+Command RegisterLearn(CLI::App& app);
 
 }  // namespace sdre::cli

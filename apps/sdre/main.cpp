@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   const sdre::cli::Command paper = sdre::cli::RegisterPaper(app);
   const sdre::cli::Command run = sdre::cli::RegisterRun(app);
   const sdre::cli::Command care = sdre::cli::RegisterCare(app);
+  const sdre::cli::Command learn = sdre::cli::RegisterLearn(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("paper")) return paper();
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("care")) return care();
+    if (app.got_subcommand("learn")) return learn();
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "sdre: error: {}\n", e.what());
     return 2;

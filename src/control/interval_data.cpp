@@ -188,15 +188,6 @@ IntervalData IntervalsFromSamples(const Eigen::VectorXd& t, const Eigen::MatrixX
                                   "] = " + detail::FormatG(t(k - 1), 12));
   }
   if (N < 2) throw std::invalid_argument("samples: need at least 2 samples, got " + std::to_string(N));
-  if (q == SampleQuadrature::kCubic) {
-    if (N < 4) throw std::invalid_argument("samples: the cubic quadrature needs at least 4 samples, got " + std::to_string(N));
-    const double h = (t(N - 1) - t(0)) / static_cast<double>(N - 1);
-    for (Eigen::Index k = 1; k < N; ++k)
-      if (std::abs((t(k) - t(k - 1)) - h) > 1e-6 * h)
-        throw std::invalid_argument("samples: the cubic quadrature needs uniform sampling, but the step before sample " +
-                                    std::to_string(k) + " is " + detail::FormatG(t(k) - t(k - 1), 9) +
-                                    " against a mean of " + detail::FormatG(h, 9) + " (use the trapezoid quadrature)");
-  }
   const Eigen::Index n1 = VechSize(n), l = (N - 1) / per_interval;
   IntervalData d(n, m, l);
   // f_k = [vech(x_k x_k'), x_k]: the integrands; W = (integral of x) u_j' per sample step.
@@ -218,14 +209,6 @@ IntervalData IntervalsFromSamples(const Eigen::VectorXd& t, const Eigen::MatrixX
       switch (q) {
         case SampleQuadrature::kRectangle: g = h * F.col(j); break;
         case SampleQuadrature::kTrapezoid: g = 0.5 * h * (F.col(j) + F.col(j + 1)); break;
-        case SampleQuadrature::kCubic:
-          if (j == 0)
-            g = (h / 24.0) * (9.0 * F.col(0) + 19.0 * F.col(1) - 5.0 * F.col(2) + F.col(3));
-          else if (j + 2 > N - 1)
-            g = (h / 24.0) * (F.col(j - 2) - 5.0 * F.col(j - 1) + 19.0 * F.col(j) + 9.0 * F.col(j + 1));
-          else
-            g = (h / 24.0) * (-F.col(j - 1) + 13.0 * F.col(j) + 13.0 * F.col(j + 1) - F.col(j + 2));
-          break;
       }
       d.S.col(i) += g.head(n1);
       for (Eigen::Index c = 0; c < m; ++c) d.W.col(i).segment(n * c, n) += g.tail(n) * U(c, j);

@@ -87,11 +87,12 @@ class LinearDataSource {
 Eigen::MatrixXd RolloutStarts(Eigen::Index n, Eigen::Index count);
 
 /// How integrals over one sample interval are formed from samples (the input held over it).
+/// With a zero-order hold the slope of x jumps at every sample (by B times the input's change),
+/// so no rule of higher order than the trapezoid gains anything from the samples alone: a
+/// four-point rule measured 5x worse than the trapezoid on such logs (docs/learning.md).
 enum class SampleQuadrature {
   kRectangle,  ///< h f_j (consistent with forward Euler; first order)
-  kTrapezoid,  ///< h (f_j + f_j+1) / 2 (second order)
-  kCubic,      ///< the four-point rule h (-f_j-1 + 13 f_j + 13 f_j+1 - f_j+2) / 24, one-sided at the ends
-               ///< (fourth order for smooth x; needs uniform sampling and 4 samples)
+  kTrapezoid,  ///< h (f_j + f_j+1) / 2 (second order; the default)
 };
 
 template <>
@@ -99,7 +100,6 @@ struct EnumNames<SampleQuadrature> {
   static constexpr std::pair<SampleQuadrature, std::string_view> kNames[] = {
       {SampleQuadrature::kRectangle, "rectangle"},
       {SampleQuadrature::kTrapezoid, "trapezoid"},
-      {SampleQuadrature::kCubic, "cubic"},
   };
 };
 
@@ -107,7 +107,7 @@ struct EnumNames<SampleQuadrature> {
 /// U.col(k) held on [t_k, t_k+1); the last column unused); intervals of `per_interval` sample
 /// steps each (the last incomplete one dropped).
 /// @throws std::invalid_argument on inconsistent sizes, non-finite or non-increasing t, per_interval
-///   < 1, or (cubic) fewer than 4 samples or a sampling step that varies by more than 1e-6 relative.
+///   < 1, or fewer than 2 samples.
 IntervalData IntervalsFromSamples(const Eigen::VectorXd& t, const Eigen::MatrixXd& X, const Eigen::MatrixXd& U,
                                   Eigen::Index per_interval, SampleQuadrature quadrature);
 

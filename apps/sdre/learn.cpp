@@ -1,0 +1,377 @@
+// sdre learn LOG.csv: data-driven LQR from an experiment log (Jiang & Jiang 2012 without a
+// model; Algorithm KB with B known). The log: a header row t,x1..xn,u1..um, one sample per row,
+// the input held from its row to the next.
+#include <sdre/control/interval_data.hpp>
+#include <sdre/control/learning.hpp>
+#include <sdre/linalg/care.hpp>
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <toml++/toml.h>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace sdre::cli {
+namespace {
+
+struct LearnArgs {
+  std::string log;
+  std::string config;
+  std::string Q, R, K0, B;
+  std::string method;
+  std::string quadrature;
+  double interval = 0.0;
+  double tolerance = -1.0;
+  int max_iterations = 0;
+  bool json = false;
+};
+
+// A matrix from a JSON array of rows, e.g. [[1, 0], [0, 1]]; `where` names the flag or key.
+Eigen::MatrixXd MatrixFromJson(const nlohmann::json& m, const std::string& where) {
+  if (!m.is_array() || m.empty()) throw std::invalid_argument(where + ": expected a non-empty array of rows, e.g. [[1, 0], [0, 1]]");
+  const std::size_t rows = m.size();
+  if (!m[0].is_array() || m[0].empty()) throw std::invalid_argument(where + ": row 0 must be a non-empty array of numbers");
+  const std::size_t cols = m[0].size();
+  Eigen::MatrixXd out(rows, cols);
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (!m[i].is_array() || m[i].size() != cols)
+      throw std::invalid_argument(fmt::format("{}: row {} must have {} numbers like row 0", where, i, cols));
+    for (std::size_t k = 0; k < cols; ++k) {
+      if (!m[i][k].is_number())
+        throw std::invalid_argument(fmt::format("{}: entry [{}][{}] must be a number, got {}", where, i, k, m[i][k].dump()));
+      out(i, k) = m[i][k].get<double>();
+      if (!std::isfinite(out(i, k))) throw std::invalid_argument(fmt::format("{}: entry [{}][{}] is not finite", where, i, k));
+    }
+  }
+  return out;
+}
+
+Eigen::MatrixXd MatrixFromFlag(const std::string& text, const std::string& flag) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    throw std::invalid_argument(flag + ": not a JSON array of rows: " + text);
+  }
+  return MatrixFromJson(j, flag);
+}
+
+Eigen::MatrixXd MatrixFromToml(const toml::node& node, const std::string& where) {
+  const toml::array* rows = node.as_array();
+  if (rows == nullptr || rows->empty()) throw std::invalid_argument(where + ": expected an array of rows, e.g. [[1, 0], [0, 1]]");
+  nlohmann::json j = nlohmann::json::array();
+  for (std::size_t i = 0; i < rows->size(); ++i) {
+    const toml::array* row = (*rows)[i].as_array();
+    if (row == nullptr) throw std::invalid_argument(fmt::format("{}: row {} must be an array of numbers", where, i));
+    nlohmann::json jr = nlohmann::json::array();
+    for (std::size_t k = 0; k < row->size(); ++k) {
+      const auto v = (*row)[k].value<double>();
+      if (!v) throw std::invalid_argument(fmt::format("{}: entry [{}][{}] must be a number", where, i, k));
+      jr.push_back(*v);
+    }
+    j.push_back(jr);
+  }
+  return MatrixFromJson(j, where);
+}
+
+struct Log {
+  Eigen::VectorXd t;
+  Eigen::MatrixXd X, U;
+};
+
+// Splits a CSV line at commas (no quoting: a log is numbers).
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+std::string Trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+Log ReadLog(const std::string& file, Eigen::Index n, Eigen::Index m) {
+  std::ifstream in(file);
+  if (!in) throw std::invalid_argument(file + ": cannot be read");
+  std::string line;
+  if (!std::getline(in, line)) throw std::invalid_argument(file + ": empty (expected a header row t,x1..xn,u1..um)");
+  const std::size_t want = static_cast<std::size_t>(1 + n + m);
+  const std::vector<std::string> header = SplitCsv(line);
+  if (header.size() != want)
+    throw std::invalid_argument(fmt::format("{}: the header has {} columns, but K0 ({} x {}) asks for 1 + {} + {} = {} (t, the states, the inputs)",
+                                            file, header.size(), m, n, n, m, want));
+  std::vector<double> values;
+  std::size_t row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (Trim(line).empty()) continue;
+    const std::vector<std::string> cells = SplitCsv(line);
+    if (cells.size() != want)
+      throw std::invalid_argument(fmt::format("{}: row {} has {} columns, the header {}", file, row, cells.size(), want));
+    for (std::size_t c = 0; c < want; ++c) {
+      const std::string cell = Trim(cells[c]);
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || end != cell.c_str() + cell.size() || errno == ERANGE)
+        throw std::invalid_argument(fmt::format("{}: row {}, column {} (\"{}\"): not a number: \"{}\"", file, row, c + 1,
+                                                Trim(header[c]), cell));
+      if (!std::isfinite(v))
+        throw std::invalid_argument(fmt::format("{}: row {}, column {} (\"{}\"): not finite", file, row, c + 1, Trim(header[c])));
+      values.push_back(v);
+    }
+    const std::size_t k = values.size() / want - 1;
+    if (k > 0 && !(values[k * want] > values[(k - 1) * want]))
+      throw std::invalid_argument(fmt::format("{}: row {}: t = {} does not increase (previous row t = {})", file, row,
+                                              values[k * want], values[(k - 1) * want]));
+  }
+  const Eigen::Index N = static_cast<Eigen::Index>(values.size() / want);
+  Log log;
+  log.t.resize(N);
+  log.X.resize(n, N);
+  log.U.resize(m, N);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const double* r = values.data() + k * static_cast<Eigen::Index>(want);
+    log.t(k) = r[0];
+    for (Eigen::Index i = 0; i < n; ++i) log.X(i, k) = r[1 + i];
+    for (Eigen::Index c = 0; c < m; ++c) log.U(c, k) = r[1 + n + c];
+  }
+  return log;
+}
+
+nlohmann::json ToJson(const Eigen::MatrixXd& M) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string ShowMatrix(const Eigen::MatrixXd& M) {
+  std::string out;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    out += "  ";
+    for (Eigen::Index k = 0; k < M.cols(); ++k) out += fmt::format("{:>16.9g}", M(i, k));
+    out += "\n";
+  }
+  return out;
+}
+
+// With B known, the closed-loop check: A identified by least squares from the same intervals,
+// x(t_i) - x(t_{i-1}) = A int x + B int u, then the spectral abscissa of A_id - B K and the
+// distance of K to the CARE gain of (A_id, B, Q, R).
+struct Check {
+  double open_loop_abscissa = 0.0, closed_loop_abscissa = 0.0, care_distance = 0.0;
+  bool care_ok = false;
+};
+
+Check ClosedLoopCheck(const Log& log, Eigen::Index per, SampleQuadrature q, const Eigen::MatrixXd& B,
+                      const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R, const Eigen::MatrixXd& K) {
+  const Eigen::Index n = log.X.rows(), m = log.U.rows();
+  // [x; 1] as the "state": vech(z z') holds int x (entries (a, n)), z u' holds int u (row n).
+  Eigen::MatrixXd Z(n + 1, log.X.cols());
+  Z.topRows(n) = log.X;
+  Z.row(n).setOnes();
+  const IntervalData d = IntervalsFromSamples(log.t, Z, log.U, per, q);
+  const Eigen::Index l = d.rows();
+  Eigen::MatrixXd IX(n, l), D(n, l);
+  for (Eigen::Index i = 0; i < l; ++i) {
+    Eigen::VectorXd iu(m);
+    for (Eigen::Index a = 0; a < n; ++a) IX(a, i) = d.S(VechIndex(n + 1, a, n), i);
+    for (Eigen::Index c = 0; c < m; ++c) iu(c) = d.W(n + (n + 1) * c, i);
+    D.col(i) = d.x1.col(i).head(n) - d.x0.col(i).head(n) - B * iu;
+  }
+  const Eigen::MatrixXd A_id = IX.transpose().colPivHouseholderQr().solve(D.transpose()).transpose();
+  Check c;
+  c.open_loop_abscissa = A_id.eigenvalues().real().maxCoeff();
+  c.closed_loop_abscissa = (A_id - B * K).eigenvalues().real().maxCoeff();
+  const CareResult care = SolveCare(A_id, B, Q, R);
+  if (care.ok()) {
+    c.care_ok = true;
+    c.care_distance = (K - care.K).norm() / care.K.norm();
+  }
+  return c;
+}
+
+}  // namespace
+
+Command RegisterLearn(CLI::App& app) {
+  auto a = std::make_shared<LearnArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "learn", "Data-driven LQR from an experiment log: P and K = R^-1 B'P learned by off-policy policy iteration");
+  sub->add_option("log", a->log, "CSV log: header t,x1..xn,u1..um; one sample per row, the input held to the next row")
+      ->required();
+  sub->add_option("--config", a->config, "TOML file with Q, R, K0 (arrays of rows), optional B, method, interval, quadrature");
+  sub->add_option("--Q", a->Q, "state weight, a JSON array of rows, e.g. '[[1,0],[0,1]]'");
+  sub->add_option("--R", a->R, "input weight (symmetric positive definite), e.g. '[[1]]'");
+  sub->add_option("--K0", a->K0, "an initial stabilizing gain (m x n); its size fixes n and m");
+  sub->add_option("--B", a->B, "the input matrix (n x m), needed by --method known_b");
+  sub->add_option("--method", a->method, "model_free (neither A nor B; default) | known_b (B given)");
+  sub->add_option("--interval", a->interval, "interval length in seconds (rounded to whole samples; default 0.01)");
+  sub->add_option("--quadrature", a->quadrature, "integrals from samples: trapezoid (default) | rectangle");
+  sub->add_option("--tolerance", a->tolerance, "convergence tolerance on ||dK||_F / max(1, ||K||_F) (default 1e-12)");
+  sub->add_option("--max-iterations", a->max_iterations, "iteration cap (default 50)");
+  sub->add_flag("--json", a->json, "print the result as JSON");
+  return [a]() {
+    // The settings: the TOML file first, flags override.
+    std::optional<Eigen::MatrixXd> Q, R, K0, B;
+    std::string method = "model_free", quadrature = "trapezoid";
+    double interval = 0.01;
+    if (!a->config.empty()) {
+      toml::table t;
+      try {
+        t = toml::parse_file(a->config);
+      } catch (const toml::parse_error& e) {
+        throw std::invalid_argument(a->config + ": " + std::string(e.description()));
+      }
+      for (const auto& [key, node] : t) {
+        const std::string k(key.str());
+        const std::string where = a->config + ": " + k;
+        if (k == "Q") Q = MatrixFromToml(node, where);
+        else if (k == "R") R = MatrixFromToml(node, where);
+        else if (k == "K0") K0 = MatrixFromToml(node, where);
+        else if (k == "B") B = MatrixFromToml(node, where);
+        else if (k == "method" || k == "quadrature") {
+          const auto v = node.value<std::string>();
+          if (!v) throw std::invalid_argument(where + ": must be a string");
+          (k == "method" ? method : quadrature) = *v;
+        } else if (k == "interval") {
+          const auto v = node.value<double>();
+          if (!v) throw std::invalid_argument(where + ": must be a number (seconds)");
+          interval = *v;
+        } else {
+          throw std::invalid_argument(where + ": unknown key (known: Q, R, K0, B, method, interval, quadrature)");
+        }
+      }
+    }
+    if (!a->Q.empty()) Q = MatrixFromFlag(a->Q, "--Q");
+    if (!a->R.empty()) R = MatrixFromFlag(a->R, "--R");
+    if (!a->K0.empty()) K0 = MatrixFromFlag(a->K0, "--K0");
+    if (!a->B.empty()) B = MatrixFromFlag(a->B, "--B");
+    if (!a->method.empty()) method = a->method;
+    if (!a->quadrature.empty()) quadrature = a->quadrature;
+    if (a->interval != 0.0) interval = a->interval;
+    if (method != "model_free" && method != "known_b")
+      throw std::invalid_argument("--method: unknown method \"" + method + "\"; known: model_free, known_b");
+    const auto quad = EnumFromName<SampleQuadrature>(quadrature);
+    if (!quad)
+      throw std::invalid_argument("--quadrature: unknown quadrature \"" + quadrature + "\"; known: " +
+                                  EnumNameList<SampleQuadrature>());
+    if (!(interval > 0.0) || !std::isfinite(interval))
+      throw std::invalid_argument(fmt::format("--interval: must be > 0 seconds, got {}", interval));
+    if (!Q) throw std::invalid_argument("--Q: missing (give it as a flag or in --config)");
+    if (!R) throw std::invalid_argument("--R: missing (give it as a flag or in --config)");
+    if (!K0) throw std::invalid_argument("--K0: missing (an initial stabilizing gain, m x n)");
+    const bool known_b = method == "known_b";
+    if (known_b && !B) throw std::invalid_argument("--B: --method known_b needs the input matrix B (n x m)");
+    const Eigen::Index n = K0->cols(), m = K0->rows();
+    if (Q->rows() != n || Q->cols() != n)
+      throw std::invalid_argument(fmt::format("--Q: must be {0} x {0} (K0 has {0} columns), got {1} x {2}", n, Q->rows(), Q->cols()));
+    if (R->rows() != m || R->cols() != m)
+      throw std::invalid_argument(fmt::format("--R: must be {0} x {0} (K0 has {0} rows), got {1} x {2}", m, R->rows(), R->cols()));
+    if (B && (B->rows() != n || B->cols() != m))
+      throw std::invalid_argument(fmt::format("--B: must be {} x {} (the sizes of K0 transposed), got {} x {}", n, m, B->rows(), B->cols()));
+    const auto symmetric = [](const Eigen::MatrixXd& M) {
+      return (M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, M.cwiseAbs().maxCoeff());
+    };
+    if (!symmetric(*Q)) throw std::invalid_argument("--Q: must be symmetric");
+    if (!symmetric(*R)) throw std::invalid_argument("--R: must be symmetric");
+    if (Eigen::LLT<Eigen::MatrixXd>(*R).info() != Eigen::Success) throw std::invalid_argument("--R: must be positive definite");
+    if (Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(*Q).eigenvalues().minCoeff() < -1e-12 * std::max(1.0, Q->norm()))
+      throw std::invalid_argument("--Q: must be positive semi-definite");
+
+    const Log log = ReadLog(a->log, n, m);
+    const Eigen::Index N = log.t.size();
+    if (N < 2) throw std::invalid_argument(a->log + ": needs at least 2 samples, got " + std::to_string(N));
+    const double ts = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
+    const Eigen::Index per = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(std::llround(interval / ts)));
+    const Eigen::Index unknowns = VechSize(n) + (known_b ? 0 : n * m);
+    const Eigen::Index intervals = (N - 1) / per;
+    if (intervals < unknowns)
+      throw std::invalid_argument(fmt::format(
+          "{}: {} rows give {} intervals of {} samples ({:.6g} s), fewer than the {} unknowns of {} for n = {}, m = {}; "
+          "log longer or use a shorter --interval",
+          a->log, N, intervals, per, per * ts, unknowns, method, n, m));
+    IntervalData data;
+    try {
+      data = IntervalsFromSamples(log.t, log.X, log.U, per, *quad);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(a->log + ": " + e.what());
+    }
+    LearnOptions options;
+    if (a->tolerance >= 0.0) options.tolerance = a->tolerance;
+    if (a->max_iterations > 0) options.max_iterations = a->max_iterations;
+    const LearnResult r = known_b ? LearnKnownB(data, *B, *Q, *R, *K0, options) : LearnModelFree(data, *Q, *R, *K0, options);
+    std::optional<Check> check;
+    if (B && r.usable()) check = ClosedLoopCheck(log, per, *quad, *B, *Q, *R, r.K);
+
+    const bool ok = r.usable();
+    if (a->json) {
+      nlohmann::json out;
+      out["status"] = ToString(r.status);
+      out["method"] = method;
+      out["P"] = ok ? ToJson(r.P) : nlohmann::json(nullptr);
+      out["K"] = ok ? ToJson(r.K) : nlohmann::json(nullptr);
+      out["iterations"] = r.iterations;
+      out["rank"] = r.rank;
+      out["unknowns"] = r.unknowns;
+      out["condition"] = std::isfinite(r.condition) ? nlohmann::json(r.condition) : nlohmann::json(nullptr);
+      out["message"] = r.message;
+      out["samples"] = N;
+      out["intervals"] = intervals;
+      out["interval"] = per * ts;
+      out["quadrature"] = quadrature;
+      nlohmann::json history = nlohmann::json::array();
+      for (const auto& h : r.history) history.push_back({{"k", h.k}, {"change", h.change}, {"condition", h.condition}});
+      out["history"] = history;
+      if (check) {
+        out["check"] = {{"open_loop_abscissa", check->open_loop_abscissa},
+                        {"closed_loop_abscissa", check->closed_loop_abscissa},
+                        {"care_gain_distance", check->care_ok ? nlohmann::json(check->care_distance) : nlohmann::json(nullptr)}};
+      }
+      fmt::print("{}\n", out.dump(2));
+    } else {
+      fmt::print("sdre learn {}: {} samples, {} intervals of {:.6g} s ({} quadrature), method {}\n", a->log, N, intervals,
+                 per * ts, quadrature, method);
+      fmt::print("status: {} ({})\n", ToString(r.status), r.message);
+      fmt::print("rank {} of {} unknowns, condition {:.3g}, {} iterations\n", r.rank, r.unknowns, r.condition, r.iterations);
+      if (ok) {
+        fmt::print("P =\n{}K =\n{}", ShowMatrix(r.P), ShowMatrix(r.K));
+        if (r.status == LearnStatus::kStalled)
+          fmt::print("note: stalled at the data's floor; with condition {:.3g} expect a relative error of order {:.1g}\n",
+                     r.history.empty() ? r.condition : r.history.back().condition,
+                     1e-15 * (r.history.empty() ? r.condition : r.history.back().condition));
+      }
+      if (check) {
+        fmt::print("closed-loop check (A identified from the same data with the given B): open-loop abscissa {:.6g}, "
+                   "closed-loop abscissa of A_id - B K {:.6g}",
+                   check->open_loop_abscissa, check->closed_loop_abscissa);
+        if (check->care_ok) fmt::print(", ||K - K_care(A_id)|| / ||K_care|| = {:.3g}", check->care_distance);
+        fmt::print("\n");
+      }
+    }
+    return ok ? 0 : 1;
+  };
+}
+
+}  // namespace sdre::cli
