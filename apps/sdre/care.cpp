@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "json_matrix.hpp"
 
 namespace sdre::cli {
 namespace {
@@ -26,33 +27,7 @@ struct CareArgs {
 Eigen::MatrixXd ReadMatrix(const nlohmann::json& j, const std::string& file, const char* name) {
   const std::string where = file + ": \"" + name + "\"";
   if (!j.contains(name)) throw std::invalid_argument(where + " is missing (expected an array of rows)");
-  const nlohmann::json& m = j.at(name);
-  if (!m.is_array() || m.empty()) throw std::invalid_argument(where + " must be a non-empty array of rows");
-  const std::size_t rows = m.size();
-  if (!m[0].is_array() || m[0].empty())
-    throw std::invalid_argument(where + "[0] must be a non-empty array of numbers");
-  const std::size_t cols = m[0].size();
-  Eigen::MatrixXd out(rows, cols);
-  for (std::size_t i = 0; i < rows; ++i) {
-    if (!m[i].is_array() || m[i].size() != cols)
-      throw std::invalid_argument(fmt::format("{}[{}] must be an array of {} numbers like row 0", where, i, cols));
-    for (std::size_t k = 0; k < cols; ++k) {
-      if (!m[i][k].is_number())
-        throw std::invalid_argument(fmt::format("{}[{}][{}] must be a number, got {}", where, i, k, m[i][k].dump()));
-      out(i, k) = m[i][k].get<double>();
-    }
-  }
-  return out;
-}
-
-nlohmann::json ToJson(const Eigen::MatrixXd& M) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
-    rows.push_back(row);
-  }
-  return rows;
+  return MatrixFromJson(j.at(name), where);
 }
 
 CareMethod ParseMethod(const std::string& s) {
@@ -112,8 +87,8 @@ Command RegisterCare(CLI::App& app) {
     out["status"] = ToString(r.status);
     out["message"] = r.message;
     if (!r.warning.empty()) out["warning"] = r.warning;
-    out["P"] = r.P.size() ? ToJson(r.P) : nlohmann::json(nullptr);
-    out["K"] = r.K.size() ? ToJson(r.K) : nlohmann::json(nullptr);
+    out["P"] = r.P.size() ? MatrixToJson(r.P) : nlohmann::json(nullptr);
+    out["K"] = r.K.size() ? MatrixToJson(r.K) : nlohmann::json(nullptr);
     out["residual"] = r.P.size() ? nlohmann::json(r.residual) : nlohmann::json(nullptr);
     out["closed_loop_abscissa"] = r.P.size() ? nlohmann::json(r.closed_loop_abscissa) : nlohmann::json(nullptr);
     out["method"] = ToString(r.method);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "json_matrix.hpp"
 
 namespace sdre::cli {
 namespace {
@@ -37,26 +38,6 @@ struct LearnArgs {
   int max_iterations = 0;
   bool json = false;
 };
-
-// A matrix from a JSON array of rows, e.g. [[1, 0], [0, 1]]; `where` names the flag or key.
-Eigen::MatrixXd MatrixFromJson(const nlohmann::json& m, const std::string& where) {
-  if (!m.is_array() || m.empty()) throw std::invalid_argument(where + ": expected a non-empty array of rows, e.g. [[1, 0], [0, 1]]");
-  const std::size_t rows = m.size();
-  if (!m[0].is_array() || m[0].empty()) throw std::invalid_argument(where + ": row 0 must be a non-empty array of numbers");
-  const std::size_t cols = m[0].size();
-  Eigen::MatrixXd out(rows, cols);
-  for (std::size_t i = 0; i < rows; ++i) {
-    if (!m[i].is_array() || m[i].size() != cols)
-      throw std::invalid_argument(fmt::format("{}: row {} must have {} numbers like row 0", where, i, cols));
-    for (std::size_t k = 0; k < cols; ++k) {
-      if (!m[i][k].is_number())
-        throw std::invalid_argument(fmt::format("{}: entry [{}][{}] must be a number, got {}", where, i, k, m[i][k].dump()));
-      out(i, k) = m[i][k].get<double>();
-      if (!std::isfinite(out(i, k))) throw std::invalid_argument(fmt::format("{}: entry [{}][{}] is not finite", where, i, k));
-    }
-  }
-  return out;
-}
 
 Eigen::MatrixXd MatrixFromFlag(const std::string& text, const std::string& flag) {
   nlohmann::json j;
@@ -155,16 +136,6 @@ Log ReadLog(const std::string& file, Eigen::Index n, Eigen::Index m) {
     for (Eigen::Index c = 0; c < m; ++c) log.U(c, k) = r[1 + n + c];
   }
   return log;
-}
-
-nlohmann::json ToJson(const Eigen::MatrixXd& M) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 std::string ShowMatrix(const Eigen::MatrixXd& M) {
@@ -330,8 +301,8 @@ Command RegisterLearn(CLI::App& app) {
       nlohmann::json out;
       out["status"] = ToString(r.status);
       out["method"] = method;
-      out["P"] = ok ? ToJson(r.P) : nlohmann::json(nullptr);
-      out["K"] = ok ? ToJson(r.K) : nlohmann::json(nullptr);
+      out["P"] = ok ? MatrixToJson(r.P) : nlohmann::json(nullptr);
+      out["K"] = ok ? MatrixToJson(r.K) : nlohmann::json(nullptr);
       out["iterations"] = r.iterations;
       out["rank"] = r.rank;
       out["unknowns"] = r.unknowns;
