@@ -139,8 +139,18 @@ void RunRow(benchmark::State& state, const sdre::ControllerSpec& spec) {
 void BM_PaperRowSdre(benchmark::State& state) { RunRow(state, sdre::SdreSpec{}); }
 void BM_PaperRowIrlSdre(benchmark::State& state) { RunRow(state, sdre::IrlSdreSpec{}); }
 void BM_PaperRowUncontrolled(benchmark::State& state) { RunRow(state, sdre::UncontrolledSpec{}); }
+// IRL-SDRE with the real-time learners (3 iterations per request, warm started).
+sdre::IrlSdreSpec Learner(sdre::IrlLearner learner) {
+  sdre::IrlSdreSpec s;
+  s.learner = learner;
+  return s;
+}
+void BM_PaperRowIrlKnownB(benchmark::State& state) { RunRow(state, Learner(sdre::IrlLearner::kKnownB)); }
+void BM_PaperRowIrlModelFree(benchmark::State& state) { RunRow(state, Learner(sdre::IrlLearner::kModelFree)); }
 BENCHMARK(BM_PaperRowSdre)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PaperRowIrlSdre)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperRowIrlKnownB)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PaperRowIrlModelFree)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PaperRowUncontrolled)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

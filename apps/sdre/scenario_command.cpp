@@ -143,7 +143,51 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
   sub->add_option("--trigger", a.triggers,
                   "Triggered: NAME=VALUE, repeatable (sdc=delta_A, state=delta, lyapunov=sigma, periodic=h)");
   sub->add_option("--min-update-gap", a.min_update_gap, "Triggered: the least time between two gain updates (>= 0)");
+  sub->add_option("--learner", a.learner, "IRL-SDRE's learner: " + EnumNameList<IrlLearner>(" | "));
+  sub->add_option("--irl-iterations", a.irl_iterations, "known_b, model_free: iterations per gain request (fixed count)");
+  sub->add_option("--irl-tolerance", a.irl_tolerance,
+                  "IRL-SDRE: iterate to this tolerance (known_b, model_free: instead of a fixed count)");
 }
+
+namespace {
+
+// --learner, --irl-iterations, --irl-tolerance onto the irl_sdre specs of the run.
+void MergeLearner(std::vector<ControllerSpec>& controllers, const ScenarioArgs& a, int n) {
+  if (!a.learner && !a.irl_iterations && !a.irl_tolerance) return;
+  const char* flag = a.learner ? "--learner" : a.irl_iterations ? "--irl-iterations" : "--irl-tolerance";
+  bool any = false;
+  for (ControllerSpec& spec : controllers) {
+    auto* irl = std::get_if<IrlSdreSpec>(&spec);
+    if (irl == nullptr) continue;
+    any = true;
+    if (a.learner) {
+      const auto learner = EnumFromName<IrlLearner>(*a.learner);
+      if (!learner)
+        throw std::invalid_argument("--learner: unknown learner \"" + *a.learner + "\"; known: " + EnumNameList<IrlLearner>());
+      irl->learner = *learner;
+    }
+    const bool paper = irl->learner == IrlLearner::kPaper;
+    if (a.irl_iterations) {
+      if (paper)
+        throw std::invalid_argument("--irl-iterations: a fixed count applies to --learner known_b or model_free (the paper's "
+                                    "learner iterates to its tolerance)");
+      irl->rt.iterations = *a.irl_iterations;
+      irl->rt.tolerance = 0.0;
+    }
+    if (a.irl_tolerance) {
+      if (a.irl_iterations) throw std::invalid_argument("--irl-tolerance: give either --irl-iterations or --irl-tolerance");
+      if (!(*a.irl_tolerance > 0.0))
+        throw std::invalid_argument("--irl-tolerance: must be > 0, got " + std::to_string(*a.irl_tolerance));
+      if (paper) irl->irl.tolerance = *a.irl_tolerance;
+      else irl->rt.tolerance = *a.irl_tolerance;
+    }
+    std::string why;
+    if (!irl->IsValid(n, &why)) throw std::invalid_argument(std::string(flag) + ": " + why);
+  }
+  if (!any) throw std::invalid_argument(std::string(flag) + ": the run has no irl_sdre controller");
+}
+
+}  // namespace
 
 int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
   const int n = sc.model.num_states;
@@ -155,6 +199,7 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
   if (a.t_final) sc.sim.t_final = *a.t_final;
   if (!a.x0.empty()) sc.sim.x0 = ParseVector(a.x0, n);
   sc.sim.control = MergeControl(sc.sim.control, a);
+  MergeLearner(sc.controllers, a, n);
   std::string why;
   if (!sc.sim.IsValid(n, &why)) throw std::invalid_argument(why);
   if (sc.sim.control.mode == ControlMode::kTriggered && sc.sim.control.triggers.lyapunov)

@@ -24,6 +24,9 @@ struct ScenarioArgs {
   std::optional<std::string> hold;       // --hold input|gain
   std::vector<std::string> triggers;     // --trigger NAME=VALUE, repeatable
   std::optional<double> min_update_gap;  // --min-update-gap T
+  std::optional<std::string> learner;    // --learner paper|known_b|model_free (irl_sdre)
+  std::optional<int> irl_iterations;     // --irl-iterations N
+  std::optional<double> irl_tolerance;   // --irl-tolerance X
 };
 
 /// Registers the options shared by `run` and `paper` on sub.

@@ -12,6 +12,7 @@ std::string_view Cause::part() const {
     std::string_view operator()(CareStatus) const { return "care"; }
     std::string_view operator()(IrlStatus) const { return "irl"; }
     std::string_view operator()(PlaceStatus) const { return "place"; }
+    std::string_view operator()(LearnStatus) const { return "learner"; }
   };
   return std::visit(Visitor{}, v_);
 }
@@ -37,7 +38,8 @@ void AddAll(std::vector<std::string>& out) {
     const Cause c(entry.first);
     // Not-run states and successes are never the cause of a failure.
     if (entry.second == "not_run" || entry.second == "success" || entry.second == "solved" ||
-        entry.second == "converged" || entry.second == "placed" || entry.second == "stopped")
+        entry.second == "converged" || entry.second == "placed" || entry.second == "stopped" ||
+        entry.second == "completed" || entry.second == "stalled")
       continue;
     out.push_back(c.Name());
   }
@@ -52,6 +54,7 @@ std::vector<std::string> AllCauseNames() {
   AddAll<CareStatus>(out);
   AddAll<IrlStatus>(out);
   AddAll<PlaceStatus>(out);
+  AddAll<LearnStatus>(out);
   return out;
 }
 

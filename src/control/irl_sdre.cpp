@@ -6,9 +6,12 @@
 
 #include <algorithm>
 #include <climits>
+#include <limits>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "control/irl_realtime.hpp"
 #include "detail/checks.hpp"
 
 namespace sdre {
@@ -22,6 +25,21 @@ IrlSdreSpec IrlSdreSpec::Rk4Variant() {
 
 IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
   IrlSdreSpec s;
+  if (t.Has("learner")) {
+    const std::string name = t.String("learner");
+    const auto learner = EnumFromName<IrlLearner>(name);
+    if (!learner)
+      t.Fail("learner", "unknown learner \"" + name + "\"; known: " + EnumNameList<IrlLearner>());
+    s.learner = *learner;
+  }
+  const bool paper = s.learner == IrlLearner::kPaper;
+  // Keys of one kind of learner only: named when given to the other.
+  for (const char* key : {"variant", "sample_time", "noise"})
+    if (!paper && t.Has(key))
+      t.Fail(key, std::string("is a setting of learner = \"paper\" only (this is \"") + NameOf(s.learner).data() + "\")");
+  for (const char* key : {"iterations", "steps", "exploration"})
+    if (paper && t.Has(key))
+      t.Fail(key, "is a setting of the learners \"known_b\" and \"model_free\" (the paper's learner iterates to its tolerance; see max_iterations)");
   if (t.Has("variant")) {
     const std::string variant = t.String("variant");
     if (variant == "rk4")
@@ -36,12 +54,23 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
   const auto integer = [&](const char* key, int& into) {
     if (t.Has(key)) into = static_cast<int>(t.Integer(key, INT_MIN, INT_MAX));
   };
-  integer("max_iterations", s.irl.max_iterations);
-  integer("rollouts", s.irl.rollouts);
-  number("sample_time", s.irl.sample_time);
-  number("window", s.irl.window);
-  number("noise", s.irl.noise);
-  number("tolerance", s.irl.tolerance);
+  if (paper) {
+    integer("max_iterations", s.irl.max_iterations);
+    integer("rollouts", s.irl.rollouts);
+    s.rollouts_given = t.Has("rollouts");
+    number("sample_time", s.irl.sample_time);
+    number("window", s.irl.window);
+    number("noise", s.irl.noise);
+    number("tolerance", s.irl.tolerance);
+  } else {
+    integer("iterations", s.rt.iterations);
+    integer("max_iterations", s.rt.max_iterations);
+    integer("rollouts", s.rt.rollouts);
+    integer("steps", s.rt.steps);
+    number("window", s.rt.window);
+    number("tolerance", s.rt.tolerance);
+    number("exploration", s.rt.exploration);
+  }
   if (t.Has("seed")) s.seed = static_cast<std::uint64_t>(t.Integer("seed", 0, LLONG_MAX));
   if (t.Has("initial_poles")) {
     s.initial_poles = t.Numbers("initial_poles");
@@ -56,8 +85,15 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
       }
   }
   std::string why;
-  if (!s.irl.IsValid(n, &why)) t.FailOptions(Keys(), why);
+  if (!s.IsValid(n, &why)) t.FailOptions(Keys(), why);
   return s;
+}
+
+IrlOptions IrlSdreSpec::PaperOptions(int n) const {
+  IrlOptions o = irl;
+  const int n1 = n * (n + 1) / 2;
+  if (!rollouts_given && n > 0) o.rollouts = std::max(15, 2 * n1);
+  return o;
 }
 
 bool IrlSdreSpec::IsValid(int n, std::string* why) const {
@@ -65,7 +101,25 @@ bool IrlSdreSpec::IsValid(int n, std::string* why) const {
     if (why != nullptr) *why = msg;
     return false;
   };
-  if (n > 0 && !irl.IsValid(n, why)) return false;
+  if (learner == IrlLearner::kPaper) {
+    if (n > 0 && !PaperOptions(n).IsValid(n, why)) return false;
+  } else {
+    const RealTimeIrlOptions& r = rt;
+    if (r.iterations < 1) return fail("iterations must be >= 1, got " + std::to_string(r.iterations));
+    if (!(r.tolerance >= 0.0) || !std::isfinite(r.tolerance))
+      return fail("tolerance must be >= 0 (0: a fixed number of iterations), got " + std::to_string(r.tolerance));
+    if (r.max_iterations < 1) return fail("max_iterations must be >= 1, got " + std::to_string(r.max_iterations));
+    if (!(r.window >= 0.0) || !std::isfinite(r.window)) return fail("window must be > 0 (0: automatic), got " + std::to_string(r.window));
+    if (r.steps < 0) return fail("steps must be >= 1 (0: automatic), got " + std::to_string(r.steps));
+    if (!(r.exploration >= 0.0) || !std::isfinite(r.exploration))
+      return fail("exploration must be >= 0, got " + std::to_string(r.exploration));
+    const int n1 = n * (n + 1) / 2;
+    if (n > 0 && r.rollouts != 0 && r.rollouts < n1)
+      return fail("rollouts must be >= n(n+1)/2 = " + std::to_string(n1) + " (0: automatic), got " +
+                  std::to_string(r.rollouts));
+    if (learner == IrlLearner::kModelFree && r.exploration == 0.0)
+      return fail("exploration must be > 0 for learner = \"model_free\" (without it the data cannot determine K)");
+  }
   if (n > 0 && !initial_poles.empty() && static_cast<int>(initial_poles.size()) != n)
     return fail("initial_poles must have " + std::to_string(n) + " entries, got " +
                 std::to_string(initial_poles.size()));
@@ -79,13 +133,16 @@ namespace {
 class IrlSdreController final : public Controller {
  public:
   IrlSdreController(const Model& model, const IrlSdreSpec& spec)
-      : spec_(spec), solver_(model.num_states, model.num_inputs, spec.irl) {
+      : spec_(spec),
+        solver_(model.num_states, model.num_inputs, spec.PaperOptions(model.num_states)),
+        distance_(model.num_states, model.num_inputs) {
     if (spec_.initial_poles.empty())
       for (int i = 1; i <= model.num_states; ++i) spec_.initial_poles.push_back(-static_cast<double>(i));
   }
 
   void Compute(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& s, GainOutput& out) override {
     out.has_P = false;
+    out.reference_distance = std::numeric_limits<double>::quiet_NaN();
     if (!s.AllFinite()) return out.Fail(ModelFault::kNonFinite, "the SDC matrices are not finite", x);
     try {
       detail::CheckCareArguments(s.A, s.B, s.Q, s.R);
@@ -116,7 +173,12 @@ class IrlSdreController final : public Controller {
       out.P = irl.P;
       out.has_P = true;
     }
+    out.reference_distance = distance_.At(s, out.K);
     out.status = GainStatus::kOk;
+  }
+
+  void Commit(const GainOutput& out) override {
+    if (out.ok()) distance_.Commit(out.reference_distance);
   }
 
   bool EnableP() override {
@@ -126,11 +188,13 @@ class IrlSdreController final : public Controller {
 
   ControllerReport Report() const override {
     ControllerReport r;
+    r.labels.push_back({"learner", "paper"});
     r.values.push_back({"irl_calls", static_cast<double>(calls_), true, false});
     r.values.push_back({"irl_iterations", static_cast<double>(iterations_), true, true});
     r.values.push_back({"irl_not_converged", static_cast<double>(not_converged_), true, false});
     r.values.push_back({"irl_min_rank", static_cast<double>(min_rank_), true, false});
     r.values.push_back({"irl_max_condition", max_condition_, false, false});
+    distance_.AddTo(r);
     r.warnings = warnings_;
     if (not_converged_ > 0)
       r.warnings.insert(r.warnings.begin(), std::to_string(not_converged_) + " of " + std::to_string(calls_) +
@@ -141,6 +205,7 @@ class IrlSdreController final : public Controller {
  private:
   IrlSdreSpec spec_;
   IrlSolver solver_;  // its storage is reused by every request
+  detail::GainDistance distance_;
   bool want_P_ = false;
   long calls_ = 0, iterations_ = 0, not_converged_ = 0;
   int min_rank_ = 0;
@@ -154,6 +219,7 @@ std::unique_ptr<Controller> MakeController(const IrlSdreSpec& spec, const Model&
   model.Validate();
   std::string why;
   if (!spec.IsValid(model.num_states, &why)) throw std::invalid_argument("irl_sdre controller: " + why);
+  if (spec.learner != IrlLearner::kPaper) return detail::MakeRealTimeIrlController(spec, model);
   return std::make_unique<IrlSdreController>(model, spec);
 }
 

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <sdre/io/report.hpp>
 
 #include <fmt/format.h>
@@ -80,17 +81,35 @@ std::string FormatTable(const ReportHeader& h, const std::vector<Run>& runs) {
                                 h.seed, h.rel_tol, h.abs_tol, h.repeats);
   if (!runs.empty()) out += "control: " + ControlText(runs.front().control) + "\n";
   out += "\n";
-  out += fmt::format("{:<14}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}  {:<22}{}\n", "approach", "cost(trapz)", "cost(true)",
-                     "time[s]", "points", "rhs", "updates", "work", "status");
+  // The name with the learner when it is not the paper's ("irl_sdre[known_b]"), and the work
+  // column as wide as its widest entry.
+  const auto name = [](const Run& r) {
+    for (const auto& [key, word] : r.labels)
+      if (key == "learner" && word != "paper") return r.controller + "[" + word + "]";
+    return r.controller;
+  };
+  std::size_t name_width = 14, work_width = 22;
   for (const Run& r : runs) {
-    out += fmt::format("{:<14}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}  {:<22}{}\n", r.controller, Num(r.cost_trapz, "{:.7f}"),
-                       Num(r.cost, "{:.7f}"), Num(r.time_s, "{:.3e}"), r.stats.output_points, r.stats.rhs_evaluations,
-                       r.stats.gain_updates, Work(r), StatusText(r));
+    name_width = std::max(name_width, name(r).size() + 2);
+    work_width = std::max(work_width, Work(r).size() + 2);
+  }
+  out += fmt::format("{:<{}}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}  {:<{}}{}\n", "approach", name_width, "cost(trapz)",
+                     "cost(true)", "time[s]", "points", "rhs", "updates", "work", work_width, "status");
+  bool learned = false;
+  for (const Run& r : runs) {
+    out += fmt::format("{:<{}}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}  {:<{}}{}\n", name(r), name_width,
+                       Num(r.cost_trapz, "{:.7f}"), Num(r.cost, "{:.7f}"), Num(r.time_s, "{:.3e}"),
+                       r.stats.output_points, r.stats.rhs_evaluations, r.stats.gain_updates, Work(r), work_width,
+                       StatusText(r));
+    learned = learned || r.Find("gain_error_max") != nullptr;
   }
   out += "\ncost(trapz): the paper's figure, trapz of x'Qx + u'Ru over the output points (with the u applied there).\n"
          "cost(true):  the running cost integrated with the integrator's own stages along the same trajectory.\n"
          "time:        the whole simulation (set-up, integration, post-processing).\n"
          "updates:     gains computed to drive the loop (per rhs evaluation, sample instant or trigger).\n";
+  if (learned)
+    out += "gain_error_max: a learned gain's largest ||K - K_care||_F / ||K_care||_F along the trajectory (its distance "
+           "to SDRE at the same state; the mean is in summary.json).\n";
   for (const Run& r : runs) {
     if (!r.message.empty()) out += fmt::format("{}: {}\n", r.controller, r.message);
     for (const std::string& w : r.warnings) out += fmt::format("{}: warning: {}\n", r.controller, w);
@@ -146,8 +165,12 @@ std::string SummaryJson(const ReportHeader& h, const std::vector<Run>& runs) {
     }
     e["control_options"] = options;
     nlohmann::json diagnostics = nlohmann::json::object();
-    for (const Diagnostic& d : r.diagnostics) diagnostics[d.name] = DiagnosticValue(d);
+    for (const Diagnostic& d : r.diagnostics) {
+      diagnostics[d.name] = DiagnosticValue(d);
+      if (d.result_key) e[d.name] = DiagnosticValue(d);
+    }
     e["diagnostics"] = diagnostics;
+    for (const auto& [key, word] : r.labels) e[key] = word;
     e["warnings"] = r.warnings;
     e["t_end"] = r.t_end;
     e["x_end"] = nlohmann::json::array();

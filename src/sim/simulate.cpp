@@ -301,6 +301,7 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
 
   ControllerReport report = controller->Report();
   run.diagnostics = std::move(report.values);
+  run.labels = std::move(report.labels);
   Classify(run, lo, options);
   Costs(run, lo, options);
   run.warnings.insert(run.warnings.end(), report.warnings.begin(), report.warnings.end());

@@ -6,6 +6,7 @@
 /// "integrator.tolerance_not_met", "irl.rank_deficient"; "none" when nothing failed.
 
 #include <sdre/control/irl.hpp>
+#include <sdre/control/learning.hpp>
 #include <sdre/linalg/care.hpp>
 #include <sdre/linalg/place.hpp>
 #include <sdre/ode/trajectory.hpp>
@@ -41,6 +42,7 @@ class Cause {
   Cause(CareStatus s) : v_(s) {}         // NOLINT
   Cause(IrlStatus s) : v_(s) {}          // NOLINT
   Cause(PlaceStatus s) : v_(s) {}        // NOLINT
+  Cause(LearnStatus s) : v_(s) {}        // NOLINT
 
   bool none() const { return std::holds_alternative<std::monostate>(v_); }
   /// The part: "none", "integrator", "model", "care", "irl", "place".
@@ -57,7 +59,7 @@ class Cause {
   bool operator!=(const Cause& o) const { return !(v_ == o.v_); }
 
  private:
-  std::variant<std::monostate, IntegrationStatus, ModelFault, CareStatus, IrlStatus, PlaceStatus> v_;
+  std::variant<std::monostate, IntegrationStatus, ModelFault, CareStatus, IrlStatus, PlaceStatus, LearnStatus> v_;
 };
 
 /// Cause::Name().

@@ -17,7 +17,9 @@
 #include <sdre/util/enum_names.hpp>
 
 #include <Eigen/Dense>
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sdre {
@@ -42,6 +44,9 @@ struct GainOutput {
   Eigen::MatrixXd K;    ///< m x n; u = -K x
   Eigen::MatrixXd P;    ///< n x n, filled when has_P (a Riccati solution, computed or learned); else empty
   bool has_P = false;
+  /// For a learned gain: ||K - K_care||_F / ||K_care||_F at this point, K_care the SDRE gain of
+  /// the same matrices (how far the learner is from what it learns); NaN when not measured.
+  double reference_distance = std::numeric_limits<double>::quiet_NaN();
   Cause cause;          ///< why, when status == kFailed
   std::string message;  ///< one line naming the point, when status == kFailed
   bool ok() const { return status == GainStatus::kOk; }
@@ -59,11 +64,14 @@ struct Diagnostic {
   double value = 0.0;
   bool integer = true;       ///< a count: printed without a fraction
   bool headline = false;     ///< shown in the table's work column
+  bool result_key = false;   ///< also a key of the result itself in summary.json (gain_error_max)
 };
 
 /// What a controller says about its run: its numbers and its warnings (first few, one line each).
 struct ControllerReport {
   std::vector<Diagnostic> values;
+  /// Named words, keys of the result in summary.json (learner = "known_b").
+  std::vector<std::pair<std::string, std::string>> labels;
   std::vector<std::string> warnings;
 };
 

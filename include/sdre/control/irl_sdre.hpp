@@ -22,6 +22,39 @@ enum class IrlDataSourceKind {
   kRk4LocalModel,    ///< RK4 with the cost integrated as a state
 };
 
+/// Which learner answers a gain request.
+enum class IrlLearner {
+  kPaper,      ///< the paper's on-policy IRL (Euler rollouts, K0 by pole placement at every request)
+  kKnownB,     ///< Algorithm KB: B known, off-policy, data once per request, warm start
+  kModelFree,  ///< Algorithm J (Jiang & Jiang 2012): neither A nor B in the learner, warm start
+};
+
+template <>
+struct EnumNames<IrlLearner> {
+  static constexpr std::pair<IrlLearner, std::string_view> kNames[] = {
+      {IrlLearner::kPaper, "paper"},
+      {IrlLearner::kKnownB, "known_b"},
+      {IrlLearner::kModelFree, "model_free"},
+  };
+};
+
+/// Settings of the real-time learners (known_b, model_free; docs/learning.md, Algorithm RT). At
+/// every request the frozen model A(x), B(x) is the experiment: one window from each rollout
+/// start, integrated by RK4 with the integrals as states; then the learner iterates from the
+/// gain of the last committed point (the first request, or a warm gain that fails, starts from
+/// pole placement and iterates to convergence).
+struct RealTimeIrlOptions {
+  int iterations = 3;        ///< per request; ignored in tolerance mode
+  double tolerance = 0.0;    ///< > 0: iterate until ||dK||_F <= tolerance max(1, ||K||_F) instead (e.g. 1e-9)
+  int max_iterations = 30;   ///< cap of the tolerance mode and of a converged (first or restarted) request
+  double window = 0.0;       ///< T; 0: 0.01 s (known_b), 0.02 s (model_free)
+  int steps = 0;             ///< RK4 steps per window; 0: 2 (known_b), 4 (model_free)
+  int rollouts = 0;          ///< 0: n(n+1)/2 (known_b), n(n+1)/2 + mn (model_free)
+  double exploration = 1.0;  ///< model_free: peak of the sum of sinusoids (the starts have unit norm)
+  int frequencies = 20;      ///< model_free: sinusoids per input
+  double max_frequency = 50.0;  ///< model_free: rad/s, frequencies from U(-w, w)
+};
+
 /// IRL-based SDRE. The defaults are the paper's variant, which behaves as the reference code:
 /// Euler rollouts of the frozen model, trapz leaving out the last interval, K0 by pole placement
 /// at every call (docs/paper-reproduction.md).
@@ -31,13 +64,19 @@ struct IrlSdreSpec {
   /// Whether its gains come with a P (the lyapunov trigger needs one).
   static constexpr bool kHasP = true;
   static std::vector<std::string> Keys() {
-    return {"variant", "max_iterations", "rollouts", "sample_time", "window", "noise", "tolerance", "initial_poles",
-            "seed"};
+    return {"learner", "variant",  "iterations",    "max_iterations", "rollouts", "sample_time", "window",
+            "steps",   "noise",    "exploration",   "tolerance",      "initial_poles", "seed"};
   }
   static IrlSdreSpec Read(const SettingsTable& table, int num_states);
   bool IsValid(int num_states, std::string* why) const;
+  /// The paper learner's options for n states (the rollouts' automatic default filled in).
+  IrlOptions PaperOptions(int num_states) const;
 
-  IrlOptions irl;
+  IrlLearner learner = IrlLearner::kPaper;
+  IrlOptions irl;  ///< the paper learner's options
+  /// Whether irl.rollouts was set; otherwise it scales with n: max(15, 2 n(n+1)/2) (15 for n <= 3).
+  bool rollouts_given = false;
+  RealTimeIrlOptions rt;  ///< the known_b and model_free learners' options
   IrlDataSourceKind source = IrlDataSourceKind::kEulerLocalModel;
   std::vector<double> initial_poles;  ///< n poles for K0; empty means -1, -2, ..., -n
   /// Seed of the random draws. Each gain request at (t, x) draws from a stream seeded by

@@ -228,6 +228,7 @@ struct Run {
   double time_s = 0.0;               ///< wall time of the simulation (set-up, integration, post-processing)
   RunStats stats;
   std::vector<Diagnostic> diagnostics;  ///< the controller's own numbers (care_solves, irl_iterations, ...)
+  std::vector<std::pair<std::string, std::string>> labels;  ///< the controller's named words (learner)
   std::vector<std::string> warnings;    ///< one line each
   /// The diagnostic named `name`, or null.
   const Diagnostic* Find(const std::string& name) const;

@@ -1,0 +1,137 @@
+// IRL-SDRE with the real-time learners (known_b, model_free) in the closed loop, against SDRE
+// (the CARE at the same states, by SolveCare's solver) in all three ways of closing the loop.
+// docs/learning.md gives the expected accuracy: 3 warm-started iterations per request reproduce
+// the SDRE cost to about 1e-8 on the paper problem.
+#include <sdre/control/irl_sdre.hpp>
+#include <sdre/control/registry.hpp>
+#include <sdre/io/scenario.hpp>
+#include <sdre/linalg/care.hpp>
+#include <sdre/sim/simulate.hpp>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "control/irl_realtime.hpp"
+#include "support/test_support.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+namespace sdre {
+namespace {
+
+IrlSdreSpec Learner(IrlLearner learner, int iterations = 3) {
+  IrlSdreSpec s;
+  s.learner = learner;
+  s.rt.iterations = iterations;
+  return s;
+}
+
+double Diagnostic(const sdre::Run& r, const std::string& name) {
+  const sdre::Diagnostic* d = r.Find(name);
+  return d != nullptr ? d->value : std::nan("");
+}
+
+TEST(RealTimeIrl, ThreeIterationsGiveTheSdreCostOfThePaperRow) {
+  const Scenario sc = PaperScenario(1);
+  const sdre::Run sdre = Simulate(sc.model, SdreSpec{}, sc.sim);
+  for (const IrlLearner learner : {IrlLearner::kKnownB, IrlLearner::kModelFree}) {
+    const sdre::Run r3 = Simulate(sc.model, Learner(learner, 3), sc.sim);
+    ASSERT_EQ(r3.status, RunStatus::kRegulated) << r3.message;
+    EXPECT_NEAR(r3.cost_trapz, sdre.cost_trapz, 1e-6) << NameOf(learner);
+    EXPECT_EQ(r3.stats.output_points, sdre.stats.output_points);
+    EXPECT_LT(Diagnostic(r3, "gain_error_max"), 1e-5);
+    EXPECT_EQ(Diagnostic(r3, "irl_cold_starts"), 1.0);  // only the first request
+    const sdre::Run r2 = Simulate(sc.model, Learner(learner, 2), sc.sim);
+    std::cout << NameOf(learner) << ": cost_trapz - SDRE = " << r3.cost_trapz - sdre.cost_trapz << " (3 iterations), "
+              << r2.cost_trapz - sdre.cost_trapz << " (2 iterations); gain_error_max " << Diagnostic(r3, "gain_error_max")
+              << " / " << Diagnostic(r2, "gain_error_max") << "\n";
+    EXPECT_GT(std::abs(r2.cost_trapz - sdre.cost_trapz), std::abs(r3.cost_trapz - sdre.cost_trapz));
+  }
+}
+
+TEST(RealTimeIrl, SampledMatchesSampledSdre) {
+  Scenario sc = PaperScenario(1);
+  sc.sim.ode45.rel_tol = 1e-10;
+  sc.sim.ode45.abs_tol = Eigen::VectorXd::Constant(1, 1e-12);
+  sc.sim.control.mode = ControlMode::kSampled;
+  for (const double h : {0.01, 0.001}) {
+    sc.sim.control.period = h;
+    const sdre::Run sdre = Simulate(sc.model, SdreSpec{}, sc.sim);
+    for (const IrlLearner learner : {IrlLearner::kKnownB, IrlLearner::kModelFree}) {
+      const sdre::Run r = Simulate(sc.model, Learner(learner), sc.sim);
+      ASSERT_EQ(r.status, RunStatus::kRegulated) << r.message;
+      EXPECT_NEAR(r.cost, sdre.cost, 1e-6) << NameOf(learner) << " h_c = " << h;
+      EXPECT_EQ(r.stats.gain_updates, sdre.stats.gain_updates);
+      std::cout << NameOf(learner) << " sampled h_c = " << h << ": cost " << r.cost << " - SDRE " << sdre.cost << " = "
+                << r.cost - sdre.cost << "\n";
+    }
+  }
+}
+
+TEST(RealTimeIrl, TriggeredUpdatesMatchCareAtEveryUpdate) {
+  Scenario sc = PaperScenario(1);
+  sc.sim.ode45.rel_tol = 1e-10;
+  sc.sim.ode45.abs_tol = Eigen::VectorXd::Constant(1, 1e-12);
+  sc.sim.control.mode = ControlMode::kTriggered;
+  sc.sim.control.triggers.sdc = 0.1;
+  const sdre::Run sdre = Simulate(sc.model, SdreSpec{}, sc.sim);
+  for (const IrlLearner learner : {IrlLearner::kKnownB, IrlLearner::kModelFree}) {
+    const sdre::Run r = Simulate(sc.model, Learner(learner), sc.sim);
+    ASSERT_EQ(r.status, RunStatus::kRegulated) << r.message;
+    EXPECT_EQ(r.stats.gain_updates, sdre.stats.gain_updates) << NameOf(learner);
+    // the committed points are the updates: the learner's gain there against the CARE's
+    EXPECT_LT(Diagnostic(r, "gain_error_max"), 1e-6) << NameOf(learner);
+    std::cout << NameOf(learner) << " triggered sdc = 0.1: " << r.stats.gain_updates << " updates (SDRE "
+              << sdre.stats.gain_updates << "), gain_error_max " << Diagnostic(r, "gain_error_max") << ", cost - SDRE "
+              << r.cost - sdre.cost << "\n";
+  }
+}
+
+TEST(RealTimeIrl, FixedSizePathGivesTheGeneralPathsGains) {
+  const Model model = PaperModel();
+  const IrlSdreSpec spec = Learner(IrlLearner::kKnownB);
+  auto fast = detail::MakeRealTimeIrlController(spec, model, true);
+  auto general = detail::MakeRealTimeIrlController(spec, model, false);
+  ModelEvaluator eval(model);
+  std::mt19937_64 gen(4);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  GainOutput a = MakeGainOutput(1, 2), b = MakeGainOutput(1, 2);
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::Vector2d x(uni(gen), uni(gen));
+    const SdcMatrices& s = eval.Sdc(0.0, x);
+    fast->Compute(0.0, x, s, a);
+    general->Compute(0.0, x, s, b);
+    ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+    EXPECT_LT((a.K - b.K).norm(), 1e-9 * std::max(1.0, b.K.norm())) << "x = " << x.transpose();
+    fast->Commit(a);  // the warm chains advance alike
+    general->Commit(b);
+  }
+}
+
+TEST(RealTimeIrl, SettingsAreCheckedNamingTheKey) {
+  IrlSdreSpec s = Learner(IrlLearner::kKnownB, 0);
+  std::string why;
+  EXPECT_FALSE(s.IsValid(2, &why));
+  EXPECT_THAT(why, testing::HasSubstr("iterations"));
+  s = Learner(IrlLearner::kModelFree);
+  s.rt.exploration = 0.0;
+  EXPECT_FALSE(s.IsValid(2, &why));
+  EXPECT_THAT(why, testing::HasSubstr("exploration"));
+  s = Learner(IrlLearner::kKnownB);
+  s.rt.rollouts = 2;
+  EXPECT_FALSE(s.IsValid(2, &why));
+  EXPECT_THAT(why, testing::HasSubstr("rollouts must be >= n(n+1)/2 = 3"));
+}
+
+TEST(RealTimeIrl, PaperRolloutsScaleWithTheStateCount) {
+  const IrlSdreSpec s;
+  EXPECT_EQ(s.PaperOptions(2).rollouts, 15);  // the paper's
+  EXPECT_EQ(s.PaperOptions(6).rollouts, 42);  // 2 n(n+1)/2: 15 would be rejected for n >= 6
+  std::string why;
+  EXPECT_TRUE(s.IsValid(6, &why)) << why;
+}
+
+}  // namespace
+}  // namespace sdre
