@@ -57,7 +57,6 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
   if (paper) {
     integer("max_iterations", s.irl.max_iterations);
     integer("rollouts", s.irl.rollouts);
-    s.rollouts_given = t.Has("rollouts");
     number("sample_time", s.irl.sample_time);
     number("window", s.irl.window);
     number("noise", s.irl.noise);
@@ -92,7 +91,7 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
 IrlOptions IrlSdreSpec::PaperOptions(int n) const {
   IrlOptions o = irl;
   const int n1 = n * (n + 1) / 2;
-  if (!rollouts_given && n > 0) o.rollouts = std::max(15, 2 * n1);
+  if (o.rollouts == 0 && n > 0) o.rollouts = std::max(15, 2 * n1);
   return o;
 }
 

@@ -12,6 +12,7 @@ Scenario PaperScenario(std::uint64_t seed) {
   s.sim.integrator = IntegratorKind::kOde45;
   IrlSdreSpec irl;
   irl.seed = seed;
+  irl.irl.rollouts = 15;  // the paper's M (scenarios/paper.toml says so too)
   s.controllers = {SdreSpec{}, irl, UncontrolledSpec{}};
   return s;
 }

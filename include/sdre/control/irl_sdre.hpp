@@ -69,13 +69,18 @@ struct IrlSdreSpec {
   }
   static IrlSdreSpec Read(const SettingsTable& table, int num_states);
   bool IsValid(int num_states, std::string* why) const;
+  static IrlOptions AutomaticRollouts() {
+    IrlOptions o;
+    o.rollouts = 0;
+    return o;
+  }
   /// The paper learner's options for n states (the rollouts' automatic default filled in).
   IrlOptions PaperOptions(int num_states) const;
 
   IrlLearner learner = IrlLearner::kPaper;
-  IrlOptions irl;  ///< the paper learner's options
-  /// Whether irl.rollouts was set; otherwise it scales with n: max(15, 2 n(n+1)/2) (15 for n <= 3).
-  bool rollouts_given = false;
+  /// The paper learner's options; irl.rollouts = 0 (the default) scales with n:
+  /// max(15, 2 n(n+1)/2), the paper's 15 for n <= 3.
+  IrlOptions irl = AutomaticRollouts();
   RealTimeIrlOptions rt;  ///< the known_b and model_free learners' options
   IrlDataSourceKind source = IrlDataSourceKind::kEulerLocalModel;
   std::vector<double> initial_poles;  ///< n poles for K0; empty means -1, -2, ..., -n
