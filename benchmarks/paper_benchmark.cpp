@@ -147,6 +147,21 @@ sdre::IrlSdreSpec Learner(sdre::IrlLearner learner) {
 }
 void BM_PaperRowIrlKnownB(benchmark::State& state) { RunRow(state, Learner(sdre::IrlLearner::kKnownB)); }
 void BM_PaperRowIrlModelFree(benchmark::State& state) { RunRow(state, Learner(sdre::IrlLearner::kModelFree)); }
+// The 4-state cart-pole of scenarios/cart_pole.toml (an expression model): SDRE and known_b.
+void CartPoleRow(benchmark::State& state, bool learned) {
+  sdre::Scenario sc = sdre::LoadScenario(SDRE_SCENARIO_DIR "/cart_pole.toml");
+  sc.sim.tolerance_check = false;
+  sdre::ControllerSpec spec = sdre::SdreSpec{};
+  if (learned) spec = Learner(sdre::IrlLearner::kKnownB);
+  for (auto _ : state) {
+    sdre::Run run = sdre::Simulate(sc.model, spec, sc.sim);
+    benchmark::DoNotOptimize(run.cost_trapz);
+  }
+}
+void BM_CartPoleRowSdre(benchmark::State& state) { CartPoleRow(state, false); }
+void BM_CartPoleRowIrlKnownB(benchmark::State& state) { CartPoleRow(state, true); }
+BENCHMARK(BM_CartPoleRowSdre)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CartPoleRowIrlKnownB)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PaperRowSdre)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PaperRowIrlSdre)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperRowIrlKnownB)->Unit(benchmark::kMicrosecond);

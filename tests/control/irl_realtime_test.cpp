@@ -110,6 +110,29 @@ TEST(RealTimeIrl, FixedSizePathGivesTheGeneralPathsGains) {
   }
 }
 
+TEST(RealTimeIrl, CartPoleKnownBConvergesAtEveryCallAndMatchesSdre) {
+  const Scenario sc = LoadScenario(std::string(SDRE_SCENARIO_DIR) + "/cart_pole.toml");
+  ASSERT_EQ(sc.model.num_states, 4);
+  const ControllerSpec* irl = nullptr;
+  const ControllerSpec* care = nullptr;
+  for (const ControllerSpec& c : sc.controllers) {
+    if (std::holds_alternative<IrlSdreSpec>(c)) irl = &c;
+    if (std::holds_alternative<SdreSpec>(c)) care = &c;
+  }
+  ASSERT_NE(irl, nullptr);
+  ASSERT_NE(care, nullptr);
+  ASSERT_EQ(std::get<IrlSdreSpec>(*irl).learner, IrlLearner::kKnownB);
+  const sdre::Run sdre = Simulate(sc.model, *care, sc.sim);
+  const sdre::Run r = Simulate(sc.model, *irl, sc.sim);
+  ASSERT_EQ(r.status, RunStatus::kRegulated) << r.message;
+  EXPECT_NEAR(r.cost_trapz, sdre.cost_trapz, 1e-5);
+  EXPECT_EQ(Diagnostic(r, "irl_restarts"), 0.0);     // every warm request usable
+  EXPECT_EQ(Diagnostic(r, "irl_cold_starts"), 1.0);  // the first only
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+  std::cout << "cart-pole: known_b cost_trapz - SDRE = " << r.cost_trapz - sdre.cost_trapz << ", gain_error_max "
+            << Diagnostic(r, "gain_error_max") << ", " << Diagnostic(r, "irl_calls") << " requests\n";
+}
+
 TEST(RealTimeIrl, SettingsAreCheckedNamingTheKey) {
   IrlSdreSpec s = Learner(IrlLearner::kKnownB, 0);
   std::string why;
