@@ -283,16 +283,20 @@ class RealTimeIrlController final : public Controller {
       if (r != nullptr && !r->usable()) {
         ++restarts_;
         if (warnings_.size() < 5)
-          warnings_.push_back("the warm gain failed (" + r->message + ") at x = " + ShowVector(x) +
-                              "; restarted from pole placement");
+          warnings_.push_back("the warm gain failed (" + r->message + ") at x = " + ShowVector(x) + "; restarted from " +
+                              (spec_.initial_gain.size() > 0 ? "initial_gain" : "pole placement"));
         r = nullptr;
       }
     }
     if (r == nullptr) {
-      const PlaceResult k0 = Place(s.A, s.B, spec_.initial_poles);
-      if (k0.status != PlaceStatus::kPlaced) return out.Fail(k0.status, k0.message, x);
       ++cold_starts_;
-      r = Learn(s, k0.K, true);
+      if (spec_.initial_gain.size() > 0) {
+        r = Learn(s, spec_.initial_gain, true);
+      } else {
+        const PlaceResult k0 = Place(s.A, s.B, spec_.initial_poles);
+        if (k0.status != PlaceStatus::kPlaced) return out.Fail(k0.status, k0.message, x);
+        r = Learn(s, k0.K, true);
+      }
       if (r == nullptr) return out.Fail(LearnStatus::kNonFinite, "the frozen model's rollouts are not finite", x);
     }
     iterations_ += r->iterations;
@@ -333,7 +337,7 @@ class RealTimeIrlController final : public Controller {
     r.warnings = warnings_;
     if (restarts_ > 0)
       r.warnings.insert(r.warnings.begin(), std::to_string(restarts_) + " of " + std::to_string(calls_) +
-                                                " requests restarted from pole placement after the warm gain failed");
+                                                " requests restarted from the first gain after the warm gain failed");
     return r;
   }
 

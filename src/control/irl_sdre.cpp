@@ -37,7 +37,7 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
   for (const char* key : {"variant", "sample_time", "noise"})
     if (!paper && t.Has(key))
       t.Fail(key, std::string("is a setting of learner = \"paper\" only (this is \"") + NameOf(s.learner).data() + "\")");
-  for (const char* key : {"iterations", "steps", "exploration"})
+  for (const char* key : {"iterations", "steps", "exploration", "initial_gain"})
     if (paper && t.Has(key))
       t.Fail(key, "is a setting of the learners \"known_b\" and \"model_free\" (the paper's learner iterates to its tolerance; see max_iterations)");
   if (t.Has("variant")) {
@@ -83,6 +83,15 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
         t.FailAt("initial_poles", i, os.str());
       }
   }
+  if (t.Has("initial_gain")) {
+    const std::vector<std::vector<double>> rows = t.Rows("initial_gain");
+    if (rows.front().size() != static_cast<std::size_t>(n))
+      t.Fail("initial_gain", "must be m x n with n = " + std::to_string(n) + " columns, got " +
+                                 std::to_string(rows.front().size()));
+    s.initial_gain.resize(static_cast<Eigen::Index>(rows.size()), n);
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      for (int j = 0; j < n; ++j) s.initial_gain(static_cast<Eigen::Index>(i), j) = rows[i][static_cast<std::size_t>(j)];
+  }
   std::string why;
   if (!s.IsValid(n, &why)) t.FailOptions(Keys(), why);
   return s;
@@ -119,6 +128,9 @@ bool IrlSdreSpec::IsValid(int n, std::string* why) const {
     if (learner == IrlLearner::kModelFree && r.exploration == 0.0)
       return fail("exploration must be > 0 for learner = \"model_free\" (without it the data cannot determine K)");
   }
+  if (n > 0 && initial_gain.size() > 0 && (initial_gain.cols() != n || !initial_gain.allFinite()))
+    return fail("initial_gain must be a finite m x " + std::to_string(n) + " matrix, got " +
+                std::to_string(initial_gain.rows()) + " x " + std::to_string(initial_gain.cols()));
   if (n > 0 && !initial_poles.empty() && static_cast<int>(initial_poles.size()) != n)
     return fail("initial_poles must have " + std::to_string(n) + " entries, got " +
                 std::to_string(initial_poles.size()));
@@ -218,6 +230,9 @@ std::unique_ptr<Controller> MakeController(const IrlSdreSpec& spec, const Model&
   model.Validate();
   std::string why;
   if (!spec.IsValid(model.num_states, &why)) throw std::invalid_argument("irl_sdre controller: " + why);
+  if (spec.initial_gain.size() > 0 && spec.initial_gain.rows() != model.num_inputs)
+    throw std::invalid_argument("irl_sdre controller: initial_gain must have m = " + std::to_string(model.num_inputs) +
+                                " rows, got " + std::to_string(spec.initial_gain.rows()));
   if (spec.learner != IrlLearner::kPaper) return detail::MakeRealTimeIrlController(spec, model);
   return std::make_unique<IrlSdreController>(model, spec);
 }

@@ -297,6 +297,18 @@ class TomlSettings final : public SettingsTable {
   bool Bool(std::string_view key) const override { return r_.Bool(At(key), t_.Path(key)); }
   std::string String(std::string_view key) const override { return r_.String(At(key), t_.Path(key)); }
   std::vector<double> Numbers(std::string_view key) const override { return r_.Numbers(At(key), t_.Path(key)); }
+  std::vector<std::vector<double>> Rows(std::string_view key) const override {
+    const toml::array* a = At(key).as_array();
+    if (a == nullptr || a->empty()) Fail(key, "must be a non-empty array of rows, e.g. [[1.0, 2.0]]");
+    std::vector<std::vector<double>> out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      out.push_back(r_.Numbers((*a)[i], t_.Path(key) + Index(i)));
+      if (out.back().size() != out.front().size())
+        FailAt(key, i, "row " + std::to_string(i) + " has " + std::to_string(out.back().size()) + " entries, row 0 " +
+                           std::to_string(out.front().size()));
+    }
+    return out;
+  }
   [[noreturn]] void Fail(std::string_view key, const std::string& message) const override {
     if (key.empty() || t_.Get(key) == nullptr) r_.Fail(t_, message);
     r_.Fail(At(key), t_.Path(key), message);

@@ -133,6 +133,24 @@ TEST(RealTimeIrl, CartPoleKnownBConvergesAtEveryCallAndMatchesSdre) {
             << Diagnostic(r, "gain_error_max") << ", " << Diagnostic(r, "irl_calls") << " requests\n";
 }
 
+TEST(RealTimeIrl, AnInitialGainReplacesPolePlacement) {
+  const Scenario sc = PaperScenario(1);
+  const SdcMatrices s0 = sc.model.Evaluate(sc.sim.x0);
+  IrlSdreSpec spec = Learner(IrlLearner::kKnownB);
+  spec.initial_gain = SolveCare(s0.A, s0.B, 2.0 * s0.Q, s0.R).K;  // stabilizing, not the answer
+  const sdre::Run sdre = Simulate(sc.model, SdreSpec{}, sc.sim);
+  const sdre::Run r = Simulate(sc.model, spec, sc.sim);
+  ASSERT_EQ(r.status, RunStatus::kRegulated) << r.message;
+  EXPECT_NEAR(r.cost_trapz, sdre.cost_trapz, 1e-6);
+  EXPECT_EQ(Diagnostic(r, "irl_cold_starts"), 1.0);
+  spec.initial_gain = test::M({{-10.0, -10.0}});  // destabilizing: the learned P is not positive definite
+  const sdre::Run bad = Simulate(sc.model, spec, sc.sim);
+  EXPECT_EQ(bad.status, RunStatus::kControllerFailed);
+  EXPECT_EQ(bad.cause.Name(), "learner.not_positive_definite");
+  spec.initial_gain = Eigen::MatrixXd::Zero(2, 2);  // m = 1
+  EXPECT_THAT(test::ThrownMessage([&] { MakeController(spec, sc.model); }), testing::HasSubstr("initial_gain must have m = 1"));
+}
+
 TEST(RealTimeIrl, SettingsAreCheckedNamingTheKey) {
   IrlSdreSpec s = Learner(IrlLearner::kKnownB, 0);
   std::string why;

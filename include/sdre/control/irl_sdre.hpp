@@ -65,7 +65,8 @@ struct IrlSdreSpec {
   static constexpr bool kHasP = true;
   static std::vector<std::string> Keys() {
     return {"learner", "variant",  "iterations",    "max_iterations", "rollouts", "sample_time", "window",
-            "steps",   "noise",    "exploration",   "tolerance",      "initial_poles", "seed"};
+            "steps",   "noise",    "exploration",   "tolerance",      "initial_poles", "initial_gain",
+            "seed"};
   }
   static IrlSdreSpec Read(const SettingsTable& table, int num_states);
   bool IsValid(int num_states, std::string* why) const;
@@ -84,6 +85,9 @@ struct IrlSdreSpec {
   RealTimeIrlOptions rt;  ///< the known_b and model_free learners' options
   IrlDataSourceKind source = IrlDataSourceKind::kEulerLocalModel;
   std::vector<double> initial_poles;  ///< n poles for K0; empty means -1, -2, ..., -n
+  /// known_b, model_free: a stabilizing first gain (m x n) instead of pole placement; used at the
+  /// first request and when a warm gain fails. Empty: pole placement.
+  Eigen::MatrixXd initial_gain;
   /// Seed of the random draws. Each gain request at (t, x) draws from a stream seeded by
   /// (seed, t, x), so a request gives the same gain whenever it is repeated.
   std::uint64_t seed = 1;

@@ -26,6 +26,8 @@ class SettingsTable {
   virtual std::string String(std::string_view key) const = 0;
   /// An array of finite numbers.
   virtual std::vector<double> Numbers(std::string_view key) const = 0;
+  /// An array of equally long arrays of numbers (a matrix, row by row).
+  virtual std::vector<std::vector<double>> Rows(std::string_view key) const = 0;
   /// Throws the table's error (std::invalid_argument or a subclass) naming the key, with the
   /// location of its value when the table knows it.
   [[noreturn]] virtual void Fail(std::string_view key, const std::string& message) const = 0;
