@@ -4,7 +4,10 @@
 #include <sdre/control/learning.hpp>
 #include <sdre/linalg/place.hpp>
 
+#include <algorithm>
 #include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -15,15 +18,41 @@
 
 namespace sdre::detail {
 
-double GainDistance::At(const SdcMatrices& s, const Eigen::MatrixXd& K) {
-  const CareResult& r = care_.Solve(s.A, s.B, s.Q, s.R);
-  if (!r.ok()) return std::numeric_limits<double>::quiet_NaN();
-  const double scale = r.K.norm();
-  return scale > 0.0 ? (K - r.K).norm() / scale : (K - r.K).norm();
+namespace {
+// dst = src for matrices that are almost always of the same size (inlined; resized only on a change)
+void CopyInto(const Eigen::MatrixXd& src, Eigen::MatrixXd& dst) {
+  if (dst.rows() != src.rows() || dst.cols() != src.cols()) dst.resize(src.rows(), src.cols());
+  std::copy_n(src.data(), src.size(), dst.data());
+}
+}  // namespace
+
+void GainDistance::Note(const SdcMatrices& s, GainOutput& out) {
+  Kept& k = kept_[static_cast<std::size_t>(requests_ % static_cast<long>(kept_.size()))];
+  k.request = requests_;
+  CopyInto(s.A, k.A);
+  CopyInto(s.B, k.B);
+  CopyInto(s.Q, k.Q);
+  CopyInto(s.R, k.R);
+  out.request = requests_++;
 }
 
-void GainDistance::Commit(double d) {
-  if (!std::isfinite(d)) return;
+void GainDistance::Commit(const GainOutput& out) {
+  const Kept& k = kept_[static_cast<std::size_t>(std::max(0L, out.request) % static_cast<long>(kept_.size()))];
+  if (out.request < 0 || k.request != out.request) {
+    ++unmeasured_;
+    return;
+  }
+  const CareResult& r = care_.Solve(k.A, k.B, k.Q, k.R);
+  if (!r.ok()) {
+    ++unmeasured_;
+    return;
+  }
+  const double scale = r.K.norm();
+  const double d = scale > 0.0 ? (out.K - r.K).norm() / scale : (out.K - r.K).norm();
+  if (!std::isfinite(d)) {
+    ++unmeasured_;
+    return;
+  }
   max_ = std::max(max_, d);
   sum_ += d;
   ++count_;
@@ -33,17 +62,28 @@ void GainDistance::AddTo(ControllerReport& report) const {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   report.values.push_back({"gain_error_max", count_ > 0 ? max_ : nan, false, true, true});
   report.values.push_back({"gain_error_mean", count_ > 0 ? sum_ / static_cast<double>(count_) : nan, false, false, true});
+  if (unmeasured_ > 0)
+    report.warnings.push_back("gain_error: " + std::to_string(unmeasured_) + " of " + std::to_string(unmeasured_ + count_) +
+                              " committed points not measured (the CARE has no stabilizing solution there)");
 }
 
 namespace {
 
 // The known_b request of Algorithm RT for a fixed (N, M): the same data (RK4 on the frozen
 // closed loop with the integrals as states, one window per rollout start) and the same
-// iteration and stopping rules as LinearDataSource + KnownBLearner, in fixed-size storage
-// (no allocation, everything inlined). The rows are square (N1 rollouts for N1 unknowns), so the
-// least squares are LU solves with partial pivoting; the rank test and the condition reported
-// use max |u_ii| / min |u_ii| of the LU of the equilibrated vech S (a lower bound of its
-// condition number) against 1e10.
+// iteration and stopping rules as LinearDataSource + KnownBLearner, in fixed-size storage (no
+// allocation, everything inlined), with the rollouts side by side: state a of every rollout is
+// one column of X, so each RK4 stage and each row of the regression is a short vector operation.
+//
+// What differs from the general path, and why it is the same algorithm:
+// - The behaviour policy is u = -K0 x without exploration (Algorithm KB needs none), so the
+//   input integral is W = int x u' = -S K0' for the same quadrature weights: it is formed from S
+//   and K0 instead of being accumulated.
+// - The rows are square (N1 rollouts for N1 unknowns): the least squares are a Gaussian
+//   elimination with partial pivoting. Rows are normalized and columns equilibrated in the max
+//   norm (the general path uses the 2-norm; either removes the scale of the data). The rank test
+//   and the condition reported use max |u_ii| / min |u_ii| of the elimination of the equilibrated
+//   vech S (a lower bound of its condition number) against 1e10.
 template <int N, int M>
 class FastKnownB final : public FastLearner {
   static constexpr int N1 = N * (N + 1) / 2;
@@ -51,120 +91,102 @@ class FastKnownB final : public FastLearner {
   using MatB = Eigen::Matrix<double, N, M>;
   using MatK = Eigen::Matrix<double, M, N>;
   using MatM = Eigen::Matrix<double, M, M>;
-  using VecN = Eigen::Matrix<double, N, 1>;
-  using Square = Eigen::Matrix<double, N1, N1>;
+  using States = Eigen::Matrix<double, N1, N>;  // row r: the state of rollout r
+  using Square = Eigen::Matrix<double, N1, N1>;  // row r: rollout r; column v: vech index
   using VecL = Eigen::Matrix<double, N1, 1>;
+
+  // vech position of (a, b) in either order
+  static constexpr int V(int a, int b) { return static_cast<int>(a <= b ? VechIndex(N, a, b) : VechIndex(N, b, a)); }
 
  public:
   FastKnownB(const Eigen::MatrixXd& starts, const DataOptions& data, const LearnOptions& warm, const LearnOptions& cold)
-      : starts_(starts), window_(data.window), steps_(data.steps), warm_(warm), cold_(cold) {
+      : starts_(starts.transpose()), window_(data.window), steps_(data.steps), warm_(warm), cold_(cold) {
     result_.P = Eigen::MatrixXd::Zero(N, N);
     result_.K = Eigen::MatrixXd::Zero(M, N);
     result_.unknowns = N1;
     result_.history.reserve(64);
   }
 
-  const LearnResult* Learn(const SdcMatrices& s, const Eigen::MatrixXd& K0_in, bool cold) override {
-    const MatN A = s.A, Q = s.Q;
-    const MatB B = s.B;
-    const MatM R = s.R;
+  bool Load(const SdcMatrices& s) override {
+    if (s.A.rows() != N || s.A.cols() != N || s.B.rows() != N || s.B.cols() != M || s.Q.rows() != N ||
+        s.Q.cols() != N || s.R.rows() != M || s.R.cols() != M)
+      return false;
+    A_ = s.A;
+    B_ = s.B;
+    Q_ = s.Q;
+    R_ = s.R;
+    if (!A_.allFinite() || !B_.allFinite() || !Q_.allFinite() || !R_.allFinite()) return false;
+    if (!Symmetric(Q_) || !Symmetric(R_)) return false;
+    if constexpr (M == 1) return R_(0, 0) > 0.0;
+    else return Eigen::LLT<MatM>(R_).info() == Eigen::Success;
+  }
+
+  const LearnResult* Learn(const Eigen::MatrixXd& K0_in, bool cold) override {
+    const MatN& A = A_;
+    const MatN& Q = Q_;
+    const MatB& B = B_;
+    const MatM& R = R_;
     const MatK K0 = K0_in;
-    const MatN Acl = A - B * K0;
-    // Data: x' = (A - B K0) x, S' = vech(x x'), W' = x u' with u = -K0 x.
-    const double h = window_ / steps_;
-    for (int r = 0; r < N1; ++r) {
-      VecN x = starts_.col(r);
-      x0_.col(r) = x;
-      VecL S = VecL::Zero();
-      MatB W = MatB::Zero();
-      for (int k = 0; k < steps_; ++k) {
-        const VecN k1 = Acl * x;
-        const VecN x2 = x + (0.5 * h) * k1;
-        const VecN k2 = Acl * x2;
-        const VecN x3 = x + (0.5 * h) * k2;
-        const VecN k3 = Acl * x3;
-        const VecN x4 = x + h * k3;
-        const VecN k4 = Acl * x4;
-        Accumulate(x, K0, h / 6.0, S, W);
-        Accumulate(x2, K0, h / 3.0, S, W);
-        Accumulate(x3, K0, h / 3.0, S, W);
-        Accumulate(x4, K0, h / 6.0, S, W);
-        x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-      }
-      if (!x.allFinite() || !S.allFinite() || !W.allFinite()) return nullptr;
-      x1_.col(r) = x;
-      S_.col(r) = S;
-      W_[r] = W;
-    }
+    if (!CollectData(A - B * K0)) return nullptr;
     result_.history.clear();
     result_.message.clear();
     result_.iterations = 0;
-    // The rank test on vech S.
-    Square M0 = S_.transpose();
-    Equilibrate(M0);
-    lu_.compute(M0);
-    // max |u_ii| / min |u_ii| of the LU: a lower bound of the condition number, cheap
-    const auto u = lu_.matrixLU().diagonal().cwiseAbs();
-    const double u_min = u.minCoeff();
-    result_.condition = u_min > 0.0 ? u.maxCoeff() / u_min : std::numeric_limits<double>::infinity();
-    result_.rank = result_.condition < 1e10 ? N1 : N1 - 1;  // at least one dependent direction
-    if (result_.rank < N1) {
-      result_.status = LearnStatus::kRankDeficient;
-      result_.message = "rank_deficient: the rollouts' data matrix has rank " + std::to_string(result_.rank) + " of " +
-                        std::to_string(N1);
-      return &result_;
-    }
     const LearnOptions& o = cold ? cold_ : warm_;
-    const Eigen::Matrix<double, M, N> RinvBt = R.llt().solve(B.transpose());
+    MatK RinvBt;  // R^-1 B' (R is positive definite: Load)
+    if constexpr (M == 1) RinvBt = B.transpose() / R(0, 0);
+    else RinvBt = R.llt().solve(B.transpose());
     MatK Kk = K0, Knext;
     MatN P;
     const int cap = o.iterations > 0 ? o.iterations : o.max_iterations;
     double previous = std::numeric_limits<double>::infinity();
     for (int k = 0; k < cap; ++k) {
-      const MatN Qk = Q + Kk.transpose() * R * Kk;
       Square theta;
       VecL xi;
+      Regression(Q + Kk.transpose() * R * Kk, B * (Kk - K0), theta, xi);
+      // Rows normalized (the pivots are chosen on the scaled rows). Columns are not equilibrated
+      // here: scaling a column by a power of two changes neither the pivot choice nor the
+      // multipliers of partial pivoting, so the solution would be the same to the last bit.
       for (int i = 0; i < N1; ++i) {
-        MatN Si;
-        for (int a = 0; a < N; ++a)
-          for (int b = a; b < N; ++b) Si(a, b) = Si(b, a) = S_(VechIndex(N, a, b), i);
-        const MatN G = B * (Kk * Si + W_[i].transpose());
-        double trace = 0.0;
-        for (int a = 0; a < N; ++a) {
-          theta(i, VechIndex(N, a, a)) = Delta(i, a, a) - 2.0 * G(a, a);
-          trace += Qk(a, a) * Si(a, a);
-          for (int b = a + 1; b < N; ++b) {
-            theta(i, VechIndex(N, a, b)) = 2.0 * Delta(i, a, b) - 2.0 * (G(a, b) + G(b, a));
-            trace += 2.0 * Qk(a, b) * Si(a, b);
-          }
-        }
-        xi(i) = -trace;
+        const double inv = InversePowerOfTwo(theta.row(i).cwiseAbs().maxCoeff());
+        theta.row(i) *= inv;
+        xi(i) *= inv;
       }
-      for (int i = 0; i < N1; ++i) {  // rows normalized, then columns equilibrated (as SolveLs)
-        const double rn = theta.row(i).norm();
-        if (rn > 0.0 && std::isfinite(rn)) {
-          theta.row(i) /= rn;
-          xi(i) /= rn;
+      // The rank test is on the first iteration's matrix, which is D (Kk = K0 there, L = 0):
+      // D_r = Acl S_r + S_r Acl' (x' = Acl x) is vech S under an invertible map when Acl is
+      // Hurwitz, so its rank is the rank of the data. Its columns are equilibrated for the
+      // condition (max |u_ii| / min |u_ii|, a lower bound of the condition number, against 1e10).
+      VecL inverse_scale = VecL::Ones();
+      if (k == 0) inverse_scale = EquilibrateColumns(theta);
+      const double condition = Eliminate(theta, xi);
+      if (k == 0) {
+        result_.condition = condition;
+        result_.rank = condition < 1e10 ? N1 : N1 - 1;  // at least one dependent direction
+        if (result_.rank < N1) {
+          result_.status = LearnStatus::kRankDeficient;
+          result_.message = "rank_deficient: the rollouts' data matrix has rank " + std::to_string(result_.rank) +
+                            " of " + std::to_string(N1) + " (condition " + std::to_string(condition) + ")";
+          return &result_;
         }
+      } else if (!std::isfinite(condition)) {
+        result_.iterations = k + 1;
+        result_.status = LearnStatus::kRankDeficient;
+        result_.message = "iteration " + std::to_string(k) + ": the least-squares matrix is singular";
+        return &result_;
       }
-      const VecL scale = Equilibrate(theta);
-      lu_.compute(theta);
-      const VecL sol = (lu_.solve(xi).array() / scale.array()).matrix();
+      const VecL sol = xi.cwiseProduct(inverse_scale);
       for (int a = 0; a < N; ++a)
-        for (int b = a; b < N; ++b) P(a, b) = P(b, a) = sol(VechIndex(N, a, b));
+        for (int b = a; b < N; ++b) P(a, b) = P(b, a) = sol(V(a, b));
       Knext = RinvBt * P;
       result_.iterations = k + 1;
       if (!P.allFinite() || !Knext.allFinite()) {
         result_.status = LearnStatus::kNonFinite;
         result_.message = "iteration " + std::to_string(k) + ": the learned P or K is not finite";
-        return &result_;
+        return Done(P, Knext);
       }
-      result_.P = P;
-      result_.K = Knext;
-      if (Eigen::LLT<MatN>(P).info() != Eigen::Success) {
+      if (!PositiveDefinite(P)) {
         result_.status = LearnStatus::kNotPositiveDefinite;
         result_.message = "iteration " + std::to_string(k) + ": the learned P is not positive definite";
-        return &result_;
+        return Done(P, Knext);
       }
       const double change = (Knext - Kk).norm();
       const double sc = std::max(1.0, Knext.norm());
@@ -178,48 +200,157 @@ class FastKnownB final : public FastLearner {
         end = LearnStatus::kCompleted;
       if (end != LearnStatus::kNotRun) {
         result_.status = end;
-        return &result_;
+        return Done(P, Knext);
       }
       previous = change;
       Kk = Knext;
     }
     result_.status = LearnStatus::kMaxIterations;
     result_.message = "reached max_iterations = " + std::to_string(cap);
-    return &result_;
+    return Done(P, Knext);
   }
 
  private:
-  // integral += w [vech(x x'), x (-K0 x)']
-  static void Accumulate(const VecN& x, const MatK& K0, double w, VecL& S, MatB& W) {
-    for (int a = 0; a < N; ++a)
-      for (int b = a; b < N; ++b) S(VechIndex(N, a, b)) += w * x(a) * x(b);
-    const Eigen::Matrix<double, M, 1> u = -K0 * x;
-    W.noalias() += (w * x) * u.transpose();
-  }
-  // x1[a] x1[b] - x0[a] x0[b] without the cancellation of the products (as the learners do)
-  double Delta(int i, int a, int b) const {
-    const double x0a = x0_(a, i), x0b = x0_(b, i);
-    const double da = x1_(a, i) - x0a, db = x1_(b, i) - x0b;
-    return x0a * db + da * x0b + da * db;
-  }
-  static VecL Equilibrate(Square& mat) {
-    VecL scale;
-    for (int j = 0; j < N1; ++j) {
-      const double c = mat.col(j).norm();
-      scale(j) = c > 0.0 ? c : 1.0;
-      mat.col(j) /= scale(j);
+  // Data: x' = (A - B K0) x, S' = vech(x x'), for every rollout at once (X' = X Acl'); S_ and
+  // D_ = x1[a] x1[b] - x0[a] x0[b] (without the cancellation of the products, as the learners
+  // do) with the weight of vech (2 off the diagonal). False when not finite.
+  //
+  // For the linear x' = Acl x the RK4 stages are fixed matrices applied to the step's start x:
+  // x2 = M2 x, x3 = M3 x, x4 = M4 x and the step x+ = T x, with H = h Acl, M2 = I + H/2,
+  // M3 = M2 + H^2/4, M4 = I + H + H^2/2 + H^3/4 and T = I + H + H^2/2 + H^3/6 + H^4/24 (the
+  // same numbers as the stage-by-stage evaluation up to rounding). Formed once per request, they
+  // make the stages of a step independent of each other, and the rollouts are interleaved.
+  bool CollectData(const MatN& Acl) {
+    const double h = window_ / steps_;
+    const double w1 = h / 6.0, w2 = h / 3.0;
+    const MatN I = MatN::Identity();
+    const MatN H = h * Acl, H2 = H * H, H3 = H2 * H, H4 = H3 * H;
+    const MatN M2 = I + 0.5 * H, M3 = M2 + 0.25 * H2, M4 = I + H + 0.5 * H2 + 0.25 * H3;
+    const MatN T = I + H + 0.5 * H2 + (1.0 / 6.0) * H3 + (1.0 / 24.0) * H4;
+    Eigen::Matrix<double, N, N1> X = starts_.transpose();  // column r: rollout r
+    Eigen::Matrix<double, N1, N1> acc = Eigen::Matrix<double, N1, N1>::Zero();  // column r: vech
+    for (int k = 0; k < steps_; ++k) {
+      const Eigen::Matrix<double, N, N1> X2 = M2 * X, X3 = M3 * X, X4 = M4 * X;
+      for (int r = 0; r < N1; ++r)
+        for (int a = 0; a < N; ++a)
+          for (int b = a; b < N; ++b)
+            acc(V(a, b), r) += w1 * (X(a, r) * X(b, r) + X4(a, r) * X4(b, r)) +
+                               w2 * (X2(a, r) * X2(b, r) + X3(a, r) * X3(b, r));
+      X = (T * X).eval();
     }
-    return scale;
+    if (!X.allFinite() || !acc.allFinite()) return false;
+    for (int r = 0; r < N1; ++r)
+      for (int a = 0; a < N; ++a) {
+        const double x0a = starts_(r, a), da = X(a, r) - x0a;
+        for (int b = a; b < N; ++b) {
+          const double x0b = starts_(r, b), db = X(b, r) - x0b;
+          D_(r, V(a, b)) = (a == b ? 1.0 : 2.0) * (x0a * db + da * (x0b + db));
+        }
+      }
+    S_ = acc.transpose();
+    return true;
+  }
+  // Row r: x1'P x1 - x0'P x0 - 2 int (u + Kk x)' R K_{k+1} x = -int x'(Q + Kk'R Kk) x, with
+  // u + Kk x = (Kk - K0) x and R K_{k+1} = B'P: the term is tr(P (L S_r + S_r L')), L = B(Kk - K0).
+  void Regression(const MatN& Qk, const MatN& L, Square& theta, VecL& xi) const {
+    xi.setZero();
+    for (int a = 0; a < N; ++a)
+      for (int b = a; b < N; ++b) {
+        VecL g = VecL::Zero();
+        for (int c = 0; c < N; ++c) g += L(a, c) * S_.col(V(c, b)) + L(b, c) * S_.col(V(a, c));
+        const double w = a == b ? 1.0 : 2.0;
+        theta.col(V(a, b)) = D_.col(V(a, b)) - w * g;
+        xi -= (w * Qk(a, b)) * S_.col(V(a, b));
+      }
+  }
+  const LearnResult* Done(const MatN& P, const MatK& K) {
+    result_.P = P;
+    result_.K = K;
+    return &result_;
+  }
+  template <typename Mat>
+  static bool Symmetric(const Mat& mat) {  // as CheckSymmetric
+    const double tol = 1e-12 * std::max(1.0, mat.cwiseAbs().maxCoeff());
+    return (mat - mat.transpose()).cwiseAbs().maxCoeff() <= tol;
+  }
+  // integral += w vech(x x'), for every rollout (row)
+  static void Accumulate(const States& X, double w, Square& S) {
+    for (int a = 0; a < N; ++a) {
+      const VecL wa = w * X.col(a);
+      for (int b = a; b < N; ++b) S.col(V(a, b)) += wa.cwiseProduct(X.col(b));
+    }
+  }
+  // 1 / 2^floor(log2 c) for a positive normal c, computed from the bits (exact, no division);
+  // 1 for zero, non-finite or extreme c. Scaling by it removes the scale without rounding.
+  static double InversePowerOfTwo(double c) {
+    constexpr std::uint64_t kExponent = 0x7FF0000000000000ULL;
+    const std::uint64_t e = std::bit_cast<std::uint64_t>(c) & kExponent;
+    if (!(c > 0.0) || e == 0 || e >= 0x7FE0000000000000ULL) return 1.0;
+    return std::bit_cast<double>(0x7FE0000000000000ULL - e);
+  }
+  // Columns scaled to max |entry| in [1, 2); returns the factors applied (the unknowns of the
+  // scaled system are the original ones divided by them).
+  static VecL EquilibrateColumns(Square& mat) {
+    VecL inverse_scale;
+    for (int j = 0; j < N1; ++j) {
+      inverse_scale(j) = InversePowerOfTwo(mat.col(j).cwiseAbs().maxCoeff());
+      mat.col(j) *= inverse_scale(j);
+    }
+    return inverse_scale;
+  }
+  // Gaussian elimination with partial pivoting; b becomes the solution. Returns
+  // max |u_ii| / min |u_ii| (infinite for a zero pivot, and b is then left unsolved). One
+  // division per pivot.
+  static double Eliminate(Square& a, VecL& b) {
+    double umax = 0.0, umin = std::numeric_limits<double>::infinity();
+    VecL inverse_pivot;
+    for (int k = 0; k < N1; ++k) {
+      int p = k;
+      for (int i = k + 1; i < N1; ++i)
+        if (std::abs(a(i, k)) > std::abs(a(p, k))) p = i;
+      if (p != k) {
+        a.row(k).swap(a.row(p));
+        std::swap(b(k), b(p));
+      }
+      const double u = std::abs(a(k, k));
+      umax = std::max(umax, u);
+      umin = std::min(umin, u);
+      if (!(u > 0.0) || !std::isfinite(u)) return std::numeric_limits<double>::infinity();
+      inverse_pivot(k) = 1.0 / a(k, k);
+      for (int i = k + 1; i < N1; ++i) {
+        const double f = a(i, k) * inverse_pivot(k);
+        for (int j = k + 1; j < N1; ++j) a(i, j) -= f * a(k, j);
+        b(i) -= f * b(k);
+      }
+    }
+    for (int k = N1 - 1; k >= 0; --k) {
+      double v = b(k);
+      for (int j = k + 1; j < N1; ++j) v -= a(k, j) * b(j);
+      b(k) = v * inverse_pivot(k);
+    }
+    return umax / umin;
+  }
+  // Whether the symmetric P is positive definite: the pivots of its elimination (LDL') are > 0.
+  static bool PositiveDefinite(MatN P) {
+    for (int k = 0; k < N; ++k) {
+      if (!(P(k, k) > 0.0)) return false;
+      const double inv = 1.0 / P(k, k);
+      for (int i = k + 1; i < N; ++i) {
+        const double f = P(i, k) * inv;
+        for (int j = k + 1; j < N; ++j) P(i, j) -= f * P(k, j);
+      }
+    }
+    return true;
   }
 
-  Eigen::Matrix<double, N, N1> starts_;
+  MatN A_, Q_;  // the request's matrices (Load)
+  MatB B_;
+  MatM R_;
+  States starts_;
+  Square S_, D_;  // row r: rollout r; column v: vech index
   double window_;
   int steps_;
   LearnOptions warm_, cold_;
-  Eigen::Matrix<double, N, N1> x0_, x1_;
-  Eigen::Matrix<double, N1, N1> S_;
-  std::array<MatB, N1> W_;
-  Eigen::PartialPivLU<Square> lu_;
   LearnResult result_;
 };
 
@@ -242,11 +373,6 @@ class RealTimeIrlController final : public Controller {
         n_(model.num_states),
         m_(model.num_inputs),
         model_free_(spec.learner == IrlLearner::kModelFree),
-        source_(Eigen::MatrixXd::Zero(n_, n_), Eigen::MatrixXd::Zero(n_, m_)),
-        warm_(n_, m_, WarmOptions(spec.rt)),
-        cold_(n_, m_, ColdOptions(spec.rt)),
-        warm_free_(n_, m_, WarmOptions(spec.rt)),
-        cold_free_(n_, m_, ColdOptions(spec.rt)),
         distance_(n_, m_) {
     if (spec_.initial_poles.empty())
       for (int i = 1; i <= n_; ++i) spec_.initial_poles.push_back(-static_cast<double>(i));
@@ -260,23 +386,28 @@ class RealTimeIrlController final : public Controller {
                                                  spec.seed);
     else if (fixed_size)
       fast_ = MakeFastKnownB(n_, m_, starts_, data_options_, WarmOptions(spec.rt), ColdOptions(spec.rt));
+    if (!fast_) general_ = std::make_unique<General>(n_, m_, spec.rt);  // (its allocations only when used)
   }
 
   void Compute(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& s, GainOutput& out) override {
     (void)t;
     out.has_P = false;
-    out.reference_distance = std::numeric_limits<double>::quiet_NaN();
-    if (!s.AllFinite()) return out.Fail(ModelFault::kNonFinite, "the SDC matrices are not finite", x);
-    try {
-      CheckCareArguments(s.A, s.B, s.Q, s.R);
-    } catch (const std::invalid_argument& e) {
-      return out.Fail(ModelFault::kInvalid, e.what(), x);
+    out.request = -1;
+    fast_loaded_ = fast_ && fast_->Load(s);
+    if (!fast_loaded_) {  // the general checks, which name what is wrong
+      if (!s.AllFinite()) return out.Fail(ModelFault::kNonFinite, "the SDC matrices are not finite", x);
+      try {
+        CheckCareArguments(s.A, s.B, s.Q, s.R);
+      } catch (const std::invalid_argument& e) {
+        return out.Fail(ModelFault::kInvalid, e.what(), x);
+      }
+      if (Eigen::LLT<Eigen::MatrixXd>(s.R).info() != Eigen::Success)
+        return out.Fail(ModelFault::kInvalid, "R(x) must be positive definite, got R = " + Show(s.R), x);
+      if (!general_) general_ = std::make_unique<General>(n_, m_, spec_.rt);  // a case the fixed path declined
     }
-    if (Eigen::LLT<Eigen::MatrixXd>(s.R).info() != Eigen::Success)
-      return out.Fail(ModelFault::kInvalid, "R(x) must be positive definite, got R = " + Show(s.R), x);
     ++calls_;
     // The frozen model is the experiment; the learner sees only its interval data.
-    source_.SetModel(s.A, s.B);
+    if (!fast_loaded_) general_->source.SetModel(s.A, s.B);
     const LearnResult* r = nullptr;
     if (has_committed_) {
       r = Learn(s, committed_K_, false);
@@ -308,7 +439,7 @@ class RealTimeIrlController final : public Controller {
       out.P = r->P;
       out.has_P = true;
     }
-    out.reference_distance = distance_.At(s, out.K);
+    distance_.Note(s, out);
     out.status = GainStatus::kOk;
   }
 
@@ -316,7 +447,7 @@ class RealTimeIrlController final : public Controller {
     if (!out.ok()) return;
     committed_K_ = out.K;
     has_committed_ = true;
-    distance_.Commit(out.reference_distance);
+    distance_.Commit(out);
   }
 
   bool EnableP() override {
@@ -333,8 +464,8 @@ class RealTimeIrlController final : public Controller {
     r.values.push_back({"irl_restarts", static_cast<double>(restarts_), true, false});
     r.values.push_back({"irl_stalled", static_cast<double>(stalled_), true, false});
     r.values.push_back({"irl_max_condition", max_condition_, false, false});
-    distance_.AddTo(r);
     r.warnings = warnings_;
+    distance_.AddTo(r);
     if (restarts_ > 0)
       r.warnings.insert(r.warnings.begin(), std::to_string(restarts_) + " of " + std::to_string(calls_) +
                                                 " requests restarted from the first gain after the warm gain failed");
@@ -364,24 +495,38 @@ class RealTimeIrlController final : public Controller {
   // Data from the frozen model under K0 (plus exploration for model_free), then the learner.
   // Null when the rollouts are not finite.
   const LearnResult* Learn(const SdcMatrices& s, const Eigen::MatrixXd& K0, bool cold) {
-    if (fast_) return fast_->Learn(s, K0, cold);
-    if (!source_.Rollouts(K0, starts_, exploration_, data_options_, data_)) return nullptr;
-    if (model_free_) return &(cold ? cold_free_ : warm_free_).Learn(data_, s.Q, s.R, K0);
-    return &(cold ? cold_ : warm_).Learn(data_, s.B, s.Q, s.R, K0);
+    if (fast_loaded_) return fast_->Learn(K0, cold);  // at the matrices Load took
+    General& g = *general_;
+    if (!g.source.Rollouts(K0, starts_, exploration_, data_options_, g.data)) return nullptr;
+    if (model_free_) return &(cold ? g.cold_free : g.warm_free).Learn(g.data, s.Q, s.R, K0);
+    return &(cold ? g.cold : g.warm).Learn(g.data, s.B, s.Q, s.R, K0);
   }
+
+  // The general-size data source and learners (warm: the request's iterations; cold: to
+  // convergence from the first gain).
+  struct General {
+    General(int n, int m, const RealTimeIrlOptions& rt)
+        : source(Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, m)),
+          warm(n, m, WarmOptions(rt)),
+          cold(n, m, ColdOptions(rt)),
+          warm_free(n, m, WarmOptions(rt)),
+          cold_free(n, m, ColdOptions(rt)) {}
+    LinearDataSource source;
+    KnownBLearner warm, cold;
+    ModelFreeLearner warm_free, cold_free;
+    IntervalData data;
+  };
 
   IrlSdreSpec spec_;
   int n_, m_;
   bool model_free_;
-  LinearDataSource source_;
-  KnownBLearner warm_, cold_;
-  ModelFreeLearner warm_free_, cold_free_;
   GainDistance distance_;
   std::unique_ptr<FastLearner> fast_;  // the fixed-size known_b path, for the sizes it is made for
+  std::unique_ptr<General> general_;   // every other case
+  bool fast_loaded_ = false;           // this request runs on the fixed path
   Eigen::MatrixXd starts_;
   DataOptions data_options_;
   Exploration exploration_;
-  IntervalData data_;
   Eigen::MatrixXd committed_K_;
   bool has_committed_ = false;
   bool want_P_ = false;

@@ -7,33 +7,49 @@
 #include <sdre/control/learning.hpp>
 #include <sdre/linalg/care.hpp>
 
+#include <array>
 #include <memory>
 
 namespace sdre::detail {
 
 /// ||K - K_care||_F / ||K_care||_F of a learned gain against the SDRE gain of the same matrices,
-/// measured at each request and accumulated over the committed points (the trajectory).
+/// accumulated over the committed points (the trajectory). A request only keeps its matrices
+/// (Note); the CARE is solved when the point is committed, so trial stages and output points
+/// that are not part of the trajectory cost a copy, not a Riccati solve.
 class GainDistance {
  public:
   GainDistance(Eigen::Index n, Eigen::Index m) : care_(n, m) {}
-  /// The distance at these matrices (NaN when the CARE has no stabilizing solution there).
-  double At(const SdcMatrices& s, const Eigen::MatrixXd& K);
-  void Commit(double distance);
+  /// Keeps the matrices of this request and marks `out` with the request's number.
+  void Note(const SdcMatrices& s, GainOutput& out);
+  /// The distance of out.K at the point `out` was computed for (skipped, and counted, when the
+  /// CARE has no stabilizing solution there or the request is no longer kept).
+  void Commit(const GainOutput& out);
   /// gain_error_max (in the table's work column) and gain_error_mean, keys of the result too.
   void AddTo(ControllerReport& report) const;
 
  private:
+  struct Kept {
+    long request = -1;
+    Eigen::MatrixXd A, B, Q, R;
+  };
   CareSolver care_;
+  std::array<Kept, 4> kept_;  // the loop holds at most two outputs at a time
+  long requests_ = 0;
   double max_ = 0.0, sum_ = 0.0;
-  long count_ = 0;
+  long count_ = 0, unmeasured_ = 0;
 };
 
 /// One request's learning on the frozen model, in fixed-size storage (the known_b fast path).
 class FastLearner {
  public:
   virtual ~FastLearner() = default;
-  /// Null when the rollouts are not finite; the result is valid until the next call.
-  virtual const LearnResult* Learn(const SdcMatrices& s, const Eigen::MatrixXd& K0, bool cold) = 0;
+  /// Takes the request's matrices when they have the path's sizes, are finite, Q and R symmetric
+  /// (as CheckSymmetric) and R positive definite; when not (false), the general checks give the
+  /// message and the general path learns.
+  virtual bool Load(const SdcMatrices& s) = 0;
+  /// Learns at the matrices of the last successful Load. Null when the rollouts are not finite;
+  /// the result is valid until the next call.
+  virtual const LearnResult* Learn(const Eigen::MatrixXd& K0, bool cold) = 0;
 };
 
 /// The controller of IrlSdreSpec with learner known_b or model_free (spec valid for the model).

@@ -153,7 +153,7 @@ class IrlSdreController final : public Controller {
 
   void Compute(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& s, GainOutput& out) override {
     out.has_P = false;
-    out.reference_distance = std::numeric_limits<double>::quiet_NaN();
+    out.request = -1;
     if (!s.AllFinite()) return out.Fail(ModelFault::kNonFinite, "the SDC matrices are not finite", x);
     try {
       detail::CheckCareArguments(s.A, s.B, s.Q, s.R);
@@ -184,12 +184,12 @@ class IrlSdreController final : public Controller {
       out.P = irl.P;
       out.has_P = true;
     }
-    out.reference_distance = distance_.At(s, out.K);
+    distance_.Note(s, out);
     out.status = GainStatus::kOk;
   }
 
   void Commit(const GainOutput& out) override {
-    if (out.ok()) distance_.Commit(out.reference_distance);
+    if (out.ok()) distance_.Commit(out);
   }
 
   bool EnableP() override {
@@ -205,8 +205,8 @@ class IrlSdreController final : public Controller {
     r.values.push_back({"irl_not_converged", static_cast<double>(not_converged_), true, false});
     r.values.push_back({"irl_min_rank", static_cast<double>(min_rank_), true, false});
     r.values.push_back({"irl_max_condition", max_condition_, false, false});
-    distance_.AddTo(r);
     r.warnings = warnings_;
+    distance_.AddTo(r);
     if (not_converged_ > 0)
       r.warnings.insert(r.warnings.begin(), std::to_string(not_converged_) + " of " + std::to_string(calls_) +
                                                 " IRL calls stopped at max_iterations without converging");

@@ -44,9 +44,9 @@ struct GainOutput {
   Eigen::MatrixXd K;    ///< m x n; u = -K x
   Eigen::MatrixXd P;    ///< n x n, filled when has_P (a Riccati solution, computed or learned); else empty
   bool has_P = false;
-  /// For a learned gain: ||K - K_care||_F / ||K_care||_F at this point, K_care the SDRE gain of
-  /// the same matrices (how far the learner is from what it learns); NaN when not measured.
-  double reference_distance = std::numeric_limits<double>::quiet_NaN();
+  /// The controller's number of the request that produced this output (its own bookkeeping: a
+  /// learner measures its distance to SDRE only at the points that are committed).
+  long request = -1;
   Cause cause;          ///< why, when status == kFailed
   std::string message;  ///< one line naming the point, when status == kFailed
   bool ok() const { return status == GainStatus::kOk; }
