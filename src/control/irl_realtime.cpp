@@ -28,12 +28,12 @@ void CopyInto(const Eigen::MatrixXd& src, Eigen::MatrixXd& dst) {
 
 void GainDistance::Note(const SdcMatrices& s, GainOutput& out) {
   Kept& k = kept_[static_cast<std::size_t>(requests_ % static_cast<long>(kept_.size()))];
-  k.request = requests_;
+  k.request = requests_;  // the number NextRequest() gives below
   CopyInto(s.A, k.A);
   CopyInto(s.B, k.B);
   CopyInto(s.Q, k.Q);
   CopyInto(s.R, k.R);
-  out.request = requests_++;
+  out.request = NextRequest();
 }
 
 void GainDistance::Commit(const GainOutput& out) {
@@ -42,13 +42,18 @@ void GainDistance::Commit(const GainOutput& out) {
     ++unmeasured_;
     return;
   }
-  const CareResult& r = care_.Solve(k.A, k.B, k.Q, k.R);
+  Measure(k.A, k.B, k.Q, k.R, out.K);
+}
+
+void GainDistance::Measure(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                           const Eigen::MatrixXd& R, const Eigen::MatrixXd& K) {
+  const CareResult& r = care_.Solve(A, B, Q, R);
   if (!r.ok()) {
     ++unmeasured_;
     return;
   }
   const double scale = r.K.norm();
-  const double d = scale > 0.0 ? (out.K - r.K).norm() / scale : (out.K - r.K).norm();
+  const double d = scale > 0.0 ? (K - r.K).norm() / scale : (K - r.K).norm();
   if (!std::isfinite(d)) {
     ++unmeasured_;
     return;
@@ -121,6 +126,26 @@ class FastKnownB final : public FastLearner {
     else return Eigen::LLT<MatM>(R_).info() == Eigen::Success;
   }
 
+  void Keep(long request) override {
+    KeptMatrices& k = kept_[static_cast<std::size_t>(request % static_cast<long>(kept_.size()))];
+    k.request = request;
+    k.A = A_;
+    k.B = B_;
+    k.Q = Q_;
+    k.R = R_;
+  }
+  bool Kept(long request, Eigen::MatrixXd& A, Eigen::MatrixXd& B, Eigen::MatrixXd& Q,
+            Eigen::MatrixXd& R) const override {
+    if (request < 0) return false;
+    const KeptMatrices& k = kept_[static_cast<std::size_t>(request % static_cast<long>(kept_.size()))];
+    if (k.request != request) return false;
+    A = k.A;
+    B = k.B;
+    Q = k.Q;
+    R = k.R;
+    return true;
+  }
+
   const LearnResult* Learn(const Eigen::MatrixXd& K0_in, bool cold) override {
     const MatN& A = A_;
     const MatN& Q = Q_;
@@ -142,15 +167,16 @@ class FastKnownB final : public FastLearner {
     for (int k = 0; k < cap; ++k) {
       Square theta;
       VecL xi;
-      Regression(Q + Kk.transpose() * R * Kk, B * (Kk - K0), theta, xi);
-      // Rows normalized (the pivots are chosen on the scaled rows). Columns are not equilibrated
-      // here: scaling a column by a power of two changes neither the pivot choice nor the
-      // multipliers of partial pivoting, so the solution would be the same to the last bit.
-      for (int i = 0; i < N1; ++i) {
-        const double inv = InversePowerOfTwo(theta.row(i).cwiseAbs().maxCoeff());
-        theta.row(i) *= inv;
-        xi(i) *= inv;
+      if (k == 0) {  // Kk = K0: L = 0 and the matrix is D
+        theta = D_;
+        Weights(Q + K0.transpose() * R * K0, xi);
+      } else {
+        Regression(Q + Kk.transpose() * R * Kk, B * (Kk - K0), theta, xi);
       }
+      // The rows come normalized (CollectData scales each rollout's data, which scales its row
+      // in every iteration). Columns are not equilibrated here: scaling a column by a power of
+      // two changes neither the pivot choice nor the multipliers of partial pivoting, so the
+      // solution would be the same to the last bit.
       // The rank test is on the first iteration's matrix, which is D (Kk = K0 there, L = 0):
       // D_r = Acl S_r + S_r Acl' (x' = Acl x) is vech S under an invertible map when Acl is
       // Hurwitz, so its rank is the rank of the data. Its columns are equilibrated for the
@@ -188,13 +214,14 @@ class FastKnownB final : public FastLearner {
         result_.message = "iteration " + std::to_string(k) + ": the learned P is not positive definite";
         return Done(P, Knext);
       }
-      const double change = (Knext - Kk).norm();
-      const double sc = std::max(1.0, Knext.norm());
-      result_.history.push_back({k, change, 0.0});
+      // The rules of the general learner on squared norms (no square root before the branches).
+      const double change2 = (Knext - Kk).squaredNorm();
+      const double sc2 = std::max(1.0, Knext.squaredNorm());
+      result_.history.push_back({k, std::sqrt(change2), 0.0});
       LearnStatus end = LearnStatus::kNotRun;
-      if (change <= o.tolerance * sc)
+      if (change2 <= o.tolerance * o.tolerance * sc2)
         end = LearnStatus::kConverged;
-      else if (k >= 1 && change <= o.stall * sc && change > 0.5 * previous)
+      else if (k >= 1 && change2 <= o.stall * o.stall * sc2 && change2 > 0.25 * previous)
         end = LearnStatus::kStalled;
       else if (o.iterations > 0 && k + 1 == o.iterations)
         end = LearnStatus::kCompleted;
@@ -202,7 +229,7 @@ class FastKnownB final : public FastLearner {
         result_.status = end;
         return Done(P, Knext);
       }
-      previous = change;
+      previous = change2;
       Kk = Knext;
     }
     result_.status = LearnStatus::kMaxIterations;
@@ -248,20 +275,31 @@ class FastKnownB final : public FastLearner {
         }
       }
     S_ = acc.transpose();
+    // Each rollout's row of every iteration's system is linear in its D and S: scaling both by
+    // a power of two (to max |D_r| in [1, 2)) normalizes that row in all iterations, exactly.
+    for (int r = 0; r < N1; ++r) {
+      const double inv = InversePowerOfTwo(D_.row(r).cwiseAbs().maxCoeff());
+      D_.row(r) *= inv;
+      S_.row(r) *= inv;
+    }
     return true;
   }
   // Row r: x1'P x1 - x0'P x0 - 2 int (u + Kk x)' R K_{k+1} x = -int x'(Q + Kk'R Kk) x, with
   // u + Kk x = (Kk - K0) x and R K_{k+1} = B'P: the term is tr(P (L S_r + S_r L')), L = B(Kk - K0).
   void Regression(const MatN& Qk, const MatN& L, Square& theta, VecL& xi) const {
-    xi.setZero();
     for (int a = 0; a < N; ++a)
       for (int b = a; b < N; ++b) {
         VecL g = VecL::Zero();
         for (int c = 0; c < N; ++c) g += L(a, c) * S_.col(V(c, b)) + L(b, c) * S_.col(V(a, c));
-        const double w = a == b ? 1.0 : 2.0;
-        theta.col(V(a, b)) = D_.col(V(a, b)) - w * g;
-        xi -= (w * Qk(a, b)) * S_.col(V(a, b));
+        theta.col(V(a, b)) = D_.col(V(a, b)) - (a == b ? 1.0 : 2.0) * g;
       }
+    Weights(Qk, xi);
+  }
+  // xi_r = -int x'Qk x over rollout r = -tr(Qk S_r)
+  void Weights(const MatN& Qk, VecL& xi) const {
+    xi.setZero();
+    for (int a = 0; a < N; ++a)
+      for (int b = a; b < N; ++b) xi -= ((a == b ? 1.0 : 2.0) * Qk(a, b)) * S_.col(V(a, b));
   }
   const LearnResult* Done(const MatN& P, const MatK& K) {
     result_.P = P;
@@ -346,6 +384,13 @@ class FastKnownB final : public FastLearner {
   MatN A_, Q_;  // the request's matrices (Load)
   MatB B_;
   MatM R_;
+  struct KeptMatrices {
+    long request = -1;
+    MatN A, Q;
+    MatB B;
+    MatM R;
+  };
+  std::array<KeptMatrices, 4> kept_;  // the loop holds at most two outputs at a time
   States starts_;
   Square S_, D_;  // row r: rollout r; column v: vech index
   double window_;
@@ -439,7 +484,12 @@ class RealTimeIrlController final : public Controller {
       out.P = r->P;
       out.has_P = true;
     }
-    distance_.Note(s, out);
+    if (fast_loaded_) {
+      out.request = distance_.NextRequest();
+      fast_->Keep(out.request);
+    } else {
+      distance_.Note(s, out);
+    }
     out.status = GainStatus::kOk;
   }
 
@@ -447,7 +497,10 @@ class RealTimeIrlController final : public Controller {
     if (!out.ok()) return;
     committed_K_ = out.K;
     has_committed_ = true;
-    distance_.Commit(out);
+    if (fast_ && fast_->Kept(out.request, kept_A_, kept_B_, kept_Q_, kept_R_))
+      distance_.Measure(kept_A_, kept_B_, kept_Q_, kept_R_, out.K);
+    else
+      distance_.Commit(out);
   }
 
   bool EnableP() override {
@@ -524,6 +577,7 @@ class RealTimeIrlController final : public Controller {
   std::unique_ptr<FastLearner> fast_;  // the fixed-size known_b path, for the sizes it is made for
   std::unique_ptr<General> general_;   // every other case
   bool fast_loaded_ = false;           // this request runs on the fixed path
+  Eigen::MatrixXd kept_A_, kept_B_, kept_Q_, kept_R_;  // a committed request's matrices
   Eigen::MatrixXd starts_;
   DataOptions data_options_;
   Exploration exploration_;

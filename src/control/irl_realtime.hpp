@@ -19,11 +19,16 @@ namespace sdre::detail {
 class GainDistance {
  public:
   GainDistance(Eigen::Index n, Eigen::Index m) : care_(n, m) {}
-  /// Keeps the matrices of this request and marks `out` with the request's number.
+  /// A new request's number.
+  long NextRequest() { return requests_++; }
+  /// Keeps the matrices of this request and marks `out` with a new request number.
   void Note(const SdcMatrices& s, GainOutput& out);
   /// The distance of out.K at the point `out` was computed for (skipped, and counted, when the
   /// CARE has no stabilizing solution there or the request is no longer kept).
   void Commit(const GainOutput& out);
+  /// The distance of K at these matrices, for a request whose matrices the caller kept.
+  void Measure(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+               const Eigen::MatrixXd& K);
   /// gain_error_max (in the table's work column) and gain_error_mean, keys of the result too.
   void AddTo(ControllerReport& report) const;
 
@@ -50,6 +55,11 @@ class FastLearner {
   /// Learns at the matrices of the last successful Load. Null when the rollouts are not finite;
   /// the result is valid until the next call.
   virtual const LearnResult* Learn(const Eigen::MatrixXd& K0, bool cold) = 0;
+  /// Keeps the loaded matrices under a request number (the last few), for the distance to SDRE
+  /// at commit; Kept copies them out, false when that request is no longer kept.
+  virtual void Keep(long request) = 0;
+  virtual bool Kept(long request, Eigen::MatrixXd& A, Eigen::MatrixXd& B, Eigen::MatrixXd& Q,
+                    Eigen::MatrixXd& R) const = 0;
 };
 
 /// The controller of IrlSdreSpec with learner known_b or model_free (spec valid for the model).
