@@ -75,20 +75,21 @@ void GainDistance::AddTo(ControllerReport& report) const {
 namespace {
 
 // The known_b request of Algorithm RT for a fixed (N, M): the same data (RK4 on the frozen
-// closed loop with the integrals as states, one window per rollout start) and the same
-// iteration and stopping rules as LinearDataSource + KnownBLearner, in fixed-size storage (no
-// allocation, everything inlined), with the rollouts side by side: state a of every rollout is
-// one column of X, so each RK4 stage and each row of the regression is a short vector operation.
+// closed loop, one window per rollout start) and the same iteration and stopping rules as
+// LinearDataSource + KnownBLearner, in fixed-size storage (no allocation, everything inlined).
 //
-// What differs from the general path, and why it is the same algorithm:
+// What differs from the general path, and why it is the same algorithm (docs/learning.md):
 // - The behaviour policy is u = -K0 x without exploration (Algorithm KB needs none), so the
 //   input integral is W = int x u' = -S K0' for the same quadrature weights: it is formed from S
 //   and K0 instead of being accumulated.
+// - The RK4 stages of the linear model are fixed matrices applied to the step's start
+//   (CollectData), formed once per request.
 // - The rows are square (N1 rollouts for N1 unknowns): the least squares are a Gaussian
-//   elimination with partial pivoting. Rows are normalized and columns equilibrated in the max
-//   norm (the general path uses the 2-norm; either removes the scale of the data). The rank test
-//   and the condition reported use max |u_ii| / min |u_ii| of the elimination of the equilibrated
-//   vech S (a lower bound of its condition number) against 1e10.
+//   elimination with partial pivoting. Each rollout's data are scaled once by a power of two,
+//   which normalizes its row in every iteration; columns are equilibrated (powers of two, in
+//   the max norm) only for the rank test, where they change the condition figure and nothing
+//   else. The rank test is on the first iteration's matrix (D, see Learn): max |u_ii| / min
+//   |u_ii| of its elimination (a lower bound of the condition number) against 1e10.
 template <int N, int M>
 class FastKnownB final : public FastLearner {
   static constexpr int N1 = N * (N + 1) / 2;
