@@ -130,8 +130,10 @@ void RankTest(const IntervalData& d, bool with_w, double tol, LearnResult& r) {
 // exact solution, and intervals of large states (the start of a trajectory) no longer outweigh
 // the rest (on the engine example with 400 intervals this lowers the error of P from 1e-8..5e-8
 // to 3e-9..1.3e-8 over four noise realizations; docs/learning.md).
+// rank: of the equilibrated matrix, by the decomposition's own threshold (a singular system is
+// reported, not solved).
 double SolveLs(Eigen::MatrixXd& theta, Eigen::VectorXd& xi, Eigen::MatrixXd& scaled, Eigen::VectorXd& scale,
-               Eigen::VectorXd& sol, bool want_condition) {
+               Eigen::VectorXd& sol, bool want_condition, Eigen::Index& rank) {
   for (Eigen::Index i = 0; i < theta.rows(); ++i) {
     const double r = theta.row(i).norm();
     if (r > 0.0 && std::isfinite(r)) {
@@ -145,9 +147,12 @@ double SolveLs(Eigen::MatrixXd& theta, Eigen::VectorXd& xi, Eigen::MatrixXd& sca
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::VectorXd& s = svd.singularValues();
     cond = s(s.size() - 1) > 0.0 ? s(0) / s(s.size() - 1) : std::numeric_limits<double>::infinity();
+    rank = svd.rank();
     sol = svd.solve(xi);
   } else {
-    sol = scaled.colPivHouseholderQr().solve(xi);
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(scaled);
+    rank = qr.rank();
+    sol = qr.solve(xi);
   }
 
   sol.array() /= scale.array();
@@ -188,9 +193,17 @@ void Iterate(const LearnOptions& o, Eigen::Index n, const Eigen::MatrixXd& Q, co
     Qk = Q;
     Qk.noalias() += Kk.transpose() * R * Kk;
     fill(Kk, Qk);
-    const double cond = SolveLs(theta, xi, scaled, scale, sol, o.condition_per_iteration);
-    unpack(sol, P, Knext);
+    Eigen::Index rank = 0;
+    const double cond = SolveLs(theta, xi, scaled, scale, sol, o.condition_per_iteration, rank);
     r.iterations = k + 1;
+    if (rank < theta.cols()) {
+      r.status = LearnStatus::kRankDeficient;
+      r.message = "iteration " + std::to_string(k) + ": the least-squares matrix has rank " + std::to_string(rank) +
+                  " of " + std::to_string(theta.cols()) +
+                  " (the data do not determine the unknowns under this gain); give richer data or another K0";
+      return;
+    }
+    unpack(sol, P, Knext);
     if (!P.allFinite() || !Knext.allFinite()) {
       r.status = LearnStatus::kNonFinite;
       r.message = "iteration " + std::to_string(k) + ": the learned P or K is not finite";

@@ -133,6 +133,28 @@ TEST(RealTimeIrl, CartPoleKnownBConvergesAtEveryCallAndMatchesSdre) {
             << Diagnostic(r, "gain_error_max") << ", " << Diagnostic(r, "irl_calls") << " requests\n";
 }
 
+// A frozen model whose closed loop does not move the state (A - B K0 = 0): x1 = x0 in every
+// rollout, so the first iteration's matrix (the change of x x') is zero. Both paths must say
+// rank_deficient; neither may return a gain.
+TEST(RealTimeIrl, DataThatDoNotMoveAreRankDeficientOnBothPaths) {
+  const Model model = PaperModel();
+  IrlSdreSpec spec = Learner(IrlLearner::kKnownB);
+  spec.initial_gain = test::M({{0.0, 0.0}});
+  SdcMatrices s;
+  s.A = Eigen::MatrixXd::Zero(2, 2);
+  s.B = test::M({{0.0}, {1.0}});
+  s.Q = Eigen::MatrixXd::Identity(2, 2);
+  s.R = test::M({{1.0}});
+  const Eigen::Vector2d x(0.3, -0.2);
+  for (const bool fixed_size : {true, false}) {
+    auto c = detail::MakeRealTimeIrlController(spec, model, fixed_size);
+    GainOutput out = MakeGainOutput(1, 2);
+    c->Compute(0.0, x, s, out);
+    EXPECT_FALSE(out.ok()) << "fixed_size " << fixed_size << ": K = " << out.K;
+    EXPECT_EQ(out.cause.Name(), "learner.rank_deficient") << "fixed_size " << fixed_size << ": " << out.message;
+  }
+}
+
 TEST(RealTimeIrl, AnInitialGainReplacesPolePlacement) {
   const Scenario sc = PaperScenario(1);
   const SdcMatrices s0 = sc.model.Evaluate(sc.sim.x0);
