@@ -18,8 +18,12 @@ namespace {
 // own `_pi` and `_e`.
 constexpr double kPi = 3.14159265358979323846;
 
+// muParser refuses longer names (ParserBase MaxLenIdentifier, muParserDef.h: 100); a name is
+// checked against it when the model is read, so the parser is never given one.
+constexpr std::size_t kMaxNameLength = 100;
+
 bool IsIdentifier(const std::string& s) {
-  if (s.empty()) return false;
+  if (s.empty() || s.size() > kMaxNameLength) return false;
   const auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
   if (!alpha(s[0])) return false;
   for (char c : s)
@@ -88,12 +92,21 @@ struct Context {
   }
 };
 
+// muParser refuses an expression of MaxLenExpression = 20000 characters or more (muParserDef.h);
+// a matrix's entries are joined into pieces below it.
+constexpr std::size_t kMaxJoinedLength = 19999;
+
 // One matrix (or vector) of the model, compiled: the constant entries in `base`, the others as
-// one comma-separated muParser expression whose results go to `slots` (column-major indices).
+// comma-separated muParser expressions (each under muParser's length limit) whose results go to
+// `slots` (column-major indices).
 struct Program {
+  struct Piece {
+    std::string joined;
+    std::vector<Eigen::Index> slots;
+  };
   Eigen::MatrixXd base;
-  std::string joined;               // empty when every entry is constant
-  std::vector<Eigen::Index> slots;
+  std::vector<Piece> pieces;  // empty when every entry is constant
+  bool Constant() const { return pieces.empty(); }
 };
 
 // A muParser object is not reentrant (it evaluates on an internal stack and reads the state
@@ -113,29 +126,36 @@ class ProgramSource final : public detail::FunctionSource<Value> {
  private:
   class Bound final : public detail::BoundFunction<Value> {
    public:
-    Bound(const Context& context, const Program& program)
-        : state_(context.state_names.size(), 0.0), base_(program.base), slots_(program.slots) {
-      parser_ = context.NewParser(&state_);
-      parser_->SetExpr(program.joined);
-      int count = 0;
-      parser_->Eval(count);  // compiles to bytecode now, not at the first evaluation
-      if (count != static_cast<int>(slots_.size()))
-        throw std::logic_error("expression model: " + std::to_string(slots_.size()) + " expressions gave " +
-                               std::to_string(count) + " results");
+    Bound(const Context& context, const Program& program) : state_(context.state_names.size(), 0.0), base_(program.base) {
+      for (const Program::Piece& piece : program.pieces) {
+        Part part{context.NewParser(&state_), piece.slots};
+        part.parser->SetExpr(piece.joined);
+        int count = 0;
+        part.parser->Eval(count);  // compiles to bytecode now, not at the first evaluation
+        if (count != static_cast<int>(part.slots.size()))
+          throw std::logic_error("expression model: " + std::to_string(part.slots.size()) + " expressions gave " +
+                                 std::to_string(count) + " results");
+        parts_.push_back(std::move(part));
+      }
     }
     void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) override {
       for (std::size_t i = 0; i < state_.size(); ++i) state_[i] = x(static_cast<Eigen::Index>(i));
-      int count = 0;
-      const double* r = parser_->Eval(count);
       for (Eigen::Index k = 0; k < base_.size(); ++k) out[k] = base_.data()[k];
-      for (std::size_t k = 0; k < slots_.size(); ++k) out[slots_[k]] = r[k];
+      for (Part& part : parts_) {
+        int count = 0;
+        const double* r = part.parser->Eval(count);
+        for (std::size_t k = 0; k < part.slots.size(); ++k) out[part.slots[k]] = r[k];
+      }
     }
 
    private:
-    std::vector<double> state_;  // the parser's variables point here: never resized
+    struct Part {
+      std::unique_ptr<mu::Parser> parser;
+      std::vector<Eigen::Index> slots;
+    };
+    std::vector<double> state_;  // the parsers' variables point here: never resized
     Eigen::MatrixXd base_;
-    std::vector<Eigen::Index> slots_;
-    std::unique_ptr<mu::Parser> parser_;
+    std::vector<Part> parts_;
   };
 
   std::shared_ptr<const Context> context_;
@@ -144,7 +164,7 @@ class ProgramSource final : public detail::FunctionSource<Value> {
 
 template <typename Value>
 ModelFunction<Value> MakeFunction(const std::shared_ptr<const Context>& context, Program program) {
-  if (program.slots.empty()) {
+  if (program.Constant()) {
     Value value = program.base;
     return ModelFunction<Value>::Constant(std::move(value));
   }
@@ -191,7 +211,6 @@ class Compiler {
                 Eigen::Index cols) {
     Program p;
     p.base = Eigen::MatrixXd::Zero(rows, cols);
-    std::string joined;
     for (std::size_t k = 0; k < entries.size(); ++k) {
       const auto& [entry, text] = entries[k];
       double value = 0.0;
@@ -203,10 +222,14 @@ class Compiler {
         p.base.data()[k] = value;
         continue;
       }
-      joined += (joined.empty() ? "(" : ", (") + text + ")";
-      p.slots.push_back(static_cast<Eigen::Index>(k));
+      // (Check has parsed the entry alone, so it is under the limit by itself.)
+      if (p.pieces.empty() || p.pieces.back().joined.size() + text.size() + 4 > kMaxJoinedLength)
+        p.pieces.emplace_back();
+      Program::Piece& piece = p.pieces.back();
+      // (alone in its piece an entry needs no parentheses: Check found one expression in it)
+      piece.joined += piece.joined.empty() ? text : ", (" + text + ")";
+      piece.slots.push_back(static_cast<Eigen::Index>(k));
     }
-    p.joined = std::move(joined);
     return p;
   }
 
@@ -261,13 +284,20 @@ class Compiler {
   std::set<std::string> functions_;
 };
 
+std::string NameProblem(const std::string& name) {
+  if (name.size() > kMaxNameLength)
+    return "a name of " + std::to_string(name.size()) + " characters is too long (at most " +
+           std::to_string(kMaxNameLength) + ")";
+  return "'" + name + "' is not a valid name (a letter or _, then letters, digits or _)";
+}
+
 void CheckNames(const std::string& what, const std::vector<std::string>& names, std::set<std::string>& taken,
                 const std::set<std::string>& reserved) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     const std::string entry = what + "[" + std::to_string(i) + "]";
     const std::string& name = names[i];
     if (!IsIdentifier(name))
-      throw ExpressionError(entry, "'" + name + "' is not a valid name (a letter or _, then letters, digits or _)");
+      throw ExpressionError(entry, NameProblem(name));
     if (reserved.count(name) != 0) throw ExpressionError(entry, "'" + name + "' is the name of a built-in function or constant");
     if (!taken.insert(name).second) throw ExpressionError(entry, "the name '" + name + "' is used twice");
   }
@@ -291,8 +321,7 @@ Model MakeExpressionModel(const ExpressionModelSpec& spec) {
   CheckNames("inputs", spec.inputs, taken, reserved);
   for (const auto& [name, value] : spec.constants) {
     const std::string entry = "constants." + name;
-    if (!IsIdentifier(name))
-      throw ExpressionError(entry, "'" + name + "' is not a valid name (a letter or _, then letters, digits or _)");
+    if (!IsIdentifier(name)) throw ExpressionError(entry, NameProblem(name));
     if (reserved.count(name) != 0) throw ExpressionError(entry, "'" + name + "' is the name of a built-in function or constant");
     if (!taken.insert(name).second)
       throw ExpressionError(entry, "the name '" + name + "' is also a state or input name");

@@ -137,6 +137,41 @@ TEST(ExpressionModel, SeveralConditionalEntriesInOneMatrixEvaluateIndependently)
   }
 }
 
+// muParser takes at most 100 characters in a name and fewer than 20000 in an expression
+// (muParserDef.h); a longer name is refused when the model is read (it used to abort in the
+// parser), and a matrix whose entries together are longer is evaluated in several pieces.
+TEST(ExpressionModel, NamesLongerThanTheParserTakesAreRefusedByName) {
+  ExpressionModelSpec s = PaperSpec();
+  s.states[0] = std::string(101, 'a');
+  ExpectError(s, "states[0]", {"101 characters is too long (at most 100)"});
+  s = PaperSpec();
+  s.constants[std::string(101, 'c')] = 1.0;
+  ExpectError(s, "constants." + std::string(101, 'c'), {"too long"});
+  s = PaperSpec();
+  s.states[0] = std::string(100, 'a');  // the longest it takes
+  s.A[0][0] = "1 - " + s.states[0] + "^2";
+  s.A[1][0] = "1 + " + s.states[0] + "*x2";
+  const Eigen::MatrixXd A = MakeExpressionModel(s).Evaluate(Eigen::Vector2d(3.0, 1.0)).A;
+  EXPECT_DOUBLE_EQ(A(0, 0), -8.0);
+  EXPECT_DOUBLE_EQ(A(1, 0), 4.0);
+}
+
+TEST(ExpressionModel, EntriesLongerTogetherThanOneParserExpressionAreEvaluatedInPieces) {
+  // Each entry is x1 + x2 + ... (k terms of 0.001*x1): about 7000 characters, four of them.
+  ExpressionModelSpec s = PaperSpec();
+  std::string sum = "x2";
+  for (int k = 0; k < 700; ++k) sum += " + 0.001*x1";
+  s.A = {{sum, "1 + " + sum}, {"2*(" + sum + ")", sum + " - x2"}};
+  const Model m = MakeExpressionModel(s);
+  const Eigen::Vector2d x(2.0, -1.0);
+  const double v = 0.7 * x(0) + x(1);
+  const Eigen::MatrixXd A = m.Evaluate(x).A;
+  EXPECT_NEAR(A(0, 0), v, 1e-12);
+  EXPECT_NEAR(A(0, 1), 1 + v, 1e-12);
+  EXPECT_NEAR(A(1, 0), 2 * v, 1e-12);
+  EXPECT_NEAR(A(1, 1), v - x(1), 1e-12);
+}
+
 TEST(ExpressionModel, ConstantsAndConstantExpressions) {
   const std::map<std::string, double> c = {{"g", 9.81}, {"l", 0.5}};
   EXPECT_DOUBLE_EQ(Eval1("g/l * x", 2.0, c), 9.81 / 0.5 * 2.0);

@@ -1,0 +1,139 @@
+#!/usr/bin/python3
+"""Replays the bad-input reproducers (tests/reproducers/NAME.cmd beside its input) against a
+build's sdre and checks the contract of each kind (tests/reproducers/README.md):
+
+  every case   no signal, exit 0, 1 or 2 (3 only for unwritable files, which none is), within
+               the time limit (5 s; the large CAREs have their own) and 1 GiB of memory
+  crash        exit 2 with a one-line message
+  exit3_*      not 3
+  message_*    when it fails (exit 2): one line that names the input file
+  bad_success  when it exits 0: no result that says regulated/ok with a cost that is not a number
+
+Usage: replay_reproducers.py SDRE [DIR] [--only NAME...] [--list-failures]
+Prints one line per case and exits 1 when any case breaks its contract.
+"""
+import os
+import resource
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import json
+
+LIMIT_S = {"care-hang-02": 60.0, "care-hang-03": 30.0}  # n = 1000 and 500: SB02MD-class times
+MEMORY_KIB = 1 << 20  # 1 GiB
+
+
+def limit_memory():
+    resource.setrlimit(resource.RLIMIT_AS, (4 * MEMORY_KIB * 1024, 4 * MEMORY_KIB * 1024))
+
+
+def run_case(sdre, src_dir, name):
+    cmd = open(os.path.join(src_dir, name + ".cmd")).read().strip()
+    work = tempfile.mkdtemp(prefix="sdre-repro-")
+    try:
+        inputs = [f for f in os.listdir(src_dir) if f.startswith(name + ".") and not f.endswith(".cmd")]
+        inputs = [f for f in inputs if f not in ("stdout", "stderr")]
+        for f in inputs:
+            shutil.copy(os.path.join(src_dir, f), work)
+        outdir = os.path.join(work, "out")
+        os.mkdir(outdir)
+        argv = shlex.split(cmd)
+        assert argv[0] == "sdre", cmd
+        argv = [sdre] + [a.replace("OUTDIR", outdir) for a in argv[1:]]
+        limit = LIMIT_S.get(name, 5.0)
+        start = time.monotonic()
+        with open(os.path.join(work, "stdout"), "w+b") as fo, open(os.path.join(work, "stderr"), "w+b") as fe:
+            p = subprocess.Popen(argv, cwd=work, stdout=fo, stderr=fe, preexec_fn=limit_memory)
+            deadline = start + max(20.0, 2 * limit)
+            status, rss = None, 0
+            while True:  # wait4: this child's own peak memory
+                pid, st, usage = os.wait4(p.pid, os.WNOHANG)
+                if pid == p.pid:
+                    status, rss = st, usage.ru_maxrss
+                    break
+                if time.monotonic() > deadline:
+                    p.kill()
+                    _, _, usage = os.wait4(p.pid, 0)
+                    rss = usage.ru_maxrss
+                    break
+                time.sleep(0.005)
+            seconds = time.monotonic() - start
+            p.returncode = None if status is None else os.waitstatus_to_exitcode(status)
+            fo.seek(0)
+            fe.seek(0)
+            rc, out, err = p.returncode, fo.read().decode(errors="replace"), fe.read().decode(errors="replace")
+        summary = None
+        path = os.path.join(outdir, "summary.json")
+        if os.path.exists(path):
+            try:
+                summary = json.load(open(path))
+            except ValueError:
+                summary = "unreadable"
+        return check(name, cmd, inputs, rc, seconds, limit, rss, out, err, summary)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def check(name, cmd, inputs, rc, seconds, limit, rss_kib, out, err, summary):
+    kind = name.split("-")[1]
+    lines = [l for l in err.splitlines() if l.strip()]
+    problems = []
+    if rc is None:
+        problems.append("no answer in %.0f s" % seconds)
+    elif rc < 0:
+        problems.append("killed by signal %d" % -rc)
+    elif rc not in (0, 1, 2):
+        problems.append("exit %d" % rc)
+    if rc is not None and seconds > limit:
+        problems.append("%.1f s > %.0f s" % (seconds, limit))
+    if rss_kib > MEMORY_KIB:
+        problems.append("%d MiB > 1 GiB" % (rss_kib // 1024))
+    if kind == "crash" and rc not in (None, 2):
+        problems.append("exit %s, not 2" % rc)
+    if rc == 2:
+        if len(lines) != 1:
+            problems.append("%d lines on stderr" % len(lines))
+        files = [f for f in inputs if f in cmd]
+        if files and lines and not any(f in lines[0] for f in files):
+            problems.append("message does not name " + files[0])
+    if kind == "bad_success" and rc == 0:
+        results = summary.get("results", []) if isinstance(summary, dict) else []
+        for r in results:
+            cost = r.get("cost_trapz", r.get("cost"))
+            ok = r.get("status") in ("regulated", "ok")
+            if ok and not (isinstance(cost, (int, float)) and abs(cost) < float("inf")):
+                problems.append("%s says %s with cost %s" % (r.get("approach"), r.get("status"), cost))
+        if ("nan" in out.lower() or " inf" in out.lower()) and "regulated" in out and summary is None:
+            problems.append("success printed with non-numbers")
+    first = lines[0][:110] if lines else ""
+    verdict = "ok" if not problems else "FAIL: " + "; ".join(problems)
+    return verdict == "ok", "%-34s rc=%-4s %6.2fs %5d MiB  %s  | %s" % (
+        name, rc, seconds, rss_kib // 1024, verdict, first)
+
+
+def main():
+    args = sys.argv[1:]
+    if not args:
+        print(__doc__)
+        return 2
+    sdre = os.path.abspath(args[0])
+    src = os.path.abspath(args[1]) if len(args) > 1 and not args[1].startswith("--") else os.path.join(
+        os.path.dirname(os.path.abspath(__file__)), "..", "tests", "reproducers")
+    only = args[args.index("--only") + 1:] if "--only" in args else None
+    names = sorted(f[:-4] for f in os.listdir(src) if f.endswith(".cmd"))
+    if only:
+        names = [n for n in names if n in only]
+    failed = 0
+    for n in names:
+        ok, line = run_case(sdre, src, n)
+        failed += not ok
+        print(line, flush=True)
+    print("%d of %d reproducers keep their contract" % (len(names) - failed, len(names)))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
