@@ -6,10 +6,12 @@ build's sdre and checks the contract of each kind (tests/reproducers/README.md):
                the time limit (5 s; the large CAREs have their own) and 1 GiB of memory
   crash        exit 2 with a one-line message
   exit3_*      not 3
-  message_*    when it fails (exit 2): one line that names the input file
+  message_*    when it fails (exit 2): one line that names the input file (or the flag, for an
+               error in a flag)
   bad_success  when it exits 0: no result that says regulated/ok with a cost that is not a number
 
-Usage: replay_reproducers.py SDRE [DIR] [--only NAME...] [--list-failures]
+Usage: replay_reproducers.py SDRE [DIR] [--fixed | --only NAME...]
+(--fixed: the names listed in DIR/FIXED, the cases ctest holds to their contract)
 Prints one line per case and exits 1 when any case breaks its contract.
 """
 import os
@@ -21,6 +23,14 @@ import sys
 import tempfile
 import time
 import json
+
+# Inputs too large to keep as text in the repository, made here byte for byte (the sha256 of
+# each against the original is in tests/reproducers/README.md).
+GENERATED = {
+    "care-crash-01": ("care-crash-01.json",
+                      lambda: ('{"A": ' + "[" * 1000000 + "1" + "]" * 1000000 +
+                               ', "B": [[1]], "Q": [[1]], "R": [[1]]}').encode()),
+}
 
 LIMIT_S = {"care-hang-02": 60.0, "care-hang-03": 30.0}  # n = 1000 and 500: SB02MD-class times
 MEMORY_KIB = 1 << 20  # 1 GiB
@@ -38,6 +48,10 @@ def run_case(sdre, src_dir, name):
         inputs = [f for f in inputs if f not in ("stdout", "stderr")]
         for f in inputs:
             shutil.copy(os.path.join(src_dir, f), work)
+        if name in GENERATED and GENERATED[name][0] not in inputs:
+            with open(os.path.join(work, GENERATED[name][0]), "wb") as g:
+                g.write(GENERATED[name][1]())
+            inputs.append(GENERATED[name][0])
         outdir = os.path.join(work, "out")
         os.mkdir(outdir)
         argv = shlex.split(cmd)
@@ -97,7 +111,8 @@ def check(name, cmd, inputs, rc, seconds, limit, rss_kib, out, err, summary):
         if len(lines) != 1:
             problems.append("%d lines on stderr" % len(lines))
         files = [f for f in inputs if f in cmd]
-        if files and lines and not any(f in lines[0] for f in files):
+        about_a_flag = lines and lines[0].split(": ", 2)[-1].startswith("-")  # "sdre: error: --out: ..."
+        if files and lines and not about_a_flag and not any(f in lines[0] for f in files):
             problems.append("message does not name " + files[0])
     if kind == "bad_success" and rc == 0:
         results = summary.get("results", []) if isinstance(summary, dict) else []
@@ -123,6 +138,8 @@ def main():
     src = os.path.abspath(args[1]) if len(args) > 1 and not args[1].startswith("--") else os.path.join(
         os.path.dirname(os.path.abspath(__file__)), "..", "tests", "reproducers")
     only = args[args.index("--only") + 1:] if "--only" in args else None
+    if "--fixed" in args:  # the cases that keep their contract today: the regression test
+        only = open(os.path.join(src, "FIXED")).read().split()
     names = sorted(f[:-4] for f in os.listdir(src) if f.endswith(".cmd"))
     if only:
         names = [n for n in names if n in only]

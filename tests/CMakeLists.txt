@@ -21,3 +21,14 @@ if(SDRE_HAVE_SLICOT)
   target_link_libraries(sdre_tests PRIVATE sdre_slicot_peer)
   target_compile_definitions(sdre_tests PRIVATE SDRE_HAVE_SLICOT=1)
 endif()
+
+# The bad-input reproducers that keep their contract (tests/reproducers/README.md), replayed
+# against the built tool with the contract's time and memory limits; not under the sanitizers,
+# whose overhead and address-space reservations would break both limits.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  add_test(NAME Reproducers.Fixed
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/replay_reproducers.py
+                   $<TARGET_FILE:sdre_cli> ${CMAKE_CURRENT_SOURCE_DIR}/reproducers --fixed)
+  set_tests_properties(Reproducers.Fixed PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()

@@ -1,7 +1,10 @@
 // sdre: optimal regulation of nonlinear input-affine systems by SDRE and IRL-SDRE.
+#include <sdre/io/report.hpp>
+
 #include <fmt/format.h>
 
 #include <exception>
+#include <new>
 #include <stdexcept>
 
 #include "commands.hpp"
@@ -15,21 +18,41 @@ int main(int argc, char** argv) {
   const sdre::cli::Command learn = sdre::cli::RegisterLearn(app);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {  // one line, as every other input error
+    fmt::print(stderr, "sdre: error: {} (sdre --help, sdre COMMAND --help)\n", sdre::cli::OneLine(e.what()));
+    return 2;
   }
+  // Exit codes (README): 2 bad input, 3 a file could not be written, 4 an internal error.
   try {
     if (app.got_subcommand("paper")) return paper();
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("care")) return care();
     if (app.got_subcommand("learn")) return learn();
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "sdre: error: {}\n", e.what());
+    fmt::print(stderr, "sdre: error: {}\n", sdre::cli::OneLine(e.what()));
+    return 2;
+  } catch (const sdre::WriteError& e) {
+    fmt::print(stderr, "sdre: error: {}\n", sdre::cli::OneLine(e.what()));
+    return 3;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr,
+               "sdre: error: out of memory: the input asks for more memory than this machine gives the process "
+               "(a smaller problem, fewer output points or a shorter horizon)\n");
     return 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "sdre: error: {}\n", e.what());
-    return 3;
+    fmt::print(stderr, "sdre: internal error: {} (please report it with the command line and the input)\n",
+               sdre::cli::OneLine(e.what()));
+    return 4;
+  } catch (...) {
+    fmt::print(stderr, "sdre: internal error: an unknown exception (please report it with the command line and the "
+                       "input)\n");
+    return 4;
   }
   return 2;
 }

@@ -1,5 +1,7 @@
 #include "scenario_command.hpp"
 
+#include "commands.hpp"
+
 #include <sdre/io/plot.hpp>
 #include <sdre/io/report.hpp>
 
@@ -129,7 +131,14 @@ ControlOptions MergeControl(ControlOptions c, const ScenarioArgs& a) {
 
 void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
   sub->add_option("--controller", a.controllers, "Run only these controllers (repeatable): " + ControllerNameList());
-  sub->add_option("--out", a.out, "Write summary.json, one CSV per controller and the figures into this directory");
+  sub->add_option("--out", a.out, "Write summary.json, one CSV per controller and the figures into this directory")
+      ->check(CLI::Validator(
+          [](std::string& dir) -> std::string {
+            if (dir.empty()) return "an empty directory name (leave --out out to write no files)";
+            if (dir[0] == '-') return "'" + dir + "' looks like an option, not a directory (write ./" + dir + " for such a name)";
+            return {};
+          },
+          "DIR"));
   sub->add_flag("--json", a.json, "Print summary.json on stdout instead of the table");
   sub->add_option("--seed", a.seed, "Seed of the IRL-SDRE random stream");
   sub->add_option("--rel-tol", a.rel_tol, "ode45 RelTol")->check(CLI::PositiveNumber);
@@ -229,9 +238,9 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
     try {
       WriteReport(a.out, header, sc.model, runs);
       const PlotResult plots = WriteFigures(a.out, sc.model, runs);
-      if (!plots.drawn) fmt::print(stderr, "sdre: warning: {}\n", plots.warning);
-    } catch (const std::runtime_error& e) {
-      fmt::print(stderr, "sdre: error: {}\n", e.what());
+      if (!plots.drawn) fmt::print(stderr, "sdre: warning: {}\n", OneLine(plots.warning));
+    } catch (const WriteError& e) {
+      fmt::print(stderr, "sdre: error: {}\n", OneLine(e.what()));
       return 3;
     }
     if (!a.json) fmt::print("wrote {}: summary.json, one CSV per controller, figures\n", a.out);

@@ -28,6 +28,17 @@ bool IrlOptions::IsValid(int n, std::string* why) const {
   if (std::abs(window / sample_time - std::round(window / sample_time)) > 1e-9 * (window / sample_time))
     return fail("irl: window must be a whole number of sample_time, got window = " + std::to_string(window) +
                 ", sample_time = " + std::to_string(sample_time));
+  // Bounded work per request: the data of one IRL solve are rollouts x samples points (the
+  // paper's 15 x 100; a limit 600x that, so a mistyped value is an error, not hours of work).
+  if (rollouts > IrlOptions::kMaxRollouts)
+    return fail("irl: rollouts must be at most " + std::to_string(IrlOptions::kMaxRollouts) + ", got " + std::to_string(rollouts));
+  if (static_cast<double>(rollouts) * (window / sample_time) > IrlOptions::kMaxDataPoints)
+    return fail("irl: rollouts x window / sample_time must be at most " + std::to_string(static_cast<long>(IrlOptions::kMaxDataPoints)) +
+                " (the data points of one request), got " + std::to_string(rollouts) + " x " +
+                std::to_string(window / sample_time));
+  if (max_iterations > IrlOptions::kMaxIterations)
+    return fail("irl: max_iterations must be at most " + std::to_string(IrlOptions::kMaxIterations) + ", got " +
+                std::to_string(max_iterations));
   if (quadrature == IrlQuadrature::kPaperTrapz && Samples() < 3)
     return fail("irl: the paper quadrature needs window >= 2 sample_time");
   if (!(noise >= 0.0) || !std::isfinite(noise))

@@ -125,6 +125,17 @@ bool IrlSdreSpec::IsValid(int n, std::string* why) const {
     if (n > 0 && r.rollouts != 0 && r.rollouts < n1)
       return fail("rollouts must be >= n(n+1)/2 = " + std::to_string(n1) + " (0: automatic), got " +
                   std::to_string(r.rollouts));
+    // Bounded work per request (as the paper learner's limits): the data are rollouts x steps
+    // RK4 steps, the iterations at most max_iterations.
+    if (r.rollouts > IrlOptions::kMaxRollouts)
+      return fail("rollouts must be at most " + std::to_string(IrlOptions::kMaxRollouts) + ", got " +
+                  std::to_string(r.rollouts));
+    if (r.steps > 100000) return fail("steps must be at most 100000, got " + std::to_string(r.steps));
+    if (static_cast<double>(std::max(r.rollouts, 1)) * std::max(r.steps, 1) > IrlOptions::kMaxDataPoints)
+      return fail("rollouts x steps must be at most " + std::to_string(static_cast<long>(IrlOptions::kMaxDataPoints)) +
+                  " (the RK4 steps of one request), got " + std::to_string(r.rollouts) + " x " + std::to_string(r.steps));
+    if (r.iterations > IrlOptions::kMaxIterations || r.max_iterations > IrlOptions::kMaxIterations)
+      return fail("iterations and max_iterations must be at most " + std::to_string(IrlOptions::kMaxIterations));
     if (learner == IrlLearner::kModelFree && r.exploration == 0.0)
       return fail("exploration must be > 0 for learner = \"model_free\" (without it the data cannot determine K)");
   }

@@ -1,4 +1,5 @@
 #include <sdre/io/plot.hpp>
+#include <sdre/io/report.hpp>
 
 #include <fmt/format.h>
 
@@ -383,10 +384,10 @@ struct Figure {
 
 void WriteText(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  if (!out) throw WriteError("cannot write " + path.string());
   out << text;
   out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  if (!out) throw WriteError("cannot write " + path.string());
 }
 
 void RemoveQuietly(const fs::path& path) {
@@ -396,7 +397,7 @@ void RemoveQuietly(const fs::path& path) {
 
 /// Draws one figure in every format: one gnuplot run on a script in dir, outputs under temporary
 /// names, renamed when gnuplot succeeded.
-void Draw(const fs::path& dir, const Figure& figure, const PlotOptions& options, std::vector<fs::path>* files) {
+std::string Draw(const fs::path& dir, const Figure& figure, const PlotOptions& options, std::vector<fs::path>* files) {
   // One panel needs room for a title and a legend too: 3/5 rather than 1/2 of two panels.
   const int height = figure.panels == 1 ? options.height_px * 3 / 5 : figure.panels * options.height_px / 2;
   const double scale = options.width_px / 700.0;
@@ -416,22 +417,23 @@ void Draw(const fs::path& dir, const Figure& figure, const PlotOptions& options,
   const CommandOutput run = RunCommand(ShellQuoted(options.gnuplot) + " " + ShellQuoted(script_path.string()));
   if (run.exit_code != 0) {
     for (const auto& [tmp, final_path] : outputs) RemoveQuietly(tmp);
+    RemoveQuietly(script_path);
     std::string why = run.text;
     std::replace(why.begin(), why.end(), '\n', ' ');
-    if (why.size() > 400) why = why.substr(0, 400) + "...";
-    throw std::runtime_error(fmt::format("gnuplot failed (exit code {}) on {} (kept for inspection) drawing {}: {}",
-                                         run.exit_code, script_path.string(), figure.stem, why));
+    if (why.size() > 300) why = why.substr(0, 300) + "...";
+    return fmt::format("figure {} not drawn: gnuplot failed (exit code {}): {}", figure.stem, run.exit_code, why);
   }
   RemoveQuietly(script_path);
   for (const auto& [tmp, final_path] : outputs) {
     std::error_code ec;
     if (!fs::is_regular_file(tmp, ec) || fs::file_size(tmp, ec) == 0)
-      throw std::runtime_error("gnuplot wrote no figure to " + tmp.string());
+      throw WriteError("gnuplot wrote no figure to " + tmp.string());
     fs::rename(tmp, final_path, ec);
     if (ec)
-      throw std::runtime_error("cannot rename " + tmp.string() + " to " + final_path.string() + ": " + ec.message());
+      throw WriteError("cannot rename " + tmp.string() + " to " + final_path.string() + ": " + ec.message());
     files->push_back(final_path);
   }
+  return {};
 }
 
 /// File stems: the controller names, with "_2", "_3", ... for repeats and the overlays' names.
@@ -513,19 +515,26 @@ PlotResult WriteFigures(const fs::path& dir, const Model& model, const std::vect
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create the output directory " + dir.string() + ": " + ec.message());
+  if (ec) throw WriteError("cannot create the output directory " + dir.string() + ": " + ec.message());
 
   std::string all_blocks;
+  std::vector<std::string> failed;
+  const auto draw = [&](const Figure& f) {
+    std::string why = Draw(dir, f, options, &result.files);
+    if (!why.empty()) failed.push_back(std::move(why));
+  };
   for (const RunData& d : data) {
     const std::string block = DataBlock(model, d);
     all_blocks += block;
-    Draw(dir, Figure{d.stem, 2, block, RunFigure(model, d)}, options, &result.files);
+    draw(Figure{d.stem, 2, block, RunFigure(model, d)});
   }
   if (!data.empty()) {
-    Draw(dir, Figure{"states", model.num_states, all_blocks, StatesFigure(model, data)}, options, &result.files);
-    Draw(dir, Figure{"cost", 1, all_blocks, CostFigure(model, data)}, options, &result.files);
+    draw(Figure{"states", model.num_states, all_blocks, StatesFigure(model, data)});
+    draw(Figure{"cost", 1, all_blocks, CostFigure(model, data)});
   }
-  result.drawn = true;
+  result.drawn = failed.empty();
+  if (!failed.empty())
+    result.warning = failed.front() + (failed.size() > 1 ? fmt::format(" (and {} more figures)", failed.size() - 1) : "");
   return result;
 }
 

@@ -28,14 +28,14 @@ void WriteAtomically(const std::filesystem::path& path, const std::string& text)
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    if (!out) throw WriteError("cannot write " + tmp.string());
     out << text;
     out.close();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    if (!out) throw WriteError("cannot write " + tmp.string());
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  if (ec) throw WriteError("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
 }
 
 // The table's work column: the controller's headline numbers, "care_solves=224".
@@ -203,7 +203,7 @@ void WriteReport(const std::filesystem::path& dir, const ReportHeader& header, c
                  const std::vector<Run>& runs) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create the output directory " + dir.string() + ": " + ec.message());
+  if (ec) throw WriteError("cannot create the output directory " + dir.string() + ": " + ec.message());
   for (const Run& r : runs) WriteAtomically(dir / (r.controller + ".csv"), RunCsv(model, r));
   WriteAtomically(dir / "summary.json", SummaryJson(header, runs));
 }

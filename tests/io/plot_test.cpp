@@ -180,7 +180,9 @@ TEST(PlotTest, UnwritableDirectoryThrowsNamingThePath) {
   }
 }
 
-TEST(PlotTest, FailingGnuplotThrowsAndLeavesNoFigure) {
+// A figure gnuplot cannot draw is a warning, not a failure of the run: the data are written
+// already; the figure is left out with nothing of it behind, and the warning says why.
+TEST(PlotTest, FailingGnuplotWarnsAndLeavesNoFigure) {
   TempDir tmp;
   // Answers --version like gnuplot, fails on every script.
   const fs::path fake = tmp.path() / "fake_gnuplot";
@@ -192,15 +194,14 @@ TEST(PlotTest, FailingGnuplotThrowsAndLeavesNoFigure) {
   const fs::path dir = tmp.path() / "figures";
   PlotOptions options;
   options.gnuplot = fake.string();
-  try {
-    WriteFigures(dir, model(), runs(), options);
-    FAIL() << "expected std::runtime_error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr((dir / "sdre.gp.tmp").string()));
-    EXPECT_THAT(e.what(), HasSubstr("simulated error"));
-  }
-  // Complete or absent: no figure, only the script kept for inspection.
-  EXPECT_EQ(Listing(dir), (std::set<std::string>{"sdre.gp.tmp"}));
+  const PlotResult r = WriteFigures(dir, model(), runs(), options);
+  EXPECT_FALSE(r.drawn);
+  EXPECT_TRUE(r.files.empty());
+  EXPECT_THAT(r.warning, HasSubstr("figure sdre not drawn: gnuplot failed (exit code 1)"));
+  EXPECT_THAT(r.warning, HasSubstr("simulated error"));
+  EXPECT_THAT(r.warning, HasSubstr("more figures"));  // states and cost failed too
+  EXPECT_EQ(r.warning.find('\n'), std::string::npos);
+  EXPECT_EQ(Listing(dir), std::set<std::string>{});  // no figure, no script, no temporary
 }
 
 TEST(PlotTest, RepeatedControllerNamesGetDistinctFiles) {

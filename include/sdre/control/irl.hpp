@@ -20,6 +20,10 @@ namespace sdre {
 
 /// Options of SolveIrl(). Defaults are the paper's (Section V-B).
 struct IrlOptions {
+  /// Limits that keep one request's work bounded (IsValid refuses larger values by name).
+  static constexpr int kMaxRollouts = 100000;
+  static constexpr double kMaxDataPoints = 1e6;  ///< rollouts x window / sample_time
+  static constexpr int kMaxIterations = 100000;
   int max_iterations = 100;   ///< N, policy iterations at most
   int rollouts = 15;          ///< M, rollouts (least-squares rows) per iteration, >= n(n+1)/2
   double sample_time = 1e-3;  ///< Ts

@@ -28,9 +28,9 @@ struct PlotOptions {
 
 /// What WriteFigures() did.
 struct PlotResult {
-  bool drawn = false;                        ///< false when gnuplot is not available
+  bool drawn = false;                        ///< false when gnuplot is not available or failed on a figure
   std::vector<std::filesystem::path> files;  ///< figures written, in the order written
-  std::string warning;                       ///< one line when the figures were skipped
+  std::string warning;                       ///< one line when figures were skipped
 };
 
 /// The accumulated running cost of a run at its output points (paper, Section II-B):
@@ -57,8 +57,9 @@ std::vector<double> AccumulatedCost(const Model& model, const Run& run);
 /// writes nothing.
 /// @throws std::invalid_argument on a width or height below 100 pixels, a controller name that
 /// cannot name a file (empty, "..", with a slash) or runs whose sizes do not match the model.
-/// @throws std::runtime_error naming the path when a file cannot be written or gnuplot fails on
-/// a script (the script is then kept beside the figures for inspection).
+/// When gnuplot fails on a figure (its exit code and first words in `warning`), that figure is
+/// left out, nothing of it is left behind, the others are drawn and drawn = false.
+/// @throws WriteError (sdre/io/report.hpp) naming the path when a file cannot be written.
 PlotResult WriteFigures(const std::filesystem::path& dir, const Model& model, const std::vector<Run>& runs,
                         const PlotOptions& options = {});
 

@@ -7,10 +7,18 @@
 #include <sdre/sim/simulate.hpp>
 
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace sdre {
+
+/// A file or directory of the output could not be written (the only failure the command line
+/// reports with exit code 3).
+class WriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// What a report says about how the runs were made.
 struct ReportHeader {
@@ -33,7 +41,7 @@ std::string RunCsv(const Model& model, const Run& run);
 
 /// Writes DIR/summary.json and DIR/<controller>.csv. Each file is written to a temporary name
 /// first and renamed, so a file is either complete or absent.
-/// @throws std::runtime_error naming the path when a file cannot be written.
+/// @throws WriteError naming the path when a file cannot be written.
 void WriteReport(const std::filesystem::path& dir, const ReportHeader& header, const Model& model,
                  const std::vector<Run>& runs);
 
