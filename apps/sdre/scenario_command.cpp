@@ -145,7 +145,7 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
   sub->add_option("--abs-tol", a.abs_tol, "ode45 AbsTol (all states)")->check(CLI::PositiveNumber);
   sub->add_option("--t-final", a.t_final, "Final time");
   sub->add_option("--x0", a.x0, "Initial state a,b,...");
-  sub->add_option("--repeat", a.repeat, "Report the median time of K runs")->capture_default_str()->check(CLI::Range(1, 1000000));
+  sub->add_option("--repeat", a.repeat, "Report the median time of K runs (at most 1000)")->capture_default_str()->check(CLI::Range(1, 1000));
   sub->add_option("--control", a.control, "How the loop is closed: " + EnumNameList<ControlMode>(" | "));
   sub->add_option("--control-period", a.control_period, "Sampled: the control period h_c > 0");
   sub->add_option("--hold", a.hold, "Sampled: what is held between samples: " + EnumNameList<Hold>(" | "));

@@ -34,7 +34,8 @@ bool Ode45Options::IsValid(int n, std::string* why) const {
                   " must be finite and > 0");
     }
   }
-  if (refine < 1) return fail("refine = " + std::to_string(refine) + " must be >= 1");
+  if (refine < 1 || refine > 100)
+    return fail("refine = " + std::to_string(refine) + " must be in [1, 100] (output points per step; MATLAB's 4)");
   if (!std::isfinite(max_step) || max_step < 0.0) {
     return fail("max_step = " + Format(max_step) + " must be finite and >= 0 (0 means automatic)");
   }

@@ -92,13 +92,17 @@ bool SimOptions::IsValid(int n, std::string* why) const {
     if (!ode45.IsValid(n, &w)) return fail(w);
   } else if (!(fixed_step > 0.0) || !std::isfinite(fixed_step)) {
     return fail("step must be finite and > 0, got " + std::to_string(fixed_step));
-  } else if (!((t_final - t0) / fixed_step < 1e15)) {
-    return fail("step = " + Show(fixed_step) + " is too small for the span [t0, t_final]");
+  } else if (!((t_final - t0) / fixed_step <= kMaxFixedSteps)) {
+    // Every step is an output point (a row of the CSV): the limit bounds time and memory.
+    return fail("step = " + Show(fixed_step) + " is too small for the span [t0, t_final]: " +
+                Show((t_final - t0) / fixed_step) + " steps, at most " + Show(kMaxFixedSteps) +
+                " (a larger step or a shorter span)");
   }
   if (!(regulation_tolerance > 0.0))
     return fail("regulation_tolerance must be > 0, got " + std::to_string(regulation_tolerance));
-  if (max_rhs_evaluations < 0)
-    return fail("max_rhs_evaluations must be >= 0 (0: automatic), got " + std::to_string(max_rhs_evaluations));
+  if (max_rhs_evaluations < 0 || max_rhs_evaluations > kMaxRhsEvaluations)
+    return fail("max_rhs_evaluations must be in [0, " + std::to_string(kMaxRhsEvaluations) + "] (0: automatic), got " +
+                std::to_string(max_rhs_evaluations));
   if (!(divergence_ratio > 1.0)) return fail("divergence_ratio must be > 1, got " + std::to_string(divergence_ratio));
   std::string w;
   if (!control.IsValid(&w)) return fail(w);

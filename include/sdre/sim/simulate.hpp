@@ -109,6 +109,9 @@ struct ControlOptions {
 
 /// Options of Simulate().
 struct SimOptions {
+  /// Limits that keep a run's time and memory bounded (IsValid refuses larger values by name).
+  static constexpr double kMaxFixedSteps = 1e6;       ///< (t_final - t0) / step of rk4 / euler
+  static constexpr long kMaxRhsEvaluations = 100000000;  ///< an explicit max_rhs_evaluations
   Eigen::VectorXd x0;                 ///< initial state, n entries
   double t0 = 0.0;
   double t_final = 10.0;
