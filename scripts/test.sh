@@ -4,4 +4,5 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/build.sh"
 build=${SDRE_BUILD_DIR:-$root/build}
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+# A missing peer (SLICOT) or data file fails here instead of skipping.
+SDRE_REQUIRE_PEERS=1 ctest --test-dir "$build" --output-on-failure -j"$(nproc)"

@@ -73,7 +73,7 @@ TEST(Cli, UnwritableOutputDirectoryIsAnErrorNotACrash) {
   const fs::path file = FreshDir("file");
   std::ofstream(file) << "a regular file";
   const Outcome r = RunCli("paper --out " + (file / "sub").string());
-  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.code, 3);  // a file could not be written (a crash would be a signal, not 3)
   EXPECT_THAT(r.output, HasSubstr((file / "sub").string()));
   fs::remove(file);
 }

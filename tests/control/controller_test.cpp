@@ -83,6 +83,10 @@ TEST(Controller, UncontrolledGainIsZero) {
   EXPECT_FALSE(c->EnableP());
 }
 
+// A wiring test: the controller gives the gain of the solver it calls (CareGain makes the same
+// call). The answer itself is checked against properties that do not depend on that solver in
+// the second half: P solves the CARE, is symmetric positive definite, K = R^-1 B'P, and A - BK
+// is Hurwitz (together they determine the stabilizing solution).
 TEST(Controller, SdreGainIsTheCareGain) {
   const Model model = PaperModel();
   const auto c = MakeController(SdreSpec{}, model);
@@ -100,6 +104,17 @@ TEST(Controller, SdreGainIsTheCareGain) {
   ASSERT_TRUE(g.has_P);
   const SdcMatrices s = model.Evaluate(x);
   EXPECT_LT(CareResidual(s.A, s.B, s.Q, s.R, g.P), 1e-12);
+  for (const VectorXd& y : SomeStates()) {
+    const GainOutput h = Gain(*c, model, y);
+    ASSERT_TRUE(h.ok() && h.has_P) << h.message;
+    const SdcMatrices sy = model.Evaluate(y);
+    const MatrixXd res = sy.A.transpose() * h.P + h.P * sy.A - h.P * sy.B * sy.R.inverse() * sy.B.transpose() * h.P + sy.Q;
+    EXPECT_LT(res.norm(), 1e-10 * std::max(1.0, h.P.norm())) << "y = " << y.transpose();
+    EXPECT_LT((h.P - h.P.transpose()).norm(), 1e-12 * h.P.norm());
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<MatrixXd>(h.P).eigenvalues().minCoeff(), 0.0);
+    EXPECT_LT((h.K - sy.R.inverse() * sy.B.transpose() * h.P).norm(), 1e-12 * std::max(1.0, h.K.norm()));
+    EXPECT_LT((sy.A - sy.B * h.K).eigenvalues().real().maxCoeff(), 0.0) << "y = " << y.transpose();
+  }
 }
 
 TEST(Controller, IrlSdreGainNearCareAndDeterministicPerSeedAndPoint) {

@@ -6,11 +6,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -219,11 +222,27 @@ TEST(FormatTable, ShowsEveryRunAndInfinity) {
   ReportHeader h;
   h.scenario = "paper";
   const std::string table = FormatTable(h, runs);
-  EXPECT_THAT(table, HasSubstr("sdre"));
-  EXPECT_THAT(table, HasSubstr("uncontrolled"));
-  EXPECT_THAT(table, HasSubstr("regulated"));
-  EXPECT_THAT(table, HasSubstr("diverged"));
-  EXPECT_THAT(table, HasSubstr("inf"));
+  // Each run's row, split into words: its status is a word of its own ("regulated" inside
+  // "not_regulated" does not count), and the diverged run's costs are the word "inf".
+  std::map<std::string, std::vector<std::string>> rows;
+  std::istringstream lines(table);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::vector<std::string> w{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+    if (!w.empty() && (w[0] == "sdre" || w[0] == "uncontrolled")) rows[w[0]] = w;
+  }
+  ASSERT_EQ(rows.size(), 2u) << table;
+  const auto has = [](const std::vector<std::string>& w, const std::string& word) {
+    return std::find(w.begin(), w.end(), word) != w.end();
+  };
+  EXPECT_TRUE(has(rows["sdre"], "regulated")) << table;
+  EXPECT_FALSE(has(rows["sdre"], "inf")) << table;
+  EXPECT_EQ(rows["uncontrolled"][1], "inf") << table;  // cost(trapz)
+  EXPECT_EQ(rows["uncontrolled"][2], "inf") << table;  // cost(true)
+  EXPECT_TRUE(std::any_of(rows["uncontrolled"].begin(), rows["uncontrolled"].end(),
+                          [](const std::string& w) { return w.rfind("diverged", 0) == 0; }))
+      << table;
+  EXPECT_FALSE(has(rows["uncontrolled"], "regulated")) << table;
 }
 
 TEST(WriteReport, WritesSummaryAndOneCsvPerRunWithoutTempFiles) {

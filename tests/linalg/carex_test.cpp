@@ -22,6 +22,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "support/test_support.hpp"
+
 #ifdef SDRE_HAVE_SLICOT
 
 #include <sdre/linalg/care.hpp>
@@ -148,6 +150,7 @@ TEST(CarexFastPath, AgreesWithTheSchurMethod) {
 #else  // SDRE_HAVE_SLICOT
 
 TEST(Carex, NeedsSlicot) {
+  if (sdre::test::PeersRequired()) FAIL() << "built without SLICOT (libslicot-dev), which the CAREX verification needs";
   GTEST_SKIP() << "built without SLICOT (libslicot-dev): the CAREX verification is not run";
 }
 

@@ -431,9 +431,11 @@ Eigen::Matrix2d CareSolution(const Eigen::Matrix2d& a, const Eigen::Vector2d& b)
 
 TEST(Ode45, PaperSdreClosedLoopMatchesIndependentTrace) {
 #ifndef SDRE_TEST_DATA_DIR
+  if (sdre::test::PeersRequired()) FAIL() << "SDRE_TEST_DATA_DIR not defined";
   GTEST_SKIP() << "SDRE_TEST_DATA_DIR not defined";
 #else
   std::ifstream in(std::string(SDRE_TEST_DATA_DIR) + "/paper_sdre_ode45_trace.csv");
+  if (!in && test::PeersRequired()) FAIL() << "tests/data/paper_sdre_ode45_trace.csv not found";
   if (!in) GTEST_SKIP() << "paper_sdre_ode45_trace.csv not found";
   std::string line;
   std::getline(in, line);  // header

@@ -6,6 +6,8 @@
 // links it; without it this file only registers a skipped test.
 #include <gtest/gtest.h>
 
+#include "support/test_support.hpp"
+
 #ifdef SDRE_HAVE_SLICOT
 
 #include <Eigen/Dense>
@@ -70,6 +72,7 @@ TEST(Sb02odPeer, RejectsWrongSizes) {
 #else  // SDRE_HAVE_SLICOT
 
 TEST(Sb02odPeer, NeedsSlicot) {
+  if (sdre::test::PeersRequired()) FAIL() << "built without SLICOT (libslicot-dev), which the SB02OD peer needs";
   GTEST_SKIP() << "built without SLICOT (libslicot-dev): the SB02OD peer is not checked";
 }
 

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -303,11 +304,21 @@ TEST(SimulateFixedStep, EulerTrueCostIsFirstOrderClose) {
   const Scenario sc = PaperScenario();
   SimOptions o = sc.sim;
   o.integrator = IntegratorKind::kEuler;
-  o.fixed_step = 1e-4;
-  o.max_rhs_evaluations = 1'000'000;  // 10^5 steps
-  const sdre::Run run = Simulate(sc.model, SdreSpec{}, o);
-  ASSERT_EQ(run.status, RunStatus::kRegulated) << run.message;
-  EXPECT_NEAR(run.cost, kTrueSdreCost, 1e-2);
+  o.max_rhs_evaluations = 1'000'000;
+  // First order: ten times smaller a step, about ten times smaller an error of the cost.
+  double error[2];
+  int i = 0;
+  for (const double h : {1e-3, 1e-4}) {
+    o.fixed_step = h;
+    const sdre::Run run = Simulate(sc.model, SdreSpec{}, o);
+    ASSERT_EQ(run.status, RunStatus::kRegulated) << run.message;
+    error[i++] = std::abs(run.cost - kTrueSdreCost);
+  }
+  EXPECT_GT(error[0] / error[1], 7.0) << error[0] << " " << error[1];
+  EXPECT_LT(error[0] / error[1], 14.0) << error[0] << " " << error[1];
+  EXPECT_LT(error[1], 1e-2);
+  std::cout << "euler: |cost - true| = " << error[0] << " (h = 1e-3), " << error[1] << " (h = 1e-4), ratio "
+            << error[0] / error[1] << "\n";
 }
 
 // -------------------------------------------------------------------------------------------

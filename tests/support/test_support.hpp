@@ -1,4 +1,6 @@
 #pragma once
+#include <cstdlib>
+#include <string>
 // Small helpers shared by the tests.
 
 #include <Eigen/Dense>
@@ -10,6 +12,13 @@
 #include <string>
 
 namespace sdre::test {
+
+/// True where a missing peer or data file must fail rather than skip: scripts/test.sh (the
+/// README's test command, which CI runs) sets SDRE_REQUIRE_PEERS=1.
+inline bool PeersRequired() {
+  const char* v = std::getenv("SDRE_REQUIRE_PEERS");
+  return v != nullptr && std::string(v) == "1";
+}
 
 /// A matrix from rows: M({{1, 2}, {3, 4}}).
 inline Eigen::MatrixXd M(std::initializer_list<std::initializer_list<double>> rows) {
