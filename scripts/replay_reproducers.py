@@ -8,7 +8,8 @@ build's sdre and checks the contract of each kind (tests/reproducers/README.md):
   exit3_*      not 3
   message_*    when it fails (exit 2): one line that names the input file (or the flag, for an
                error in a flag)
-  bad_success  when it exits 0: no result that says regulated/ok with a cost that is not a number
+  bad_success  exit 0 is not counted as kept (a human judges the status); besides, no result that
+               says regulated/ok with a cost that is not a number
 
 Usage: replay_reproducers.py SDRE [DIR] [--fixed | --only NAME...]
 (--fixed: the names listed in DIR/FIXED, the cases ctest holds to their contract)
@@ -115,6 +116,9 @@ def check(name, cmd, inputs, rc, seconds, limit, rss_kib, out, err, summary):
         if files and lines and not about_a_flag and not any(f in lines[0] for f in files):
             problems.append("message does not name " + files[0])
     if kind == "bad_success" and rc == 0:
+        # What "could not have succeeded" means depends on the case (e.g. "regulated" with a cost
+        # of 6e12): exit 0 is not taken as kept until the run's status is checked by hand.
+        problems.append("exit 0: the status needs a look (see the case's input)")
         results = summary.get("results", []) if isinstance(summary, dict) else []
         for r in results:
             cost = r.get("cost_trapz", r.get("cost"))
