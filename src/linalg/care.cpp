@@ -12,6 +12,7 @@
 
 #include <sdre/linalg/lyapunov.hpp>
 
+#include "linalg/axis_check.hpp"
 #include "linalg/care_small.hpp"
 #include "linalg/qz_reorder.hpp"
 #include "linalg/schur_reorder.hpp"
@@ -44,6 +45,9 @@ bool CareOptions::IsValid(std::string* why) const {
     return fail("CareOptions::warn_margin must be in [0, 1), got " + std::to_string(warn_margin));
   if (!(stability_margin >= 0.0) || !(stability_margin < 1.0))
     return fail("CareOptions::stability_margin must be in [0, 1), got " + std::to_string(stability_margin));
+  if (!(axis_rounding_factor >= 0.0) || !std::isfinite(axis_rounding_factor))
+    return fail("CareOptions::axis_rounding_factor must be finite and >= 0, got " +
+                std::to_string(axis_rounding_factor));
   if (!(residual_tolerance > 0.0) || !std::isfinite(residual_tolerance))
     return fail("CareOptions::residual_tolerance must be finite and > 0, got " +
                 std::to_string(residual_tolerance));
@@ -70,7 +74,7 @@ double SpectralAbscissa(const MatrixXd& M) {
   return es.eigenvalues().real().maxCoeff();
 }
 
-// Smallest singular value of [A - s I, B] (PBH test for the mode s), relative to ||[A, B]||.
+// Smallest singular value of [A - s I, B] (PBH test for the mode s), relative to scale.
 double PbhMeasure(const MatrixXd& A, const MatrixXd& B, Cplx s, double scale) {
   const Eigen::Index n = A.rows();
   Eigen::MatrixXcd M(n, n + B.cols());
@@ -86,40 +90,78 @@ struct Diagnosis {
   std::string message;
 };
 
+std::string ShowMode(Cplx s) {
+  std::ostringstream os;
+  os << s.real();
+  if (s.imag() != 0.0) os << (s.imag() > 0 ? "+" : "") << s.imag() << "i";
+  return os.str();
+}
+
 // Names the structural reason why no stabilizing solution exists, when there is one: an
-// uncontrollable mode with Re >= 0, or an unobservable mode on the imaginary axis.
-Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, double axis_tol) {
-  const double tol = 1e-10;
-  Eigen::EigenSolver<MatrixXd> es(A, false);
+// uncontrollable mode with Re >= 0, or an unobservable mode on the imaginary axis. "Re >= 0" and
+// "on the axis" are taken within each eigenvalue's rounding radius kappa(s) eps ||A||_F, not
+// relative to ||A|| (a stiff A with ||A|| = 1e11 has well-determined stable modes at -10). The
+// tests use the eigenvectors: a left eigenvector y of s gives sigma_min([A - sI, B]) <=
+// ||y [A - sI, B]|| / ||y||, so a small value proves the mode uncontrollable; the full PBH
+// singular value is computed only for a multiple eigenvalue, where one eigenvector does not
+// span the eigenspace. O(n^3) in all (the SVD for every mode made n = 200 take minutes). A
+// diagnosis is given only where proven; otherwise the method's own message stands.
+Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
+  constexpr double tol = 1e-10;
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const Eigen::Index n = A.rows();
+  if (n == 0 || !A.allFinite()) return {};
+  Eigen::EigenSolver<MatrixXd> es(A, /*computeEigenvectors=*/true);
+  if (es.info() != Eigen::Success) return {};
   const Eigen::VectorXcd lambda = es.eigenvalues();
-  MatrixXd AB(A.rows(), A.cols() + B.cols());
-  AB << A, B;
-  const double scale_b = std::max(1.0, AB.norm());
-  MatrixXd AQ(A.rows() + Q.rows(), A.cols());
-  AQ << A, Q;
-  const double scale_q = std::max(1.0, AQ.norm());
-  const double a_scale = std::max(1.0, A.cwiseAbs().colwise().sum().maxCoeff());
-  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+  const Eigen::MatrixXcd& V = es.eigenvectors();
+  const Eigen::MatrixXcd W = V.partialPivLu().inverse();  // rows: left eigenvectors, W V = I
+  // Each part relative to its own size: the PBH rank does not change when B (or Q) is scaled, so
+  // ||y B|| is measured against ||y|| ||B||, and the singular value of [A - sI, beta B] with
+  // beta = ||A|| / ||B|| against ||A|| (with ||[A, B]|| instead, a column of A of size 1e12 made
+  // any B look like zero).
+  const double a_norm = A.norm(), b_norm = B.norm(), q_norm = Q.norm();
+  const double a_scale = std::max(a_norm, std::numeric_limits<double>::min());
+  const Eigen::MatrixXcd Ac = A.cast<Cplx>(), Bc = B.cast<Cplx>(), Qc = Q.cast<Cplx>();
+  auto multiple = [&](Eigen::Index i) {
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (j != i && std::abs(lambda(j) - lambda(i)) <= 1e-6 * std::max(1.0, std::abs(lambda(i)))) return true;
+    return false;
+  };
+  auto radius = [&](Eigen::Index i) {
+    const double kappa = V.col(i).norm() * W.row(i).norm();
+    return std::isfinite(kappa) ? kappa * eps * a_norm : std::numeric_limits<double>::infinity();
+  };
+  auto pbh = [&](const MatrixXd& M, const MatrixXd& C, double c_norm, Cplx s) {
+    if (!(c_norm > 0.0)) return 0.0;
+    return PbhMeasure(M, C * (a_scale / c_norm), s, std::sqrt(2.0) * a_scale);
+  };
+  for (Eigen::Index i = 0; i < n; ++i) {
     const Cplx s = lambda(i);
-    if (s.real() >= -axis_tol * a_scale && PbhMeasure(A, B, s, scale_b) <= tol) {
-      std::ostringstream os;
-      os << "care: (A, B) is not stabilizable: the mode " << s.real()
-         << (s.imag() != 0.0 ? (s.imag() > 0 ? "+" : "") + std::to_string(s.imag()) + "i" : "")
-         << " with Re >= 0 is uncontrollable";
-      return {true, CareStatus::kNotStabilizable, os.str()};
-    }
+    if (s.real() < -radius(i)) continue;
+    bool uncontrollable = !(b_norm > 0.0);
+    const Eigen::RowVectorXcd y = W.row(i);
+    const double yn = y.norm();
+    if (!uncontrollable && std::isfinite(yn) && yn > 0.0)
+      uncontrollable = (y * Bc).norm() <= tol * yn * b_norm && (y * Ac - s * y).norm() <= std::sqrt(tol) * yn * a_scale;
+    if (!uncontrollable && (multiple(i) || !std::isfinite(yn))) uncontrollable = pbh(A, B, b_norm, s) <= tol;
+    if (uncontrollable)
+      return {true, CareStatus::kNotStabilizable,
+              "care: (A, B) is not stabilizable: the mode " + ShowMode(s) + " with Re >= 0 is uncontrollable"};
   }
-  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+  for (Eigen::Index i = 0; i < n; ++i) {
     const Cplx s = lambda(i);
-    if (std::abs(s.real()) <= axis_tol * a_scale) {
-      // PBH for observability: [A - sI; Q] loses rank (the transpose of the controllability test).
-      if (PbhMeasure(A.transpose(), Q, std::conj(s), scale_q) <= tol) {
-        std::ostringstream os;
-        os << "care: (Q, A) is not detectable: the mode " << s.real() << (s.imag() >= 0 ? "+" : "")
-           << s.imag() << "i on the imaginary axis is unobservable";
-        return {true, CareStatus::kNotDetectable, os.str()};
-      }
-    }
+    if (std::abs(s.real()) > radius(i)) continue;
+    bool unobservable = !(q_norm > 0.0);
+    const Eigen::VectorXcd x = V.col(i);
+    const double xn = x.norm();
+    if (!unobservable && xn > 0.0)
+      unobservable = (Qc * x).norm() <= tol * xn * q_norm && (Ac * x - s * x).norm() <= std::sqrt(tol) * xn * a_scale;
+    // PBH for observability: [A - sI; Q] loses rank (the transpose of the controllability test).
+    if (!unobservable && multiple(i)) unobservable = pbh(A.transpose(), Q, q_norm, std::conj(s)) <= tol;
+    if (unobservable)
+      return {true, CareStatus::kNotDetectable,
+              "care: (Q, A) is not detectable: the mode " + ShowMode(s) + " on the imaginary axis is unobservable"};
   }
   return {};
 }
@@ -167,7 +209,7 @@ CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const
     if (ev.real() < 0.0) ++n_stable;
   }
   auto fail = [&](CareStatus st, std::string msg) {
-    const Diagnosis d = Diagnose(A, B, Q, options.imaginary_axis_tolerance);
+    const Diagnosis d = Diagnose(A, B, Q);
     if (d.found) {
       result.status = d.status;
       result.message = d.message;
@@ -309,13 +351,29 @@ CareResult SolvePencilScaled(const MatrixXd& A, const MatrixXd& B, const MatrixX
 
   detail::OrderedQz qz = detail::StableFirstQz(Ar, Er);
   StableBasis basis;
-  if (!qz.converged) basis.failure = "care: the QZ iteration on the extended pencil did not converge";
   // The axis tolerance is relative to the size of the finite eigenvalues' pencil, ||Ar|| / ||Er||
   // with ||Er|| <= 1 (rows of an orthogonal matrix).
   basis.axis = options.imaginary_axis_tolerance * std::max(1.0, Ar.cwiseAbs().colwise().sum().maxCoeff());
-  basis.eigenvalues = std::move(qz.eigenvalues);
-  basis.U11 = qz.Z.topLeftCorner(n, n);
-  basis.U21 = qz.Z.block(n, 0, n, n);
+  if (qz.converged) {
+    basis.eigenvalues = std::move(qz.eigenvalues);
+    basis.U11 = qz.Z.topLeftCorner(n, n);
+    basis.U21 = qz.Z.block(n, 0, n, n);
+    return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kPencil);
+  }
+  // Eigen's QZ iteration stalls on some pencils with two close pairs of complex eigenvalues
+  // (CAREX 2.5 near eps = 0: -+eps -+ i; SciPy's CAREX #9), whatever shift or rotation is
+  // applied first. Where Er is well conditioned, the stable deflating subspace of (Ar, Er) is
+  // the stable invariant subspace of Er^-1 Ar, which the real Schur form gives; Newton's
+  // refinement in Finish() then repairs what the condition of Er costs.
+  const Eigen::PartialPivLU<MatrixXd> lu_e(Er);
+  if (!(lu_e.rcond() >= 1e-8)) {
+    basis.failure = "care: the QZ iteration on the extended pencil did not converge";
+    return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kPencil);
+  }
+  detail::OrderedSchur schur = detail::StableFirstSchur(lu_e.solve(Ar));
+  basis.eigenvalues = std::move(schur.eigenvalues);
+  basis.U11 = schur.U.topLeftCorner(n, n);
+  basis.U21 = schur.U.bottomLeftCorner(n, n);
   return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kPencil);
 }
 
@@ -453,6 +511,77 @@ void SetWarning(CareResult& r, const MatrixXd& A, const MatrixXd& B, const CareO
   }
 }
 
+// The Hamiltonian the rule looks at is scaled by the diagonal similarity diag(I, I / s) with
+// s = sqrt(||Q||_F / ||G||_F), which equalizes its off-diagonal blocks (||sG|| = ||Q/s||); a
+// balancing by single rows and columns cannot find that block scaling (CAREX 2.4 with Q = 1e-16 I).
+// Its Frobenius norm is then sqrt(2 ||A||^2 + 2 ||Q|| ||G||).
+double HamiltonianScale(double q_norm, double g_norm) {
+  return q_norm > 0.0 && g_norm > 0.0 && std::isfinite(q_norm / g_norm) ? std::sqrt(q_norm / g_norm) : 1.0;
+}
+
+double ScaledHamiltonianNorm(double a_norm2, double q_norm, double g_norm) {
+  const double s = HamiltonianScale(q_norm, g_norm);
+  return std::sqrt(2.0 * a_norm2 + s * s * g_norm * g_norm + q_norm * q_norm / (s * s));
+}
+
+// CareOptions::axis_rounding_factor on a solved result. The Hamiltonian's spectrum is the closed
+// loop's and its mirror image -conj; Smith's bound decides from it alone in most cases (the
+// SDRE hot path computes nothing more); otherwise the condition numbers of the balanced
+// Hamiltonian's eigenvalues decide. A refusal keeps P and K for inspection, as every failure
+// with a formed solution does.
+void RefuseWithinRounding(CareResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& G,
+                          const CareOptions& options) {
+  const Eigen::Index n = A.rows();
+  const double s = HamiltonianScale(Q.norm(), G.norm());
+  MatrixXd H(2 * n, 2 * n);
+  H << A, -s * G, -Q / s, -A.transpose();
+  const detail::AxisMargin m = detail::AxisMarginOf(H, options.axis_rounding_factor);
+  if (!m.decided || !m.within) return;
+  std::ostringstream os;
+  os << "care: no stabilizing solution can be told apart from none in double precision: the Hamiltonian's eigenvalue "
+     << ShowMode(m.eigenvalue) << " is within its rounding radius of the imaginary axis (|Re| <= "
+     << options.axis_rounding_factor << " kappa eps ||H||_F = " << m.radius << ")";
+  const Diagnosis d = Diagnose(A, B, Q);
+  r.status = d.found ? d.status : CareStatus::kImaginaryAxisEigenvalues;
+  r.message = d.found ? d.message + "; " + os.str().substr(6) : os.str();
+  r.warning.clear();
+}
+
+void CertifyGeneral(CareResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& G,
+                    const CareOptions& options) {
+  if (!r.ok() || !(options.axis_rounding_factor > 0.0)) return;
+  const Eigen::Index n = A.rows();
+  Eigen::EigenSolver<MatrixXd> es(A - B * r.K, /*computeEigenvectors=*/false);
+  if (es.info() == Eigen::Success) {
+    std::vector<Cplx> spectrum(2 * n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      spectrum[i] = es.eigenvalues()(i);
+      spectrum[n + i] = -std::conj(es.eigenvalues()(i));
+    }
+    const double norm_h = ScaledHamiltonianNorm(A.squaredNorm(), Q.norm(), G.norm());
+    if (detail::ClearOfAxisByBound(spectrum.data(), spectrum.size(), norm_h, options.axis_rounding_factor)) return;
+  }
+  RefuseWithinRounding(r, A, B, Q, G, options);
+}
+
+// The same for the lean 2 x 1 path, without allocation unless Smith's bound leaves it open.
+void CertifyLean(CareResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                 const CareOptions& options) {
+  if (!r.ok() || !(options.axis_rounding_factor > 0.0)) return;
+  const double b0 = B(0, 0), b1 = B(1, 0), rr = R(0, 0);
+  const double f00 = A(0, 0) - b0 * r.K(0, 0), f01 = A(0, 1) - b0 * r.K(0, 1);
+  const double f10 = A(1, 0) - b1 * r.K(0, 0), f11 = A(1, 1) - b1 * r.K(0, 1);
+  const double half_trace = 0.5 * (f00 + f11), det = f00 * f11 - f01 * f10;
+  const Cplx root = std::sqrt(Cplx(half_trace * half_trace - det, 0.0));
+  const Cplx l1 = half_trace + root, l2 = half_trace - root;
+  const Cplx spectrum[4] = {l1, l2, -std::conj(l1), -std::conj(l2)};
+  const double g2 = (b0 * b0 + b1 * b1) / rr;  // ||G||_F for G = b b' / r
+  const double norm_h = ScaledHamiltonianNorm(A.squaredNorm(), Q.norm(), g2);
+  if (detail::ClearOfAxisByBound(spectrum, 4, norm_h, options.axis_rounding_factor)) return;
+  const MatrixXd G = B * B.transpose() / rr;
+  RefuseWithinRounding(r, A, B, Q, G, options);
+}
+
 }  // namespace
 
 namespace {
@@ -503,12 +632,14 @@ CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
       CareResult r;
       FillLean(r, lean);
       SetLeanWarning(r, lean, options);
+      CertifyLean(r, A, B, Q, R, options);
       return r;
     }
   }
   const Eigen::LLT<MatrixXd> r_chol = CheckedCholesky("SolveCare", A, B, Q, R, options);
   CareResult r = Dispatch(A, B, Q, R, nullptr, r_chol, options);
   SetWarning(r, A, B, options);
+  if (r.ok()) CertifyGeneral(r, A, B, Q, InputWeight(B, r_chol), options);
   return r;
 }
 
@@ -522,12 +653,14 @@ CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
   if (ConditionOfR(B, r_chol) >= kAccurateResidualBelowRcond)
     if (std::optional<CareResult> r = detail::NewtonKleinman(A, B, Q, G, r_chol, P0, options)) {
       SetWarning(*r, A, B, options);
+      CertifyGeneral(*r, A, B, Q, G, options);
       return *std::move(r);
     }
   CareOptions fallback = options;
   if (fallback.method == CareMethod::kNewton) fallback.method = CareMethod::kAuto;
   CareResult r = Dispatch(A, B, Q, R, &G, r_chol, fallback);
   SetWarning(r, A, B, options);
+  CertifyGeneral(r, A, B, Q, G, options);
   return r;
 }
 
@@ -549,6 +682,7 @@ const CareResult& CareSolver::Solve(const MatrixXd& A, const MatrixXd& B, const 
     if (detail::SolveCare2x1Lean(A2, Eigen::Vector2d(B(0, 0), B(1, 0)), Q2, R(0, 0), options_, lean)) {
       FillLean(result_, lean);
       SetLeanWarning(result_, lean, options_);
+      CertifyLean(result_, A, B, Q, R, options_);
       return result_;
     }
   }

@@ -176,13 +176,28 @@ TEST(CliCare, SolvesAndPrintsJson) {
 // CAREX 2.5 at eps = 0: the Hamiltonian's eigenvalues +-i are double, so the stabilizing solution
 // exists only by rounding; the result is solved, with a warning in the JSON.
 TEST(CliCare, SmallStabilityMarginIsWarned) {
-  const fs::path f = WriteJsonFile("care_warn", R"({"A": [[3, 1], [4, 2]], "B": [[1], [1]], "Q": [[-11, -5], [-5, -2]], "R": [[1]]})");
+  // CAREX 2.5 at eps = 1e-6: closed-loop eigenvalues -1e-6 +- i.
+  const fs::path f = WriteJsonFile("care_warn", R"({"A": [[2.999999, 1], [4, 1.999999]], "B": [[1], [1]],
+      "Q": [[-10.999996, -4.999998], [-4.999998, -1.999998]], "R": [[1]]})");
   const Outcome r = RunCli("care " + f.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const nlohmann::json j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["status"], "solved");
   ASSERT_TRUE(j.contains("warning")) << r.output;
   EXPECT_THAT(j["warning"].get<std::string>(), HasSubstr("small stability margin"));
+  fs::remove(f);
+}
+
+TEST(CliCare, DoubleEigenvalueOnTheAxisIsNoStabilizingSolution) {
+  // CAREX 2.5 at eps = 0 (SciPy's CAREX #11): the only real solution leaves the closed loop at +-i.
+  const fs::path f = WriteJsonFile("care_axis", R"({"A": [[3, 1], [4, 2]], "B": [[1], [1]], "Q": [[-11, -5], [-5, -2]], "R": [[1]]})");
+  for (const char* method : {"auto", "schur", "pencil", "closed_form"}) {
+    const Outcome r = RunCli("care " + f.string() + " --method " + method);
+    EXPECT_EQ(r.code, 1) << method << ": " << r.output;
+    const nlohmann::json j = nlohmann::json::parse(r.output);
+    EXPECT_EQ(j["status"], "imaginary_axis_eigenvalues") << method;
+    EXPECT_TRUE(j["P"].is_null()) << method;
+  }
   fs::remove(f);
 }
 

@@ -148,11 +148,15 @@ TEST(CarePencil, StructuralCasesThroughThePencil) {
 }
 
 TEST(CareWarning, SmallStabilityMarginOnlyWhereItIsSmall) {
-  // CAREX 2.5 at eps = 0: Hamiltonian eigenvalues +-i double; the computed closed loop has
-  // max Re eig about -3e-8.
-  const CareResult w = SolveCare(M({{3, 1}, {4, 2}}), M({{1}, {1}}), M({{-11, -5}, {-5, -2}}), M({{1}}));
+  // CAREX 2.5 at eps = 1e-6: Hamiltonian eigenvalues -+1e-6 -+ i, so the closed loop's are
+  // -1e-6 +- i, a margin below 1e-6 ||A - BK||_F. (At eps = 0 there is no stabilizing solution:
+  // tests/linalg/care_axis_test.cpp.)
+  const double e = 1e-6;
+  const CareResult w = SolveCare(M({{3 - e, 1}, {4, 2 - e}}), M({{1}, {1}}),
+                                 M({{4 * e - 11, 2 * e - 5}, {2 * e - 5, 2 * e - 2}}), M({{1}}));
   ASSERT_TRUE(w.ok()) << w.message;
-  EXPECT_GT(w.closed_loop_abscissa, -1e-6);
+  // To kappa eps ||H||_F = 2e-9 (kappa ~ 1 / (2e-6) for the nearly double eigenvalue).
+  EXPECT_NEAR(w.closed_loop_abscissa, -1e-6, 5e-9);
   EXPECT_NE(w.warning, "");
   // The double integrator: closed-loop eigenvalues (-sqrt 3 +- i) / 2.
   const CareResult d = SolveCare(M({{0, 1}, {0, 0}}), M({{0}, {1}}), MatrixXd::Identity(2, 2), M({{1}}));

@@ -61,6 +61,10 @@ TEST_P(Carex, AcceptanceAgainstSb02md) {
   const bool peer_stabilizing = o.peer.info == 0 && o.peer.stabilizing;
   const std::string ours = std::string(ToString(o.ours.status)) + " (" + o.ours.message + ")";
 
+  // No stabilizing solution exists where BB01AD's exact X is not stabilizing (CAREX 2.5 at
+  // eps = 0): ours must say so, whatever SB02MD returns.
+  if (o.exact_not_stabilizing) EXPECT_FALSE(solved) << "kSolved where no stabilizing solution exists";
+  EXPECT_TRUE(peer::Judge(o).pass) << peer::Judge(o).text;
   if (solved) {  // 3.
     EXPECT_LT(o.ours_abscissa, 0.0) << "kSolved with A - BK not Hurwitz";
     // SolveCare forms G = B R^-1 B' when rcond(R) >= 1e-2; CareResidual never does (it refines
@@ -78,7 +82,10 @@ TEST_P(Carex, AcceptanceAgainstSb02md) {
     if (solved) {
       EXPECT_LE(o.ours.residual, bound)
           << "our residual " << o.ours.residual << " vs SB02MD's " << o.peer_residual;
-    } else {
+    } else if (!(o.exact_within_sqrt_eps && (o.ours.status == CareStatus::kImaginaryAxisEigenvalues ||
+                                              o.ours.status == CareStatus::kNotDetectable))) {
+      // (A refusal is right where the exact closed loop is within sqrt(eps) of the axis: CAREX 2.5
+      // at eps <= 1e-8, carex_cases.hpp.)
       EXPECT_GT(o.peer_residual, CareOptions{}.residual_tolerance)
           << "ours reports " << ours << " where SB02MD returns a stabilizing X with residual "
           << o.peer_residual << " (rcond " << o.peer.rcond << ")";

@@ -102,6 +102,8 @@ CaseOutcome RunCase(const CarexCase& c) {
     const MatrixXd F = p.A - p.G * p.X;
     o.exact_abscissa = Eigen::EigenSolver<MatrixXd>(F, false).eigenvalues().real().maxCoeff();
     o.exact_not_stabilizing = !(o.exact_abscissa < -kStabilityMargin * std::max(1.0, F.norm()));
+    o.exact_within_sqrt_eps =
+        !(o.exact_abscissa < -std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, F.norm()));
   }
 
   o.peer = SolveWithSb02md(p.A, p.G, p.Q);
@@ -127,6 +129,14 @@ Verdict JudgeSolvers(const CaseOutcome& o) {
   const std::string status = o.ours_threw ? "an exception" : ToString(o.ours.status);
   if (o.ours_threw) return {false, "FAIL: SolveCare threw: " + o.ours_exception};
   const bool solved = o.ours.status == CareStatus::kSolved;
+  if (o.exact_not_stabilizing && solved)
+    return {false, "FAIL: ours reports solved where no stabilizing solution exists (the exact X leaves max Re "
+                   "eig(A - G X) = " + Sci(o.exact_abscissa) + ")"};
+  if (!solved && o.exact_within_sqrt_eps &&
+      (o.ours.status == CareStatus::kImaginaryAxisEigenvalues || o.ours.status == CareStatus::kNotDetectable))
+    return {true, std::string(o.exact_not_stabilizing ? "no stabilizing solution exists" :
+                                                        "exact closed-loop margin below sqrt(eps): undecidable") +
+                      ", ours reports " + status};
   const bool peer_ok = o.peer.info == 0 && o.peer.stabilizing;
   if (peer_ok) {
     const double bound = kResidualFactor * std::max(o.peer_residual, kResidualFloor);

@@ -59,6 +59,11 @@ struct CaseOutcome {
   /// the equation has no stabilizing solution, and BB01AD's X is the limit of stabilizing ones.
   double exact_abscissa = 0.0;
   bool exact_not_stabilizing = false;
+  /// BB01AD's exact X leaves a closed-loop eigenvalue within sqrt(eps) ||A - G X||_F of the axis
+  /// (eps = 2^-52): where such an eigenvalue comes from a (nearly) double eigenvalue of the
+  /// Hamiltonian, as in CAREX 2.5 (-+eps -+ i), rounding alone moves it by about sqrt(eps), so
+  /// existence cannot be decided in double precision and a refusal is not wrong.
+  bool exact_within_sqrt_eps = false;
 };
 
 /// Generates the problem and runs both solvers. Exceptions from SolveCare are caught and
@@ -84,8 +89,11 @@ struct Verdict {
 ///    SB02MD's own residual is above our residual_tolerance.
 ///  - SB02MD fails (INFO != 0) or its X is not stabilizing: ours must not be kSolved, unless
 ///    OursVerified() (then ours is right where the peer is not).
-/// When BB01AD's exact X is not stabilizing (exact_not_stabilizing), the text says so: a
-/// "stabilizing" X from either solver then exists only by rounding.
+///  - BB01AD's exact X is not stabilizing (exact_not_stabilizing): no stabilizing solution
+///    exists, and ours must not be kSolved, whatever SB02MD returns (its "stabilizing" X then
+///    exists only by rounding).
+///  - Ours may refuse with kImaginaryAxisEigenvalues or kNotDetectable where
+///    exact_within_sqrt_eps holds, whatever SB02MD returns.
 Verdict Judge(const CaseOutcome& o);
 
 }  // namespace sdre::peer

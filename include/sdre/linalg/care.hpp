@@ -84,6 +84,20 @@ struct CareOptions {
   /// eigenvalue: a closed loop that is stable only to rounding (CAREX 2.8 with eps = 1e-8, where
   /// max Re eig = -5.6e-17 with ||A - BK||_F = 4.5) is not accepted as stabilizing.
   double stability_margin = 2.0 * std::numeric_limits<double>::epsilon();
+  /// A solution is accepted as stabilizing only if no eigenvalue mu of the Hamiltonian
+  /// H = [A -G; -Q -A'] (G = B R^-1 B', balanced by a diagonal similarity of powers of two) lies
+  /// within its first-order rounding radius of the imaginary axis:
+  ///   |Re mu| > axis_rounding_factor * kappa(mu) * u * ||H||_F,
+  /// kappa(mu) the eigenvalue's condition number and u the unit roundoff. A perturbation of H of
+  /// one rounding unit in norm can move mu by up to kappa u ||H||, so inside that radius a
+  /// stabilizing solution cannot be told apart from none. Otherwise the status is
+  /// kImaginaryAxisEigenvalues (or the structural reason Diagnose finds: kNotDetectable,
+  /// kNotStabilizable). The rule is a property of the problem, applied after every method, so
+  /// methods cannot disagree about existence (docs/architecture.md, "Existence decided once"). Cases it separates: CAREX 2.5 at
+  /// eps = 0 (a double eigenvalue on the axis, rounded to -3e-8 +- i: |Re mu| / (kappa u ||H||) =
+  /// 0.05) and Drake's undetectable 12 x 12 problem (0.0014) are refused; CAREX 2.8 at eps = 1e-7
+  /// (closed-loop eigenvalues -5e-15 +- i, well conditioned: 3.8) still solves. 0 turns it off.
+  double axis_rounding_factor = 1.0;
   /// CareResult::warning is set for a solved equation with
   /// max Re eig(A - BK) > -warn_margin ||A - BK||_F.
   double warn_margin = 1e-6;
