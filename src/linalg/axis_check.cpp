@@ -79,18 +79,30 @@ double LogConditionBound(const std::complex<double>* spectrum, std::size_t count
 
 bool ClearOfAxisByBound(const std::complex<double>* spectrum, std::size_t count, double norm_f, double factor) {
   if (!(factor > 0.0)) return true;
-  if (!std::isfinite(norm_f)) return false;
+  if (!std::isfinite(norm_f) || count == 0) return false;
   double sum = 0.0;
   for (std::size_t i = 0; i < count; ++i) sum += std::norm(spectrum[i]);
   // Computed eigenvalues carry rounding: the departure is taken a little larger than the
   // difference of squares says (a relative 1e-8 of ||M||_F^2).
-  const double departure = std::sqrt(std::max(0.0, norm_f * norm_f - sum) + 1e-8 * norm_f * norm_f);
-  const double log_floor = std::log(factor * kEps * norm_f);
+  const double departure2 = std::max(0.0, norm_f * norm_f - sum) + 1e-8 * norm_f * norm_f;
+  const double floor = factor * kEps * norm_f;
+  const std::size_t k = count - 1;
+  // One bound for all: the smallest |Re mu| against the largest kappa bound (from the smallest
+  // distance between two eigenvalues), in linear form t^(k/2), t = 1 + departure^2 / (k delta^2),
+  // by products and one square root (no logarithms: this runs at every SDRE step). Weaker than
+  // eigenvalue by eigenvalue, still sufficient; overflow to inf only fails the test.
+  double re_min = std::numeric_limits<double>::infinity(), delta2 = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < count; ++i) {
-    const double re = std::abs(spectrum[i].real());
-    if (!(re > 0.0)) return false;
-    if (!(std::log(re) > log_floor + LogConditionBound(spectrum, count, i, departure))) return false;
+    re_min = std::min(re_min, std::abs(spectrum[i].real()));
+    for (std::size_t j = i + 1; j < count; ++j) delta2 = std::min(delta2, std::norm(spectrum[i] - spectrum[j]));
   }
+  if (!(re_min > floor)) return false;
+  if (k == 0) return true;
+  if (!(delta2 > 0.0)) return false;
+  const double t = 1.0 + departure2 / (static_cast<double>(k) * delta2);
+  double kappa = (k % 2 == 1) ? std::sqrt(t) : 1.0;
+  for (std::size_t p = 0; p < k / 2; ++p) kappa *= t;
+  if (!(re_min > floor * kappa)) return false;
   return true;
 }
 

@@ -32,8 +32,9 @@ AxisMargin AxisMarginOf(const Eigen::MatrixXd& M, double factor);
 double LogConditionBound(const std::complex<double>* spectrum, std::size_t count, std::size_t i, double departure);
 
 /// A sufficient test for AxisMarginOf(M, factor).within == false without an eigen
-/// decomposition: true when every eigenvalue in spectrum (all N of M's) has |Re mu| above
-/// factor * eps * norm_f * Smith's bound, with the departure from normality bounded by
+/// decomposition: true when the smallest |Re mu| in spectrum (all N of M's eigenvalues) is above
+/// factor * eps * norm_f * the largest of Smith's bounds (from the smallest distance between two
+/// eigenvalues), with the departure from normality bounded by
 /// sqrt(norm_f^2 - sum |mu|^2) (norm_f = ||M||_F, which bounds the balanced matrix's norm).
 bool ClearOfAxisByBound(const std::complex<double>* spectrum, std::size_t count, double norm_f, double factor);
 
