@@ -8,8 +8,8 @@ build's sdre and checks the contract of each kind (tests/reproducers/README.md):
   exit3_*      not 3
   message_*    when it fails (exit 2): one line that names the input file (or the flag, for an
                error in a flag)
-  bad_success  exit 0 is not counted as kept (a human judges the status); besides, no result that
-               says regulated/ok with a cost that is not a number
+  bad_success  when it exits 0: every cost printed (table, --json, summary.json) is a number or
+               inf, and no result says regulated/ok with a cost that is not a finite number
 
 Usage: replay_reproducers.py SDRE [DIR] [--fixed | --only NAME...]
 (--fixed: the names listed in DIR/FIXED, the cases ctest holds to their contract)
@@ -116,15 +116,33 @@ def check(name, cmd, inputs, rc, seconds, limit, rss_kib, out, err, summary):
         if files and lines and not about_a_flag and not any(f in lines[0] for f in files):
             problems.append("message does not name " + files[0])
     if kind == "bad_success" and rc == 0:
-        # What "could not have succeeded" means depends on the case (e.g. "regulated" with a cost
-        # of 6e12): exit 0 is not taken as kept until the run's status is checked by hand.
-        problems.append("exit 0: the status needs a look (see the case's input)")
+        # Exit 0 is kept only when what is printed is what happened: every cost in the table (or
+        # in summary.json / the --json output) is a number or inf, and no run says regulated with
+        # a cost that is not a finite number. (Whether a finished run "could have succeeded" was
+        # judged case by case: tests/reproducers/README.md.)
+        if summary is None and out.lstrip().startswith("{"):
+            try:
+                summary = json.loads(out)
+            except ValueError:
+                summary = "unreadable"
+        if summary == "unreadable":
+            problems.append("summary.json is not JSON")
         results = summary.get("results", []) if isinstance(summary, dict) else []
         for r in results:
             cost = r.get("cost_trapz", r.get("cost"))
             ok = r.get("status") in ("regulated", "ok")
             if ok and not (isinstance(cost, (int, float)) and abs(cost) < float("inf")):
                 problems.append("%s says %s with cost %s" % (r.get("approach"), r.get("status"), cost))
+        names = {r.get("controller", r.get("approach")) for r in results} | {"sdre", "irl_sdre", "uncontrolled"}
+        for line in out.splitlines():
+            words = line.split()
+            if len(words) >= 3 and words[0] in names:
+                for word in words[1:3]:
+                    try:
+                        float(word)
+                    except ValueError:
+                        if word not in ("inf", "-inf", "n/a"):
+                            problems.append("%s: cost column %r is not a number" % (words[0], word))
         if ("nan" in out.lower() or " inf" in out.lower()) and "regulated" in out and summary is None:
             problems.append("success printed with non-numbers")
     first = lines[0][:110] if lines else ""

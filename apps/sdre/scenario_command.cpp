@@ -141,7 +141,14 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
           "DIR"));
   sub->add_flag("--json", a.json, "Print summary.json on stdout instead of the table");
   sub->add_option("--seed", a.seed, "Seed of the IRL-SDRE random stream");
-  sub->add_option("--rel-tol", a.rel_tol, "ode45 RelTol")->check(CLI::PositiveNumber);
+  sub->add_option("--rel-tol", a.rel_tol, "ode45 RelTol, in (0, 1)")
+      ->check(CLI::PositiveNumber)
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            // (1 or more lets every step be as wrong as the solution is large)
+            return std::stod(v) < 1.0 ? std::string() : "must be < 1 (MATLAB's default is 1e-3), got " + v;
+          },
+          "< 1"));
   sub->add_option("--abs-tol", a.abs_tol, "ode45 AbsTol (all states)")->check(CLI::PositiveNumber);
   sub->add_option("--t-final", a.t_final, "Final time");
   sub->add_option("--x0", a.x0, "Initial state a,b,...");

@@ -17,6 +17,13 @@ std::string Num(double v, const char* spec = "{:.6g}") {
   return fmt::format(fmt::runtime(spec), v);
 }
 
+// A cost in its 14-character column, always leaving a space before it: fixed with 7 decimals
+// (the paper's Table I) up to 1e4, in exponent form beyond (a cost of 2.6e22 in fixed form ran
+// into the next column and the row read as one number that is not one).
+std::string Cost(double v) {
+  return std::abs(v) < 1e4 ? Num(v, "{:.7f}") : Num(v, "{:.6e}");
+}
+
 nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json DiagnosticValue(const Diagnostic& d) {
@@ -98,7 +105,7 @@ std::string FormatTable(const ReportHeader& h, const std::vector<Run>& runs) {
   bool learned = false;
   for (const Run& r : runs) {
     out += fmt::format("{:<{}}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}  {:<{}}{}\n", name(r), name_width,
-                       Num(r.cost_trapz, "{:.7f}"), Num(r.cost, "{:.7f}"), Num(r.time_s, "{:.3e}"),
+                       Cost(r.cost_trapz), Cost(r.cost), Num(r.time_s, "{:.3e}"),
                        r.stats.output_points, r.stats.rhs_evaluations, r.stats.gain_updates, Work(r), work_width,
                        StatusText(r));
     learned = learned || r.Find("gain_error_max") != nullptr;

@@ -24,6 +24,9 @@ bool Ode45Options::IsValid(int n, std::string* why) const {
   if (!std::isfinite(rel_tol) || rel_tol <= 0.0) {
     return fail("rel_tol = " + Format(rel_tol) + " must be finite and > 0");
   }
+  // A relative error bound of 1 or more lets every step be as wrong as the solution is large: the
+  // run would look done with numbers that mean nothing (--rel-tol=1e300, tests/reproducers).
+  if (rel_tol >= 1.0) return fail("rel_tol = " + Format(rel_tol) + " must be < 1 (MATLAB's default is 1e-3)");
   if (abs_tol.size() != 1 && abs_tol.size() != n) {
     return fail("abs_tol has size " + std::to_string(abs_tol.size()) + "; it must have size 1 or n = " +
                 std::to_string(n));

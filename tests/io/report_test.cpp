@@ -245,6 +245,31 @@ TEST(FormatTable, ShowsEveryRunAndInfinity) {
   EXPECT_FALSE(has(rows["uncontrolled"], "regulated")) << table;
 }
 
+TEST(FormatTable, LargeCostsStayNumbersInTheirColumns) {
+  // Costs as large as a diverging or badly integrated run gives (2.6e22; scenario-bad_success-02 in
+  // tests/reproducers) used to run into the next column in fixed form.
+  std::vector<sdre::Run> runs = PaperRuns();
+  runs[0].cost_trapz = 2.6310603036338801e22;
+  runs[0].cost = -2.67057515196596912e20;
+  ReportHeader h;
+  h.scenario = "paper";
+  const std::string table = FormatTable(h, runs);
+  std::istringstream lines(table);
+  bool seen = false;
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::vector<std::string> w{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+    if (w.size() < 3 || w[0] != "sdre") continue;
+    seen = true;
+    std::size_t used = 0;
+    EXPECT_DOUBLE_EQ(std::stod(w[1], &used), 2.631060e22) << table;
+    EXPECT_EQ(used, w[1].size()) << table;
+    EXPECT_DOUBLE_EQ(std::stod(w[2], &used), -2.670575e20) << table;
+    EXPECT_EQ(used, w[2].size()) << table;
+  }
+  EXPECT_TRUE(seen) << table;
+}
+
 TEST(WriteReport, WritesSummaryAndOneCsvPerRunWithoutTempFiles) {
   const std::vector<sdre::Run> runs = PaperRuns();
   const Model model = PaperModel();

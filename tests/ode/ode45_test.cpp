@@ -371,6 +371,8 @@ TEST(Ode45, RejectsInvalidArguments) {
     return InvalidArgumentMessage([&] { Ode45(Oscillator, 0.0, 1.0, x0, options); });
   };
   EXPECT_THAT(with([](Ode45Options& o) { o.rel_tol = 0.0; }), HasSubstr("rel_tol = 0"));
+  EXPECT_THAT(with([](Ode45Options& o) { o.rel_tol = 1e300; }), HasSubstr("must be < 1"));
+  EXPECT_THAT(with([](Ode45Options& o) { o.rel_tol = 1.0; }), HasSubstr("must be < 1"));
   EXPECT_THAT(with([](Ode45Options& o) { o.rel_tol = -1e-3; }), HasSubstr("rel_tol = -0.001"));
   EXPECT_THAT(with([](Ode45Options& o) { o.rel_tol = std::numeric_limits<double>::infinity(); }),
               HasSubstr("rel_tol"));
