@@ -377,12 +377,13 @@ CareResult SolvePencilScaled(const MatrixXd& A, const MatrixXd& B, const MatrixX
   return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kPencil);
 }
 
-// The scale factors to try, best first. s = sqrt(||Q|| / ||G||) balances the off-diagonal blocks
-// of the Hamiltonian and suits most problems. It can also make the basis of the stable subspace
-// ill-conditioned where no scaling (CAREX 2.4, eps -> 0) or SLICOT SB02MD's choice with SCAL =
-// 'G', s = ||Q||_1 / ||G||_1 when ||Q||_1 > ||G||_1 (CAREX 2.1, eps = 1e-14), keeps it well
-// conditioned; those are tried when the first one fails, so a failure status means that no
-// scaling gave an acceptable solution.
+// The scale factors to try, in order. s = 1 first: with it the forward error against BB01AD's
+// exact X is within 10x SB02MD's on every CAREX case (tests/linalg/carex_test.cpp), while
+// s = sqrt(||Q|| / ||G||), which balances the Hamiltonian's off-diagonal blocks, gave CAREX 2.4
+// (Q = eps^2 I) a residual as small but a forward error 1400x SB02MD's (7.3e-13 against 5.1e-16
+// at eps = 1e-4). That balancing, and SLICOT SB02MD's choice with SCAL = 'G', s = ||Q||_1 /
+// ||G||_1 when ||Q||_1 > ||G||_1 (CAREX 2.1, eps = 1e-14), are tried when s = 1 fails, so a
+// failure status means that no scaling gave an acceptable solution.
 std::vector<double> ScaleFactors(const MatrixXd& Q, const MatrixXd& G, const CareOptions& options) {
   std::vector<double> out;
   auto add = [&](double v) {
@@ -390,8 +391,8 @@ std::vector<double> ScaleFactors(const MatrixXd& Q, const MatrixXd& G, const Car
   };
   const double qf = Q.norm(), gf = G.norm();
   const double q1 = Q.cwiseAbs().colwise().sum().maxCoeff(), g1 = G.cwiseAbs().colwise().sum().maxCoeff();
-  if (options.scale && qf > 0.0 && gf > 0.0) add(std::sqrt(qf / gf));
   add(1.0);
+  if (options.scale && qf > 0.0 && gf > 0.0) add(std::sqrt(qf / gf));
   if (options.scale && g1 > 0.0 && q1 > g1) add(q1 / g1);
   return out;
 }

@@ -76,6 +76,12 @@ TEST_P(Carex, AcceptanceAgainstSb02md) {
     EXPECT_NEAR(o.ours.residual, recomputed,
                 std::max({1e-2 * recomputed, 1e-15 * static_cast<double>(p.A.rows()), g_error}));
   }
+  // 4. The forward error against BB01AD's exact X, wherever it is known and both solved: ours at
+  // most 10x SB02MD's, or 10x 1e-14 where SB02MD's is below that (the exact X itself is given to
+  // about that many digits for the ill-conditioned examples).
+  if (solved && peer_stabilizing && p.has_exact_x && std::isfinite(o.ours_error) && std::isfinite(o.peer_error))
+    EXPECT_LE(o.ours_error, peer::kResidualFactor * std::max(o.peer_error, 1e-14))
+        << "forward error " << o.ours_error << " vs SB02MD's " << o.peer_error;
   if (peer_stabilizing) {  // 1.
     const double bound =
         peer::kResidualFactor * std::max(o.peer_residual, peer::kResidualFloor);

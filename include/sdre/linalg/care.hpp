@@ -104,7 +104,8 @@ struct CareOptions {
   /// kResidualTooLarge when the relative residual exceeds this.
   double residual_tolerance = 1e-8;
   /// Scale the equation (P = s X with Q/s and s G) before the Schur decomposition:
-  /// s = sqrt(||Q||_F / ||G||_F) first; if that solve fails, s = 1 and SB02MD's ||Q||_1 / ||G||_1.
+  /// s = 1 first; if that solve fails, s = sqrt(||Q||_F / ||G||_F) and SB02MD's ||Q||_1 / ||G||_1
+  /// (the order that keeps the forward error within 10x SB02MD's on CAREX, src/linalg/care.cpp).
   /// false: s = 1 only.
   bool scale = true;
   /// Newton (Kleinman) refinement steps applied to the Schur or pencil solution while its
