@@ -11,6 +11,8 @@ endif()
 option(SDRE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SDRE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SDRE_BUILD_EXAMPLES "Build the examples" ON)
+# libFuzzer targets (fuzz/, docs/fuzzing.md): needs clang; CMake preset "fuzz", scripts/fuzz.sh.
+option(SDRE_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -45,11 +47,18 @@ target_link_libraries(sdre PUBLIC Eigen3::Eigen PRIVATE fmt::fmt nlohmann_json::
 target_compile_options(sdre PRIVATE -Wall -Wextra -Wpedantic)
 
 # ---- command-line tool ---------------------------------------------------
+# The subcommands are a static library under main.cpp, so that the fuzz targets (fuzz/) call the
+# tool's own readers and command-line parser.
 file(GLOB SDRE_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/sdre/*.cpp)
-add_executable(sdre_cli ${SDRE_CLI_SOURCES})
-set_target_properties(sdre_cli PROPERTIES OUTPUT_NAME sdre)
-target_link_libraries(sdre_cli PRIVATE sdre fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
+list(REMOVE_ITEM SDRE_CLI_SOURCES ${PROJECT_SOURCE_DIR}/apps/sdre/main.cpp)
+add_library(sdre_cli_commands STATIC ${SDRE_CLI_SOURCES})
+target_include_directories(sdre_cli_commands PUBLIC ${PROJECT_SOURCE_DIR}/apps/sdre)
+target_link_libraries(sdre_cli_commands PUBLIC sdre fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
   tomlplusplus::tomlplusplus)
+target_compile_options(sdre_cli_commands PRIVATE -Wall -Wextra -Wpedantic)
+add_executable(sdre_cli ${PROJECT_SOURCE_DIR}/apps/sdre/main.cpp)
+set_target_properties(sdre_cli PROPERTIES OUTPUT_NAME sdre)
+target_link_libraries(sdre_cli PRIVATE sdre_cli_commands)
 target_compile_options(sdre_cli PRIVATE -Wall -Wextra -Wpedantic)
 
 # ---- install / export ----------------------------------------------------
@@ -84,4 +93,8 @@ if(SDRE_BUILD_BENCHMARKS)
 endif()
 if(SDRE_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+# The fuzz targets, and with the tests their crash regressions replayed by ctest (any compiler).
+if(SDRE_BUILD_FUZZERS OR SDRE_BUILD_TESTS)
+  add_subdirectory(fuzz)
 endif()

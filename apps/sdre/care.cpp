@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <istream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "care_input.hpp"
 #include "commands.hpp"
 #include "json_matrix.hpp"
 
@@ -41,6 +43,27 @@ CareMethod ParseMethod(const std::string& s) {
 
 }  // namespace
 
+CareProblem ReadCareProblem(std::istream& in, const std::string& file) {
+  nlohmann::json j;
+  try {
+    // A matrix is an object of arrays of rows: nothing deeper is read (a deeply nested input
+    // would otherwise exhaust the stack).
+    j = nlohmann::json::parse(in, [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+      if (depth > kMaxJsonDepth)
+        throw std::invalid_argument(file + ": nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                    " levels (expected {\"A\": [[...], ...], ...})");
+      return true;
+    });
+  } catch (const nlohmann::json::exception& e) {  // syntax, or a number out of range (1e999)
+    throw std::invalid_argument(file + ": malformed JSON: " + e.what());
+  }
+  if (!j.is_object()) throw std::invalid_argument(file + ": expected an object with A, B, Q, R");
+  for (const auto& item : j.items())
+    if (item.key() != "A" && item.key() != "B" && item.key() != "Q" && item.key() != "R")
+      throw std::invalid_argument(file + ": unknown key \"" + item.key() + "\" (expected A, B, Q, R)");
+  return {ReadMatrix(j, file, "A"), ReadMatrix(j, file, "B"), ReadMatrix(j, file, "Q"), ReadMatrix(j, file, "R")};
+}
+
 Command RegisterCare(CLI::App& app) {
   auto a = std::make_shared<CareArgs>();
   CLI::App* sub = app.add_subcommand("care", "Solve A'P + PA - PBR^-1B'P + Q = 0 for the stabilizing P; JSON out");
@@ -66,25 +89,8 @@ int Solve(const CareArgs& args) {
   options.method = ParseMethod(a->method);  // flags first: a bad flag is named before the file is read
   std::ifstream in(a->file);
   if (!in) throw std::invalid_argument(a->file + ": cannot be read");
-  nlohmann::json j;
-  try {
-    // A matrix is an object of arrays of rows: nothing deeper is read (a deeply nested input
-    // would otherwise exhaust the stack).
-    j = nlohmann::json::parse(in, [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
-      if (depth > kMaxJsonDepth)
-        throw std::invalid_argument(a->file + ": nested deeper than " + std::to_string(kMaxJsonDepth) +
-                                    " levels (expected {\"A\": [[...], ...], ...})");
-      return true;
-    });
-  } catch (const nlohmann::json::exception& e) {  // syntax, or a number out of range (1e999)
-    throw std::invalid_argument(a->file + ": malformed JSON: " + e.what());
-  }
-  if (!j.is_object()) throw std::invalid_argument(a->file + ": expected an object with A, B, Q, R");
-  for (const auto& item : j.items())
-    if (item.key() != "A" && item.key() != "B" && item.key() != "Q" && item.key() != "R")
-      throw std::invalid_argument(a->file + ": unknown key \"" + item.key() + "\" (expected A, B, Q, R)");
-  const Eigen::MatrixXd A = ReadMatrix(j, a->file, "A"), B = ReadMatrix(j, a->file, "B"),
-                        Q = ReadMatrix(j, a->file, "Q"), R = ReadMatrix(j, a->file, "R");
+  const CareProblem p = ReadCareProblem(in, a->file);
+  const Eigen::MatrixXd &A = p.A, &B = p.B, &Q = p.Q, &R = p.R;
   // Newton-Kleinman needs a warm start; from the command line it starts from the Schur solution
   // of the problem with Q doubled (stabilizing and nearby), so the time is Newton's own.
   Eigen::MatrixXd warm;

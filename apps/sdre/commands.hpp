@@ -2,7 +2,8 @@
 // The subcommands of the sdre tool. Each registers its options on the app and returns the
 // function that runs it; that function returns the process exit code (0 done, 1 the numerical
 // problem has no acceptable answer, 2 bad input, 3 a file could not be written; main adds 4, an
-// internal error).
+// internal error). The function owns the values the options are parsed into: keep it until
+// app.parse() is done (the fuzz target fuzz/cli.cpp read freed memory when it dropped them).
 
 #include <CLI/CLI.hpp>
 #include <functional>

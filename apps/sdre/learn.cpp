@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <istream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -23,6 +24,7 @@
 
 #include "commands.hpp"
 #include "json_matrix.hpp"
+#include "learn_log.hpp"
 
 namespace sdre::cli {
 namespace {
@@ -67,11 +69,6 @@ Eigen::MatrixXd MatrixFromToml(const toml::node& node, const std::string& where)
   return MatrixFromJson(j, where);
 }
 
-struct Log {
-  Eigen::VectorXd t;
-  Eigen::MatrixXd X, U;
-};
-
 // Splits a CSV line at commas (no quoting: a log is numbers).
 std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> out;
@@ -89,9 +86,55 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-Log ReadLog(const std::string& file, Eigen::Index n, Eigen::Index m) {
-  std::ifstream in(file);
-  if (!in) throw std::invalid_argument(file + ": cannot be read");
+std::string ShowMatrix(const Eigen::MatrixXd& M) {
+  std::string out;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    out += "  ";
+    for (Eigen::Index k = 0; k < M.cols(); ++k) out += fmt::format("{:>16.9g}", M(i, k));
+    out += "\n";
+  }
+  return out;
+}
+
+// With B known, the closed-loop check: A identified by least squares from the same intervals,
+// x(t_i) - x(t_{i-1}) = A int x + B int u, then the spectral abscissa of A_id - B K and the
+// distance of K to the CARE gain of (A_id, B, Q, R).
+struct Check {
+  double open_loop_abscissa = 0.0, closed_loop_abscissa = 0.0, care_distance = 0.0;
+  bool care_ok = false;
+};
+
+Check ClosedLoopCheck(const LearnLog& log, Eigen::Index per, SampleQuadrature q, const Eigen::MatrixXd& B,
+                      const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R, const Eigen::MatrixXd& K) {
+  const Eigen::Index n = log.X.rows(), m = log.U.rows();
+  // [x; 1] as the "state": vech(z z') holds int x (entries (a, n)), z u' holds int u (row n).
+  Eigen::MatrixXd Z(n + 1, log.X.cols());
+  Z.topRows(n) = log.X;
+  Z.row(n).setOnes();
+  const IntervalData d = IntervalsFromSamples(log.t, Z, log.U, per, q);
+  const Eigen::Index l = d.rows();
+  Eigen::MatrixXd IX(n, l), D(n, l);
+  for (Eigen::Index i = 0; i < l; ++i) {
+    Eigen::VectorXd iu(m);
+    for (Eigen::Index a = 0; a < n; ++a) IX(a, i) = d.S(VechIndex(n + 1, a, n), i);
+    for (Eigen::Index c = 0; c < m; ++c) iu(c) = d.W(n + (n + 1) * c, i);
+    D.col(i) = d.x1.col(i).head(n) - d.x0.col(i).head(n) - B * iu;
+  }
+  const Eigen::MatrixXd A_id = IX.transpose().colPivHouseholderQr().solve(D.transpose()).transpose();
+  Check c;
+  c.open_loop_abscissa = A_id.eigenvalues().real().maxCoeff();
+  c.closed_loop_abscissa = (A_id - B * K).eigenvalues().real().maxCoeff();
+  const CareResult care = SolveCare(A_id, B, Q, R);
+  if (care.ok()) {
+    c.care_ok = true;
+    c.care_distance = (K - care.K).norm() / care.K.norm();
+  }
+  return c;
+}
+
+}  // namespace
+
+LearnLog ReadLearnLog(std::istream& in, const std::string& file, Eigen::Index n, Eigen::Index m) {
   std::string line;
   if (!std::getline(in, line)) throw std::invalid_argument(file + ": empty (expected a header row t,x1..xn,u1..um)");
   const std::size_t want = static_cast<std::size_t>(1 + n + m);
@@ -125,7 +168,7 @@ Log ReadLog(const std::string& file, Eigen::Index n, Eigen::Index m) {
                                               values[k * want], values[(k - 1) * want]));
   }
   const Eigen::Index N = static_cast<Eigen::Index>(values.size() / want);
-  Log log;
+  LearnLog log;
   log.t.resize(N);
   log.X.resize(n, N);
   log.U.resize(m, N);
@@ -138,53 +181,23 @@ Log ReadLog(const std::string& file, Eigen::Index n, Eigen::Index m) {
   return log;
 }
 
-std::string ShowMatrix(const Eigen::MatrixXd& M) {
-  std::string out;
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    out += "  ";
-    for (Eigen::Index k = 0; k < M.cols(); ++k) out += fmt::format("{:>16.9g}", M(i, k));
-    out += "\n";
+IntervalData LogIntervals(const LearnLog& log, const std::string& file, Eigen::Index per, SampleQuadrature quadrature) {
+  IntervalData d;
+  try {
+    d = IntervalsFromSamples(log.t, log.X, log.U, per, quadrature);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(file + ": " + e.what());
   }
-  return out;
+  // Finite samples can still have integrals that overflow (|x| above 1e154, or time steps near
+  // the largest double); the learners would refuse them without naming the log.
+  for (Eigen::Index i = 0; i < d.rows(); ++i)
+    if (!d.S.col(i).allFinite() || !d.W.col(i).allFinite())
+      throw std::invalid_argument(fmt::format(
+          "{}: the integrals of x x' and x u' over interval {} (t = {} to {}) are not finite: the samples or the "
+          "time steps are too large",
+          file, i + 1, log.t(i * per), log.t((i + 1) * per)));
+  return d;
 }
-
-// With B known, the closed-loop check: A identified by least squares from the same intervals,
-// x(t_i) - x(t_{i-1}) = A int x + B int u, then the spectral abscissa of A_id - B K and the
-// distance of K to the CARE gain of (A_id, B, Q, R).
-struct Check {
-  double open_loop_abscissa = 0.0, closed_loop_abscissa = 0.0, care_distance = 0.0;
-  bool care_ok = false;
-};
-
-Check ClosedLoopCheck(const Log& log, Eigen::Index per, SampleQuadrature q, const Eigen::MatrixXd& B,
-                      const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R, const Eigen::MatrixXd& K) {
-  const Eigen::Index n = log.X.rows(), m = log.U.rows();
-  // [x; 1] as the "state": vech(z z') holds int x (entries (a, n)), z u' holds int u (row n).
-  Eigen::MatrixXd Z(n + 1, log.X.cols());
-  Z.topRows(n) = log.X;
-  Z.row(n).setOnes();
-  const IntervalData d = IntervalsFromSamples(log.t, Z, log.U, per, q);
-  const Eigen::Index l = d.rows();
-  Eigen::MatrixXd IX(n, l), D(n, l);
-  for (Eigen::Index i = 0; i < l; ++i) {
-    Eigen::VectorXd iu(m);
-    for (Eigen::Index a = 0; a < n; ++a) IX(a, i) = d.S(VechIndex(n + 1, a, n), i);
-    for (Eigen::Index c = 0; c < m; ++c) iu(c) = d.W(n + (n + 1) * c, i);
-    D.col(i) = d.x1.col(i).head(n) - d.x0.col(i).head(n) - B * iu;
-  }
-  const Eigen::MatrixXd A_id = IX.transpose().colPivHouseholderQr().solve(D.transpose()).transpose();
-  Check c;
-  c.open_loop_abscissa = A_id.eigenvalues().real().maxCoeff();
-  c.closed_loop_abscissa = (A_id - B * K).eigenvalues().real().maxCoeff();
-  const CareResult care = SolveCare(A_id, B, Q, R);
-  if (care.ok()) {
-    c.care_ok = true;
-    c.care_distance = (K - care.K).norm() / care.K.norm();
-  }
-  return c;
-}
-
-}  // namespace
 
 Command RegisterLearn(CLI::App& app) {
   auto a = std::make_shared<LearnArgs>();
@@ -271,24 +284,25 @@ Command RegisterLearn(CLI::App& app) {
     if (Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(*Q).eigenvalues().minCoeff() < -1e-12 * std::max(1.0, Q->norm()))
       throw std::invalid_argument("--Q: must be positive semi-definite");
 
-    const Log log = ReadLog(a->log, n, m);
+    std::ifstream in(a->log);
+    if (!in) throw std::invalid_argument(a->log + ": cannot be read");
+    const LearnLog log = ReadLearnLog(in, a->log, n, m);
     const Eigen::Index N = log.t.size();
     if (N < 2) throw std::invalid_argument(a->log + ": needs at least 2 samples, got " + std::to_string(N));
     const double ts = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
-    const Eigen::Index per = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(std::llround(interval / ts)));
+    // Samples per interval as a double first: an --interval of 1e300 s overflowed llround into
+    // intervals of one sample.
+    const double samples = std::max(1.0, std::round(interval / ts));
     const Eigen::Index unknowns = VechSize(n) + (known_b ? 0 : n * m);
-    const Eigen::Index intervals = (N - 1) / per;
+    const Eigen::Index intervals =
+        samples > static_cast<double>(N - 1) ? 0 : (N - 1) / static_cast<Eigen::Index>(samples);
     if (intervals < unknowns)
       throw std::invalid_argument(fmt::format(
-          "{}: {} rows give {} intervals of {} samples ({:.6g} s), fewer than the {} unknowns of {} for n = {}, m = {}; "
-          "log longer or use a shorter --interval",
-          a->log, N, intervals, per, per * ts, unknowns, method, n, m));
-    IntervalData data;
-    try {
-      data = IntervalsFromSamples(log.t, log.X, log.U, per, *quad);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(a->log + ": " + e.what());
-    }
+          "{}: {} rows give {} intervals of {:.6g} samples ({:.6g} s), fewer than the {} unknowns of {} for n = {}, "
+          "m = {}; log longer or use a shorter --interval",
+          a->log, N, intervals, samples, samples * ts, unknowns, method, n, m));
+    const Eigen::Index per = static_cast<Eigen::Index>(samples);
+    const IntervalData data = LogIntervals(log, a->log, per, *quad);
     LearnOptions options;
     if (a->tolerance >= 0.0) options.tolerance = a->tolerance;
     if (a->max_iterations > 0) options.max_iterations = a->max_iterations;

@@ -233,6 +233,14 @@ TEST(Learn, BadInputExitsTwoNamingFileRowOrFlag) {
       {write("m.csv", rows) + good + " --method magic", "--method: unknown method \"magic\""},
       {write("flag.csv", rows) + " --Q '[[1,0],[0,1]' --R '[[1]]' --K0 '[[1,1]]'", "--Q: not a JSON array"},
       {(dir / "absent.csv").string() + good, "absent.csv: cannot be read"},
+      // Found by fuzzing (tests/fuzz_regressions/learn_log): finite samples whose integrals
+      // overflow reached the learner, which refused them without naming the log.
+      {write("huge.csv", "t,x1,x2,u\n0,1e200,0,0\n0.01,1,0,0\n0.02,1,0,0\n0.03,1,0,0\n0.04,1,0,0\n0.05,1,0,0\n") + good,
+       "huge.csv: the integrals of x x' and x u' over interval 1 (t = 0 to 0.01) are not finite"},
+      // An interval far longer than the log overflowed llround into intervals of one sample.
+      {write("long.csv", "t,x1,x2,u\n0,1,0,0\n0.01,1,0,1\n0.02,0,1,0\n0.03,1,1,1\n0.04,1,0,0\n0.05,0,1,1\n") + good +
+           " --interval 1e300",
+       "long.csv: 6 rows give 0 intervals of 1e+302 samples"},
   };
   for (const Case& c : cases) {
     const test::Outcome o = RunCli("learn " + c.args);
