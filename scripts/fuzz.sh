@@ -74,6 +74,10 @@ run_one() {
   # libFuzzer's last status line ("#N DONE cov: C ft: F corp: ... exec/s: E rss: R Mb") and its
   # final statistics.
   grep -E '^#[0-9]+[[:space:]]+(INITED|DONE)|^Done [0-9]+ runs|^stat::(number_of_executed_units|average_exec_per_sec|new_units_added|peak_rss_mb)' "$log" | sed "s/^/  $t: /" || true
+  if [ "$rc" -eq 72 ]; then  # libFuzzer's -interrupted_exitcode: SIGINT or SIGTERM, not a finding
+    echo "fuzz $t: interrupted (exit 72) before the end" >&2
+    return 1
+  fi
   if [ "$rc" -ne 0 ]; then
     echo "fuzz $t: FAILED (exit $rc): a crash, leak, timeout or out-of-memory; the input is in $artifacts" >&2
     grep -nE '^==[0-9]+==ERROR|SUMMARY:|runtime error:|broken promise|deadly signal|timeout after|out-of-memory' "$log" | head -5 >&2 || true
