@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs the Debian packages sdre needs to build, test and benchmark, when they are missing.
 # Runs as root (CI, the development machines); otherwise it prints what to install and fails.
+# Extra package names given as arguments are checked and installed too (scripts/fuzz.sh: clang).
 set -euo pipefail
 packages=(cmake make g++ pkg-config libeigen3-dev libfmt-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libmuparser-dev gnuplot-nox
-          libslicot-dev liblapack-dev libblas-dev gfortran python3 python3-numpy)
+          libslicot-dev liblapack-dev libblas-dev gfortran python3 python3-numpy "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -30,23 +30,7 @@ fi
 
 # clang, its runtime libraries (libclang_rt.fuzzer-x86_64.a is in libclang-rt-14-dev) and lld, besides
 # what the library itself needs.
-"$root/scripts/deps.sh"
-packages=(clang libclang-rt-14-dev lld-14)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  if [ "$(id -u)" -ne 0 ]; then
-    echo "sdre: missing Debian packages: ${missing[*]}" >&2
-    echo "sdre: install them with: sudo apt-get install ${missing[*]}" >&2
-    exit 1
-  fi
-  echo "sdre: installing ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+"$root/scripts/deps.sh" clang libclang-rt-14-dev lld-14
 
 cd "$root"
 build=$root/build-fuzz
