@@ -181,8 +181,14 @@ bool EulerLocalModel::CollectBatch(const Eigen::MatrixXd& K, double ts, const Ei
   if (n > 16 || m > 8) return DataSource::CollectBatch(K, ts, Q, R, quadrature, batch);
   const bool paper = quadrature == IrlQuadrature::kPaperTrapz;
   const double *a = A_.data(), *b = B_.data(), *k = K.data(), *q = Q.data(), *r = R.data();
+  // Sizes known to the compiler for the common small systems (the same arithmetic in the same
+  // order as the dynamic-size loop, so the same bits; fixed sizes run about twice as fast).
   if (n == 2 && m == 1) EulerBatch<2, 1>(a, b, k, q, r, n, m, ts, steps, paper, batch);
+  else if (n == 2 && m == 2) EulerBatch<2, 2>(a, b, k, q, r, n, m, ts, steps, paper, batch);
   else if (n == 3 && m == 1) EulerBatch<3, 1>(a, b, k, q, r, n, m, ts, steps, paper, batch);
+  else if (n == 3 && m == 3) EulerBatch<3, 3>(a, b, k, q, r, n, m, ts, steps, paper, batch);
+  else if (n == 4 && m == 1) EulerBatch<4, 1>(a, b, k, q, r, n, m, ts, steps, paper, batch);
+  else if (n == 4 && m == 2) EulerBatch<4, 2>(a, b, k, q, r, n, m, ts, steps, paper, batch);
   else EulerBatch<0, 0>(a, b, k, q, r, n, m, ts, steps, paper, batch);
   return true;
 }
@@ -190,33 +196,72 @@ bool EulerLocalModel::CollectBatch(const Eigen::MatrixXd& K, double ts, const Ei
 Rollout Rk4LocalModel::Collect(const Eigen::MatrixXd& K, const Eigen::VectorXd& x0,
                                const Eigen::MatrixXd& noise, double ts, const Eigen::MatrixXd& Q,
                                const Eigen::MatrixXd& R) const {
-  const Eigen::Index steps = noise.cols();
+  const Eigen::Index steps = noise.cols(), n = x0.size(), m = K.rows();
   Rollout r;
-  r.X.resize(x0.size(), steps + 1);
-  r.U.resize(K.rows(), steps);
+  r.X.resize(n, steps + 1);
+  r.U.resize(m, steps);
   r.X.col(0) = x0;
+  // Plain loops over one scratch buffer (the stages and their states), allocated once per
+  // rollout: Eigen's dynamic-size temporaries cost an allocation each, several per step, and
+  // this is IRL's inner loop (scenario-slow-06 spent 40 % of its time in malloc and free).
+  std::vector<double> scratch(static_cast<std::size_t>(6 * n));
+  double* k1 = scratch.data();
+  double* k2 = k1 + n;
+  double* k3 = k2 + n;
+  double* k4 = k3 + n;
+  double* bu = k4 + n;
+  double* xs = bu + n;  // a stage's state
+  const double* a = A_.data();
+  const double* b = B_.data();
+  const double* kk = K.data();
+  const double* q = Q.data();
+  const double* rw = R.data();
+  auto quad = [](const double* M, const double* v, Eigen::Index d) {
+    double s = 0.0;
+    for (Eigen::Index j = 0; j < d; ++j) {
+      double col = 0.0;
+      for (Eigen::Index i = 0; i < d; ++i) col += M[i + j * d] * v[i];
+      s += col * v[j];
+    }
+    return s;
+  };
+  // k = A v + B u (B u precomputed), c = v'Qv + u'Ru
+  auto stage = [&](const double* v, double* kout) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double d = 0.0;
+      for (Eigen::Index j = 0; j < n; ++j) d += a[i + j * n] * v[j];
+      kout[i] = d + bu[i];
+    }
+  };
   double integral = 0.0;
-  Eigen::VectorXd x, bu, k1, k2, k3, k4;
   for (Eigen::Index k = 0; k < steps; ++k) {
-    r.U.col(k).noalias() = -K * r.X.col(k);
-    r.U.col(k) += noise.col(k);
-    const Eigen::VectorXd u = r.U.col(k);
-    bu = B_ * u;
-    const double uru = u.dot(R * u);
-    x = r.X.col(k);
+    const double* x = r.X.data() + k * n;
+    double* u = r.U.data() + k * m;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double acc = 0.0;
+      for (Eigen::Index j = 0; j < n; ++j) acc += kk[i + j * m] * x[j];
+      u[i] = noise(i, k) - acc;
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double d = 0.0;
+      for (Eigen::Index j = 0; j < m; ++j) d += b[i + j * n] * u[j];
+      bu[i] = d;
+    }
+    const double uru = quad(rw, u, m);
     // x' = A x + B u, c' = x'Qx + u'Ru with u constant over the sample.
-    k1 = A_ * x + bu;
-    const double c1 = x.dot(Q * x) + uru;
-    const Eigen::VectorXd x2 = x + 0.5 * ts * k1;
-    k2 = A_ * x2 + bu;
-    const double c2 = x2.dot(Q * x2) + uru;
-    const Eigen::VectorXd x3 = x + 0.5 * ts * k2;
-    k3 = A_ * x3 + bu;
-    const double c3 = x3.dot(Q * x3) + uru;
-    const Eigen::VectorXd x4 = x + ts * k3;
-    k4 = A_ * x4 + bu;
-    const double c4 = x4.dot(Q * x4) + uru;
-    r.X.col(k + 1) = x + (ts / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    stage(x, k1);
+    const double c1 = quad(q, x, n) + uru;
+    for (Eigen::Index i = 0; i < n; ++i) xs[i] = x[i] + 0.5 * ts * k1[i];
+    stage(xs, k2);
+    const double c2 = quad(q, xs, n) + uru;
+    for (Eigen::Index i = 0; i < n; ++i) xs[i] = x[i] + 0.5 * ts * k2[i];
+    stage(xs, k3);
+    const double c3 = quad(q, xs, n) + uru;
+    for (Eigen::Index i = 0; i < n; ++i) xs[i] = x[i] + ts * k3[i];
+    stage(xs, k4);
+    const double c4 = quad(q, xs, n) + uru;
+    double* xn = r.X.data() + (k + 1) * n;
+    for (Eigen::Index i = 0; i < n; ++i) xn[i] = x[i] + (ts / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     integral += (ts / 6.0) * (c1 + 2.0 * c2 + 2.0 * c3 + c4);
   }
   r.integral = integral;
