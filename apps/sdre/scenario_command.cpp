@@ -152,6 +152,10 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
   sub->add_option("--abs-tol", a.abs_tol, "ode45 AbsTol (all states)")->check(CLI::PositiveNumber);
   sub->add_option("--t-final", a.t_final, "Final time");
   sub->add_option("--x0", a.x0, "Initial state a,b,...");
+  sub->add_option("--max-time", a.max_time,
+                  "Wall-clock budget in seconds of each controller's run (its tolerance check included); a run "
+                  "that reaches it stops with status integration_failed (integrator.max_time)")
+      ->check(CLI::Range(0.0, SimOptions::kMaxTime));
   sub->add_option("--repeat", a.repeat, "Report the median time of K runs (at most 1000)")->capture_default_str()->check(CLI::Range(1, 1000));
   sub->add_option("--control", a.control, "How the loop is closed: " + EnumNameList<ControlMode>(" | "));
   sub->add_option("--control-period", a.control_period, "Sampled: the control period h_c > 0");
@@ -213,6 +217,7 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
   if (a.rel_tol) sc.sim.ode45.rel_tol = *a.rel_tol;
   if (a.abs_tol) sc.sim.ode45.abs_tol = Eigen::VectorXd::Constant(1, *a.abs_tol);
   if (a.t_final) sc.sim.t_final = *a.t_final;
+  if (a.max_time) sc.sim.max_time = *a.max_time;
   if (!a.x0.empty()) sc.sim.x0 = ParseVector(a.x0, n);
   sc.sim.control = MergeControl(sc.sim.control, a);
   MergeLearner(sc.controllers, a, n);

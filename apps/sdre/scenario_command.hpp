@@ -17,6 +17,7 @@ struct ScenarioArgs {
   bool json = false;                     // --json
   std::optional<std::uint64_t> seed;     // --seed
   std::optional<double> rel_tol, abs_tol, t_final;
+  std::optional<double> max_time;        // --max-time S (SimOptions::max_time)
   std::string x0;                        // --x0 a,b,...
   int repeat = 1;
   std::optional<std::string> control;    // --control continuous|sampled|triggered

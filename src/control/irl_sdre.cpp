@@ -70,6 +70,10 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
     number("tolerance", s.rt.tolerance);
     number("exploration", s.rt.exploration);
   }
+  if (t.Has("max_rollout_samples")) {
+    if (!paper) t.Fail("max_rollout_samples", "is a setting of learner = \"paper\" only");
+    s.max_rollout_samples = t.Number("max_rollout_samples");
+  }
   if (t.Has("seed")) s.seed = static_cast<std::uint64_t>(t.Integer("seed", 0, LLONG_MAX));
   if (t.Has("initial_poles")) {
     s.initial_poles = t.Numbers("initial_poles");
@@ -111,6 +115,8 @@ bool IrlSdreSpec::IsValid(int n, std::string* why) const {
   };
   if (learner == IrlLearner::kPaper) {
     if (n > 0 && !PaperOptions(n).IsValid(n, why)) return false;
+    if (!(max_rollout_samples >= 1.0 && max_rollout_samples <= kMaxMaxRolloutSamples))
+      return fail("max_rollout_samples must be in [1, 1e13], got " + std::to_string(max_rollout_samples));
   } else {
     const RealTimeIrlOptions& r = rt;
     if (r.iterations < 1) return fail("iterations must be >= 1, got " + std::to_string(r.iterations));
@@ -158,6 +164,8 @@ class IrlSdreController final : public Controller {
       : spec_(spec),
         solver_(model.num_states, model.num_inputs, spec.PaperOptions(model.num_states)),
         distance_(model.num_states, model.num_inputs) {
+    const IrlOptions o = spec.PaperOptions(model.num_states);
+    samples_per_iteration_ = static_cast<double>(o.rollouts) * (o.Samples() - 1);
     if (spec_.initial_poles.empty())
       for (int i = 1; i <= model.num_states; ++i) spec_.initial_poles.push_back(-static_cast<double>(i));
   }
@@ -177,12 +185,19 @@ class IrlSdreController final : public Controller {
       return out.Fail(ModelFault::kInvalid, "R(x) must be positive definite, got R = " + detail::Show(s.R), x);
     const PlaceResult k0 = Place(s.A, s.B, spec_.initial_poles);
     if (k0.status != PlaceStatus::kPlaced) return out.Fail(k0.status, k0.message, x);
+    if (samples_ >= spec_.max_rollout_samples) {
+      std::ostringstream os;
+      os << "the learning budget of " << spec_.max_rollout_samples << " rollout samples is spent after " << calls_
+         << " requests (max_rollout_samples in [controllers.irl_sdre]; raise it for a longer run)";
+      return out.Fail(IrlStatus::kLearningBudget, os.str(), x);
+    }
     NormalRng rng(SeedAt(spec_.seed, t, x));
     const IrlResult& irl = spec_.source == IrlDataSourceKind::kEulerLocalModel
                                ? solver_.Solve(s.B, s.Q, s.R, k0.K, EulerLocalModel(s.A, s.B), rng)
                                : solver_.Solve(s.B, s.Q, s.R, k0.K, Rk4LocalModel(s.A, s.B), rng);
     ++calls_;
     iterations_ += irl.iterations;
+    samples_ += static_cast<double>(irl.iterations) * samples_per_iteration_;
     min_rank_ = calls_ == 1 ? irl.rank : std::min(min_rank_, irl.rank);
     max_condition_ = std::max(max_condition_, irl.condition_number);
     if (!irl.usable()) return out.Fail(irl.status, irl.message, x);
@@ -213,6 +228,7 @@ class IrlSdreController final : public Controller {
     r.labels.push_back({"learner", "paper"});
     r.values.push_back({"irl_calls", static_cast<double>(calls_), true, false});
     r.values.push_back({"irl_iterations", static_cast<double>(iterations_), true, true});
+    r.values.push_back({"irl_rollout_samples", samples_, true, false});
     r.values.push_back({"irl_not_converged", static_cast<double>(not_converged_), true, false});
     r.values.push_back({"irl_min_rank", static_cast<double>(min_rank_), true, false});
     r.values.push_back({"irl_max_condition", max_condition_, false, false});
@@ -230,6 +246,7 @@ class IrlSdreController final : public Controller {
   detail::GainDistance distance_;
   bool want_P_ = false;
   long calls_ = 0, iterations_ = 0, not_converged_ = 0;
+  double samples_ = 0.0, samples_per_iteration_ = 0.0;  // the learning budget's count
   int min_rank_ = 0;
   double max_condition_ = 0.0;
   std::vector<std::string> warnings_;

@@ -282,7 +282,7 @@ const std::vector<std::string> kSimulationKeys = {"x0",       "t0",           "t
                                                   "initial_step", "step",     "regulation_tolerance",
                                                   "divergence_ratio", "max_rhs_evaluations", "true_cost",
                                                   "control",  "control_period", "hold", "triggers",
-                                                  "min_update_gap", "tolerance_check"};
+                                                  "min_update_gap", "tolerance_check", "max_time"};
 
 // A table of the file as the SettingsTable a controller's reader asks (registry.hpp): values come
 // with their location, and errors are ScenarioErrors that point at them.
@@ -463,6 +463,7 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
   }
   number("regulation_tolerance", o.regulation_tolerance);
   number("divergence_ratio", o.divergence_ratio);
+  number("max_time", o.max_time);
   if (const toml::node* v = sim.Get("max_rhs_evaluations"))
     o.max_rhs_evaluations = static_cast<long>(r.Integer(*v, sim.Path("max_rhs_evaluations"), 1, LONG_MAX));
   if (const toml::node* v = sim.Get("true_cost")) o.true_cost = r.Bool(*v, sim.Path("true_cost"));

@@ -80,7 +80,9 @@ double PbhMeasure(const MatrixXd& A, const MatrixXd& B, Cplx s, double scale) {
   Eigen::MatrixXcd M(n, n + B.cols());
   M.leftCols(n) = A.cast<Cplx>() - s * Eigen::MatrixXcd::Identity(n, n);
   M.rightCols(B.cols()) = B.cast<Cplx>();
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+  // Divide and conquer (Jacobi below 16 columns): one-sided Jacobi on 100 x 101 complex took
+  // 70 ms, and Diagnose may need it for every mode of a defective A (scenario-hang-10).
+  Eigen::BDCSVD<Eigen::MatrixXcd> svd(M);
   return svd.singularValues()(svd.singularValues().size() - 1) / scale;
 }
 
@@ -132,9 +134,24 @@ Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
     const double kappa = V.col(i).norm() * W.row(i).norm();
     return std::isfinite(kappa) ? kappa * eps * a_norm : std::numeric_limits<double>::infinity();
   };
+  // sigma_min([M - sI, C]) moves by at most |s - s'| when s does (Weyl), so a value computed at
+  // s' that exceeds tol by more than that settles s too: a defective A has clusters of computed
+  // eigenvalues (an 85-fold -1 of a bidiagonal A comes out on a circle of radius eps^(1/85) around
+  // it), and one SVD then serves the whole cluster (scenario-hang-10: 6 s of SVDs before).
+  struct Known {
+    const MatrixXd* M;
+    Cplx s;
+    double value;
+  };
+  std::vector<Known> known;
   auto pbh = [&](const MatrixXd& M, const MatrixXd& C, double c_norm, Cplx s) {
     if (!(c_norm > 0.0)) return 0.0;
-    return PbhMeasure(M, C * (a_scale / c_norm), s, std::sqrt(2.0) * a_scale);
+    const double unit = std::sqrt(2.0) * a_scale;  // PbhMeasure's scale
+    for (const Known& k : known)
+      if (k.M == &M && k.value - std::abs(s - k.s) / unit > tol) return k.value - std::abs(s - k.s) / unit;
+    const double value = PbhMeasure(M, C * (a_scale / c_norm), s, unit);
+    known.push_back({&M, s, value});
+    return value;
   };
   for (Eigen::Index i = 0; i < n; ++i) {
     const Cplx s = lambda(i);
@@ -149,6 +166,7 @@ Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
       return {true, CareStatus::kNotStabilizable,
               "care: (A, B) is not stabilizable: the mode " + ShowMode(s) + " with Re >= 0 is uncontrollable"};
   }
+  const MatrixXd At = A.transpose();
   for (Eigen::Index i = 0; i < n; ++i) {
     const Cplx s = lambda(i);
     if (std::abs(s.real()) > radius(i)) continue;
@@ -158,7 +176,7 @@ Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
     if (!unobservable && xn > 0.0)
       unobservable = (Qc * x).norm() <= tol * xn * q_norm && (Ac * x - s * x).norm() <= std::sqrt(tol) * xn * a_scale;
     // PBH for observability: [A - sI; Q] loses rank (the transpose of the controllability test).
-    if (!unobservable && multiple(i)) unobservable = pbh(A.transpose(), Q, q_norm, std::conj(s)) <= tol;
+    if (!unobservable && multiple(i)) unobservable = pbh(At, Q, q_norm, std::conj(s)) <= tol;
     if (unobservable)
       return {true, CareStatus::kNotDetectable,
               "care: (Q, A) is not detectable: the mode " + ShowMode(s) + " on the imaginary axis is unobservable"};

@@ -164,10 +164,23 @@ Controllability MeasureControllability(const Eigen::MatrixXd& A, const Eigen::Ma
   Controllability result;
   Eigen::MatrixXcd M(n, n + m);
   M.rightCols(m) = B.cast<Complex>();
+  // sigma_min([A - sI, B]) moves by at most |s - s'| (Weyl), so a candidate within that distance
+  // of one already measured is skipped when it provably cannot be below the least so far (one SVD
+  // per cluster of a defective A's computed eigenvalues; n = 100 took 5 s of SVDs before).
+  std::vector<std::pair<Complex, double>> measured;
   for (const Complex& s : candidates) {
+    bool settled = false;
+    for (const auto& [s_known, sigma_known] : measured)
+      if (sigma_known - std::abs(s - s_known) / norm >= result.measure) {
+        settled = true;
+        break;
+      }
+    if (settled) continue;
     M.leftCols(n) = A.cast<Complex>();
     M.leftCols(n).diagonal().array() -= s;
-    const double sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues()(n - 1) / norm;
+    // Divide and conquer (Eigen switches to Jacobi below 16 columns itself).
+    const double sigma = Eigen::BDCSVD<Eigen::MatrixXcd>(M).singularValues()(n - 1) / norm;
+    measured.emplace_back(s, sigma);
     if (sigma < result.measure) {
       result.measure = sigma;
       result.mode = s;

@@ -4,6 +4,7 @@
 #include "ode/ode45_step.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -23,6 +24,11 @@ class Loop {
         n_(model.num_states),
         m_(model.num_inputs),
         kernels_(KernelsFor(n_, m_)) {
+    if (o_.max_time > 0.0) {
+      has_deadline_ = true;
+      deadline_ = std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(o_.max_time));
+    }
     if (o_.integrator == IntegratorKind::kOde45) {
       Ode45Options ode = o_.ode45;
       ode.max_evaluations = o_.EvaluationBudget();
@@ -370,6 +376,14 @@ class Loop {
   // through the OdeSystem interface.
   template <typename System>
   bool Stepped(System& sys, double t_stop) {
+    if (has_deadline_ && std::chrono::steady_clock::now() >= deadline_) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "stopped at the wall-clock budget of " << o_.max_time << " s (max_time) at t = " << stepper_->t();
+      out_.status = IntegrationStatus::kMaxTime;
+      out_.message = os.str();
+      return false;
+    }
     const IntegrationStatus st =
         ode45_ != nullptr ? detail::Ode45Access::Step(*ode45_, sys, t_stop) : stepper_->Step(sys, t_stop);
     if (st == IntegrationStatus::kSuccess) return true;
@@ -499,6 +513,8 @@ class Loop {
   }
 
   const SimOptions& o_;
+  bool has_deadline_ = false;  // max_time > 0
+  std::chrono::steady_clock::time_point deadline_;
   Controller& ctrl_;
   ModelEvaluator eval_;
   int n_, m_;

@@ -103,6 +103,8 @@ bool SimOptions::IsValid(int n, std::string* why) const {
   if (max_rhs_evaluations < 0 || max_rhs_evaluations > kMaxRhsEvaluations)
     return fail("max_rhs_evaluations must be in [0, " + std::to_string(kMaxRhsEvaluations) + "] (0: automatic), got " +
                 std::to_string(max_rhs_evaluations));
+  if (!(max_time >= 0.0 && max_time <= kMaxTime))
+    return fail("max_time must be in [0, " + Show(kMaxTime) + "] seconds (0: no budget), got " + Show(max_time));
   if (!(divergence_ratio > 1.0)) return fail("divergence_ratio must be > 1, got " + std::to_string(divergence_ratio));
   std::string w;
   if (!control.IsValid(&w)) return fail(w);
@@ -172,6 +174,10 @@ void Classify(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
       if (run.Find("irl_calls") != nullptr && o.control.mode == ControlMode::kContinuous)
         run.message += " (IRL-SDRE's gain is random at every call, so an adaptive integrator at tight tolerances "
                        "cannot step over the noise: use looser tolerances, a fixed-step integrator or the sampled mode)";
+      return;
+    case IntegrationStatus::kMaxTime:
+      run.status = RunStatus::kIntegrationFailed;
+      run.message = lo.message + ": the trajectory ends there (" + Where(run.t_end, run.x_end) + ")";
       return;
     case IntegrationStatus::kMaxStepsReached:
     case IntegrationStatus::kNotRun:
@@ -254,7 +260,8 @@ void CheckTolerances(Run& run, const Run& check, const SimOptions& o) {
        << " % apart): the trajectory is not accurate enough for its cost (a chaotic or stiff system?); tighten "
        << (o.integrator == IntegratorKind::kOde45 ? "rel_tol and abs_tol" : "the step") << " until it settles";
     run.warnings.push_back(os.str());
-  } else if (check.cause == Cause(IntegrationStatus::kMaxEvaluations) && ended) {
+  } else if ((check.cause == Cause(IntegrationStatus::kMaxEvaluations) ||
+              check.cause == Cause(IrlStatus::kLearningBudget)) && ended) {
     os << "the tolerance check (" << Tightened(o) << ") needed more than three times this run's work and "
        << "stopped: the cost's accuracy is not checked (an adaptive integrator that cannot settle: a random "
           "gain at every call, or a stiff system)";
@@ -312,8 +319,29 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   run.warnings.insert(run.warnings.end(), lo.warnings.begin(), lo.warnings.end());
   run.time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   run.cost_check = kNaN;
-  if (options.tolerance_check)
-    CheckTolerances(run, Simulate(model, spec, Tighter(options, run.stats.rhs_evaluations)), options);
+  // A run stopped by a budget is not checked: the tighter run needs more work than the budget
+  // allowed this one, so it would stop there too (having spent the same again) and tell nothing.
+  const bool budget_stopped =
+      run.cause == Cause(IntegrationStatus::kMaxEvaluations) || run.cause == Cause(IntegrationStatus::kMaxTime) ||
+      run.cause == Cause(IrlStatus::kLearningBudget);
+  if (options.tolerance_check && !budget_stopped) {
+    SimOptions tighter = Tighter(options, run.stats.rhs_evaluations);
+    if (options.max_time > 0.0) {  // the check spends what is left of the budget
+      const double left = options.max_time - std::chrono::duration<double>(Clock::now() - t_start).count();
+      tighter.max_time = std::max(left, 1e-9);
+    }
+    // The learner's budget as the evaluations': three times this run's work, plus a little.
+    ControllerSpec check_spec = spec;
+    if (auto* irl = std::get_if<IrlSdreSpec>(&check_spec))
+      if (const Diagnostic* used = run.Find("irl_rollout_samples"))
+        irl->max_rollout_samples = std::min(irl->max_rollout_samples, 3.0 * used->value + 1e5);
+    const Run check = Simulate(model, check_spec, tighter);
+    if (check.cause == Cause(IntegrationStatus::kMaxTime))
+      run.warnings.push_back("the tolerance check (" + Tightened(options) +
+                             ") stopped at the wall-clock budget max_time: the cost's accuracy is not checked");
+    else
+      CheckTolerances(run, check, options);
+  }
   return run;
 }
 

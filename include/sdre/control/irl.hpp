@@ -47,6 +47,8 @@ enum class IrlStatus {
   kMaxIterations,  ///< max_iterations reached; P, K are the last iterate (the paper uses them)
   kRankDeficient,  ///< the least-squares problem cannot identify P (too little excitation)
   kNonFinite,      ///< a rollout or the learned P is not finite (a destabilizing policy)
+  /// IRL-SDRE (not SolveIrl): the run's learning budget (IrlSdreSpec::max_rollout_samples) is spent
+  kLearningBudget,
 };
 
 template <>
@@ -57,6 +59,7 @@ struct EnumNames<IrlStatus> {
       {IrlStatus::kMaxIterations, "max_iterations"},
       {IrlStatus::kRankDeficient, "rank_deficient"},
       {IrlStatus::kNonFinite, "non_finite"},
+      {IrlStatus::kLearningBudget, "learning_budget"},
   };
 };
 

@@ -66,7 +66,7 @@ struct IrlSdreSpec {
   static std::vector<std::string> Keys() {
     return {"learner", "variant",  "iterations",    "max_iterations", "rollouts", "sample_time", "window",
             "steps",   "noise",    "exploration",   "tolerance",      "initial_poles", "initial_gain",
-            "seed"};
+            "seed",    "max_rollout_samples"};
   }
   static IrlSdreSpec Read(const SettingsTable& table, int num_states);
   bool IsValid(int num_states, std::string* why) const;
@@ -91,6 +91,16 @@ struct IrlSdreSpec {
   /// Seed of the random draws. Each gain request at (t, x) draws from a stream seeded by
   /// (seed, t, x), so a request gives the same gain whenever it is repeated.
   std::uint64_t seed = 1;
+  /// The paper learner's work budget for a whole run: the rollout samples (Euler or RK4 steps of
+  /// the local model, over every iteration of every request) it may spend; the request that would
+  /// start beyond it fails with cause irl.learning_budget. Each request costs up to
+  /// max_iterations x rollouts x window / sample_time samples (150,000 with the defaults) and the
+  /// integrator may ask for tens of thousands of requests, so without it a run's time has no useful
+  /// bound. The default, 5e7 (about 1 s for n = 2, 2 s for n = 3 with m = 3 here), is 7 to 30
+  /// times what the shipped scenarios spend (1.3e6 to 6.7e6).
+  double max_rollout_samples = kDefaultMaxRolloutSamples;
+  static constexpr double kDefaultMaxRolloutSamples = 5e7;
+  static constexpr double kMaxMaxRolloutSamples = 1e13;
   /// The paper's variant with the whole window integrated by RK4 (no left-out interval).
   static IrlSdreSpec Rk4Variant();
 };

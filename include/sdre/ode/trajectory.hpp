@@ -148,6 +148,7 @@ enum class IntegrationStatus {
   kMaxStepsReached,      ///< more attempted steps than the options allow
   kMaxEvaluations,       ///< the next step would exceed the right-hand-side evaluation budget
   kStopped,              ///< stopped early by an observer or a terminal event (not a failure)
+  kMaxTime,              ///< the wall-clock budget ran out (SimOptions::max_time)
 };
 
 template <>
@@ -161,6 +162,7 @@ struct EnumNames<IntegrationStatus> {
       {IntegrationStatus::kMaxStepsReached, "max_steps_reached"},
       {IntegrationStatus::kMaxEvaluations, "max_evaluations"},
       {IntegrationStatus::kStopped, "stopped"},
+      {IntegrationStatus::kMaxTime, "max_time"},
   };
 };
 

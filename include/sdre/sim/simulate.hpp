@@ -112,6 +112,7 @@ struct SimOptions {
   /// Limits that keep a run's time and memory bounded (IsValid refuses larger values by name).
   static constexpr double kMaxFixedSteps = 1e6;       ///< (t_final - t0) / step of rk4 / euler
   static constexpr long kMaxRhsEvaluations = 100000000;  ///< an explicit max_rhs_evaluations
+  static constexpr double kMaxTime = 1e7;                ///< max_time, seconds (about 4 months)
   Eigen::VectorXd x0;                 ///< initial state, n entries
   double t0 = 0.0;
   double t_final = 10.0;
@@ -138,6 +139,12 @@ struct SimOptions {
   /// automatic: 50,000, plus 7 per sample instant in the sampled mode, plus the planned
   /// evaluations of a fixed-step integrator.
   long max_rhs_evaluations = 0;
+  /// A wall-clock budget in seconds for the whole Simulate() call, its tolerance check included
+  /// (0, the default: none). When it runs out the run stops at the next step with status
+  /// kIntegrationFailed, cause integrator.max_time, and the trajectory up to there. Unlike every
+  /// other limit this one depends on the machine, so a run that reaches it is not reproducible;
+  /// it is for interactive use and for bounding a batch's time.
+  double max_time = 0.0;
 
   /// True when usable for n states; otherwise false and a message in *why (if not null).
   bool IsValid(int n, std::string* why) const;
