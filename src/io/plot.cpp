@@ -178,44 +178,6 @@ RunData Prepare(const Model& model, const Run& run, std::size_t index) {
   return d;
 }
 
-/// The rows a figure draws. A figure is about 1000 pixels wide, and gnuplot spends about 10 us
-/// per point and line: 50,000 output points (an integrator at the evaluation budget) took 1.7 s
-/// of gnuplot per run. Above 4 points per bucket of kPlotBuckets the rows are thinned to, per
-/// bucket of consecutive rows, the first and the rows where each state (up to 16 of them) has its
-/// least and largest value, so the drawn envelope of every state is the data's. The CSV keeps
-/// every row.
-constexpr std::size_t kPlotBuckets = 1000;
-std::vector<std::size_t> PlotRows(const Run& run) {
-  const std::size_t points = run.t.size();
-  std::vector<std::size_t> rows;
-  if (points <= 4 * kPlotBuckets) {
-    rows.resize(points);
-    for (std::size_t k = 0; k < points; ++k) rows[k] = k;
-    return rows;
-  }
-  const Eigen::Index n = points == 0 ? 0 : std::min<Eigen::Index>(run.x[0].size(), 16);
-  std::vector<std::size_t> keep;
-  for (std::size_t b = 0; b < kPlotBuckets; ++b) {
-    const std::size_t lo = b * points / kPlotBuckets, hi = (b + 1) * points / kPlotBuckets;
-    if (lo >= hi) continue;
-    keep.assign(1, lo);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      std::size_t kmin = lo, kmax = lo;
-      for (std::size_t k = lo; k < hi; ++k) {
-        if (run.x[k](i) < run.x[kmin](i)) kmin = k;
-        if (run.x[k](i) > run.x[kmax](i)) kmax = k;
-      }
-      keep.push_back(kmin);
-      keep.push_back(kmax);
-    }
-    std::sort(keep.begin(), keep.end());
-    keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
-    rows.insert(rows.end(), keep.begin(), keep.end());
-  }
-  if (rows.back() != points - 1) rows.push_back(points - 1);
-  return rows;
-}
-
 /// The data block: t, x1..xn, the gain entries row by row, the accumulated cost.
 std::string DataBlock(const Model& model, const RunData& d) {
   const Run& run = *d.run;
@@ -226,7 +188,7 @@ std::string DataBlock(const Model& model, const RunData& d) {
     out += s;
   }
   out += fmt::format(" K({}x{}, row-major) cost\n", m, n);
-  const std::vector<std::size_t> rows = PlotRows(run);
+  const std::vector<std::size_t> rows = detail::PlotRows(run);
   if (rows.size() < run.t.size())
     out += fmt::format("# {} of {} rows: per bucket of consecutive rows the first and each state's extremes\n",
                        rows.size(), run.t.size());
@@ -578,6 +540,44 @@ PlotResult WriteFigures(const fs::path& dir, const Model& model, const std::vect
   if (!failed.empty())
     result.warning = failed.front() + (failed.size() > 1 ? fmt::format(" (and {} more figures)", failed.size() - 1) : "");
   return result;
+}
+
+/// The rows a figure draws. A figure is about 1000 pixels wide, and gnuplot spends about 10 us
+/// per point and line: 50,000 output points (an integrator at the evaluation budget) took 1.7 s
+/// of gnuplot per run. Above 4 points per bucket of kPlotBuckets the rows are thinned to, per
+/// bucket of consecutive rows, the first and the rows where each state (up to 16 of them) has its
+/// least and largest value, so the drawn envelope of every state is the data's. The CSV keeps
+/// every row.
+std::vector<std::size_t> detail::PlotRows(const Run& run) {
+  constexpr std::size_t kPlotBuckets = 1000;
+  const std::size_t points = run.t.size();
+  std::vector<std::size_t> rows;
+  if (points <= 4 * kPlotBuckets) {
+    rows.resize(points);
+    for (std::size_t k = 0; k < points; ++k) rows[k] = k;
+    return rows;
+  }
+  const Eigen::Index n = points == 0 ? 0 : std::min<Eigen::Index>(run.x[0].size(), 16);
+  std::vector<std::size_t> keep;
+  for (std::size_t b = 0; b < kPlotBuckets; ++b) {
+    const std::size_t lo = b * points / kPlotBuckets, hi = (b + 1) * points / kPlotBuckets;
+    if (lo >= hi) continue;
+    keep.assign(1, lo);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      std::size_t kmin = lo, kmax = lo;
+      for (std::size_t k = lo; k < hi; ++k) {
+        if (run.x[k](i) < run.x[kmin](i)) kmin = k;
+        if (run.x[k](i) > run.x[kmax](i)) kmax = k;
+      }
+      keep.push_back(kmin);
+      keep.push_back(kmax);
+    }
+    std::sort(keep.begin(), keep.end());
+    keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
+    rows.insert(rows.end(), keep.begin(), keep.end());
+  }
+  if (rows.back() != points - 1) rows.push_back(points - 1);
+  return rows;
 }
 
 }  // namespace sdre

@@ -483,7 +483,24 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
   return o;
 }
 
-std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers, int n) {
+// Pole placement with several inputs (the first gain of irl_sdre) takes distinct poles only
+// (place.cpp, CheckMultiInputPoles); known from the file, so said at the file's key rather than at
+// the first gain request of the run.
+void CheckInitialPoles(const Reader& r, const Table& t, const ControllerSpec& spec, int m) {
+  const auto* irl = std::get_if<IrlSdreSpec>(&spec);
+  if (irl == nullptr || m <= 1) return;
+  const std::vector<double>& p = irl->initial_poles;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      if (p[i] == p[j]) {
+        std::ostringstream os;
+        os << "several inputs (m = " << m << ") need distinct poles for the initial gain, but initial_poles[" << i
+           << "] = initial_poles[" << j << "] = " << p[i];
+        TomlSettings(r, t).FailAt("initial_poles", j, os.str());
+      }
+}
+
+std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers, int n, int m) {
   for (const auto& [key, node] : *controllers.t) {
     const std::string k(key.str());
     if (FindController(k) == nullptr)
@@ -500,6 +517,7 @@ std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers,
     const Table t{node->as_table(), "controllers." + entry.name};
     r.CheckKeys(t, entry.keys);
     out.push_back(entry.read(TomlSettings(r, t), n));
+    CheckInitialPoles(r, t, out.back(), m);
   }
   if (out.empty()) {
     std::string tables;
@@ -560,7 +578,7 @@ Scenario ParseScenario(std::string_view toml_text, const std::string& source) {
   s.model = ReadModel(r, s.name, constants, model, cost);
   s.sim = ReadSimulation(r, sim, s.model.num_states);
   CheckAtInitialState(r, s.model, s.sim.x0, model, cost);
-  s.controllers = ReadControllers(r, controllers, s.model.num_states);
+  s.controllers = ReadControllers(r, controllers, s.model.num_states, s.model.num_inputs);
   return s;
 }
 

@@ -279,3 +279,48 @@ TEST(AccumulatedCostTest, RejectsMismatchedSizes) {
 
 }  // namespace
 }  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// Long runs are thinned for drawing, but never lose a state's extreme: a spike of one row in
+// 50,000 and the last row are drawn.
+TEST(PlotRowsTest, LongRunsKeepEveryStatesExtremesAndTheEnds) {
+  sdre::Run run;
+  const std::size_t points = 50000;
+  for (std::size_t k = 0; k < points; ++k) {
+    run.t.push_back(1e-3 * static_cast<double>(k));
+    Eigen::VectorXd x(2);
+    x << std::sin(1e-3 * static_cast<double>(k)), std::cos(3e-3 * static_cast<double>(k));
+    run.x.push_back(x);
+  }
+  run.x[31415](1) = 100.0;   // a spike up
+  run.x[27182](0) = -100.0;  // and down
+  const std::vector<std::size_t> rows = detail::PlotRows(run);
+  EXPECT_LT(rows.size(), 1000u * 5 + 2);
+  EXPECT_GT(rows.size(), 999u);
+  EXPECT_EQ(rows.front(), 0u);
+  EXPECT_EQ(rows.back(), points - 1);
+  EXPECT_TRUE(std::is_sorted(rows.begin(), rows.end()));
+  EXPECT_EQ(std::adjacent_find(rows.begin(), rows.end()), rows.end()) << "a row twice";
+  EXPECT_TRUE(std::binary_search(rows.begin(), rows.end(), 31415u));
+  EXPECT_TRUE(std::binary_search(rows.begin(), rows.end(), 27182u));
+  // Every bucket's extremes: the drawn range of each state is the data's.
+  for (int i = 0; i < 2; ++i) {
+    double lo = 1e300, hi = -1e300, dlo = 1e300, dhi = -1e300;
+    for (std::size_t k = 0; k < points; ++k) lo = std::min(lo, run.x[k](i)), hi = std::max(hi, run.x[k](i));
+    for (std::size_t k : rows) dlo = std::min(dlo, run.x[k](i)), dhi = std::max(dhi, run.x[k](i));
+    EXPECT_EQ(lo, dlo);
+    EXPECT_EQ(hi, dhi);
+  }
+  // Short runs are drawn whole.
+  sdre::Run short_run;
+  for (std::size_t k = 0; k < 4000; ++k) {
+    short_run.t.push_back(static_cast<double>(k));
+    short_run.x.push_back(run.x[k]);
+  }
+  EXPECT_EQ(detail::PlotRows(short_run).size(), 4000u);
+}
+
+}  // namespace
+}  // namespace sdre

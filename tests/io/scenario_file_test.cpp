@@ -481,3 +481,28 @@ TEST(ScenarioControl, BadValuesNameTheKeyAndTheValue) {
 
 }  // namespace
 }  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// Several inputs: the first gain's pole placement takes distinct poles only; said at the key.
+TEST(ScenarioFile, RepeatedInitialPolesWithSeveralInputsAreRefusedAtTheKey) {
+  std::string text = With("inputs = [\"u\"]\n", "inputs = [\"u1\", \"u2\"]\n");
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+  };
+  replace("B = [[1], [1]]\n", "B = [[1, 0], [0, 1]]\n");
+  replace("R = [[1]]\n", "R = [[1, 0], [0, 1]]\n");
+  replace("[controllers.sdre]\n", "[controllers.irl_sdre]\ninitial_poles = [-2, -2]\n");
+  const std::string e = ErrorOf(text);
+  EXPECT_THAT(e, HasSubstr("bad.toml:14:"));
+  EXPECT_THAT(e, HasSubstr("initial_poles[1]"));
+  EXPECT_THAT(e, HasSubstr("distinct poles"));
+  replace("initial_poles = [-2, -2]", "initial_poles = [-2, -3]");
+  EXPECT_NO_THROW(ParseScenario(text, "ok.toml"));
+}
+
+}  // namespace
+}  // namespace sdre

@@ -444,3 +444,48 @@ TEST(PlaceTest, CallerMistakesThrow) {
 
 }  // namespace
 }  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// The controllability measure skips an SVD only where Weyl's bound proves the candidate cannot
+// be the least; it must equal the brute-force minimum over the requested poles and eig(A),
+// also for a defective A whose computed eigenvalues form a cluster.
+TEST(PlaceTest, ControllabilityMeasureIsTheBruteForceMinimum) {
+  std::mt19937_64 gen(11);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int n = 12;
+    Eigen::MatrixXd A(n, n);
+    if (trial < 3) {
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) A(i, j) = nd(gen);
+    } else {  // a Jordan block at -1 (defective), slightly perturbed
+      A = -Eigen::MatrixXd::Identity(n, n);
+      for (int i = 0; i + 1 < n; ++i) A(i, i + 1) = 1.0;
+      A(n - 1, 0) = 1e-6 * trial;
+    }
+    Eigen::MatrixXd B(n, 1);
+    for (int i = 0; i < n; ++i) B(i, 0) = nd(gen);
+    std::vector<double> poles;
+    for (int i = 1; i <= n; ++i) poles.push_back(-0.5 * i);
+    const PlaceResult r = Place(A, B, poles);
+    Eigen::MatrixXd AB(n, n + 1);
+    AB << A, B;
+    const double norm = std::max(1.0, Eigen::JacobiSVD<Eigen::MatrixXd>(AB).singularValues()(0));
+    std::vector<std::complex<double>> candidates(poles.begin(), poles.end());
+    Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+    for (int i = 0; i < n; ++i) candidates.push_back(es.eigenvalues()(i));
+    double brute = std::numeric_limits<double>::infinity();
+    for (const auto& s : candidates) {
+      Eigen::MatrixXcd M(n, n + 1);
+      M.leftCols(n) = A.cast<std::complex<double>>() - s * Eigen::MatrixXcd::Identity(n, n);
+      M.rightCols(1) = B.cast<std::complex<double>>();
+      brute = std::min(brute, Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues()(n - 1) / norm);
+    }
+    EXPECT_NEAR(r.controllability_measure, brute, 1e-12 + 1e-9 * brute) << "trial " << trial;
+  }
+}
+
+}  // namespace
+}  // namespace sdre

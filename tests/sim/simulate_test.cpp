@@ -449,3 +449,63 @@ TEST(SimulateSdre, WarmStartedNewtonGivesTheSameRun) {
 
 }  // namespace
 }  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// -------------------------------------------------------------------------------------------
+// Budgets: every run's work is bounded, and reaching a bound is a status that names it.
+
+TEST(SimulateBudgets, LearningBudgetEndsTheRunNamingTheKey) {
+  const Scenario sc = PaperScenario();
+  IrlSdreSpec spec;
+  spec.max_rollout_samples = 2e5;  // the paper's run spends about 1.6e6
+  const sdre::Run run = Simulate(sc.model, spec, sc.sim);
+  EXPECT_EQ(run.status, RunStatus::kControllerFailed);
+  EXPECT_EQ(run.cause.Name(), "irl.learning_budget");
+  EXPECT_THAT(run.message, HasSubstr("max_rollout_samples"));
+  const Diagnostic* used = run.Find("irl_rollout_samples");
+  ASSERT_NE(used, nullptr);
+  // The request that would start beyond the budget is refused; the last one admitted may end past it
+  // by at most one request's work (max_iterations x rollouts x samples).
+  EXPECT_GE(used->value, 2e5);
+  EXPECT_LE(used->value, 2e5 + 100.0 * 15 * 100);
+  EXPECT_LT(run.t_end, sc.sim.t_final);
+  // Within the budget nothing changes: the default run regulates, and spends what it reports.
+  const sdre::Run full = Simulate(sc.model, IrlSdreSpec{}, sc.sim);
+  EXPECT_EQ(full.status, RunStatus::kRegulated);
+  EXPECT_EQ(full.Find("irl_rollout_samples")->value, full.Find("irl_iterations")->value * 15 * 100);
+}
+
+TEST(SimulateBudgets, WallClockBudgetIsAStatusAndUncheckedRun) {
+  const Scenario sc = PaperScenario();
+  SimOptions o = sc.sim;
+  o.max_time = 1e-9;  // spent before the first step
+  const sdre::Run run = Simulate(sc.model, SdreSpec{}, o);
+  EXPECT_EQ(run.status, RunStatus::kIntegrationFailed);
+  EXPECT_EQ(run.cause.Name(), "integrator.max_time");
+  EXPECT_THAT(run.message, HasSubstr("wall-clock budget"));
+  EXPECT_LT(run.t_end, o.t_final);
+  EXPECT_TRUE(std::isnan(run.cost_check)) << "a budget-stopped run is not re-run by the tolerance check";
+  // A generous budget changes nothing.
+  o.max_time = 1e3;
+  const sdre::Run same = Simulate(sc.model, SdreSpec{}, o);
+  const sdre::Run plain = Simulate(sc.model, SdreSpec{}, sc.sim);
+  EXPECT_EQ(same.cost_trapz, plain.cost_trapz);
+  EXPECT_EQ(same.cost_check, plain.cost_check);
+  o.max_time = -1.0;
+  EXPECT_THROW(Simulate(sc.model, SdreSpec{}, o), std::invalid_argument);
+}
+
+TEST(SimulateBudgets, EvaluationBudgetStopIsNotCheckedAgain) {
+  const Scenario sc = PaperScenario();
+  SimOptions o = sc.sim;
+  o.max_rhs_evaluations = 50;
+  const sdre::Run run = Simulate(sc.model, SdreSpec{}, o);
+  EXPECT_EQ(run.cause.Name(), "integrator.max_evaluations");
+  EXPECT_TRUE(std::isnan(run.cost_check));
+  EXPECT_TRUE(std::isfinite(Simulate(sc.model, SdreSpec{}, sc.sim).cost_check)) << "the check runs otherwise";
+}
+
+}  // namespace
+}  // namespace sdre

@@ -63,4 +63,11 @@ std::vector<double> AccumulatedCost(const Model& model, const Run& run);
 PlotResult WriteFigures(const std::filesystem::path& dir, const Model& model, const std::vector<Run>& runs,
                         const PlotOptions& options = {});
 
+namespace detail {
+/// The rows of a run the figures draw: all of them up to 4000; above, per bucket of 1/1000 of
+/// the rows, the first and the rows of each state's least and largest value (up to 16 states),
+/// in order, and the last row. (Exposed for its test.)
+std::vector<std::size_t> PlotRows(const Run& run);
+}  // namespace detail
+
 }  // namespace sdre
