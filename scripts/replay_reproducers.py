@@ -27,10 +27,31 @@ import json
 
 # Inputs too large to keep as text in the repository, made here byte for byte (the sha256 of
 # each against the original is in tests/reproducers/README.md).
+def big_scenario(n, controllers):
+    """The "big_N" scenarios (scenario-hang-09: n = 500; scenario-hang-10, kept as text: n = 100):
+    A with 1 - x_i^2 on every seventh diagonal entry and -1 on the others, 1 above the diagonal;
+    B all ones, Q = I, R = 1, x0 all 0.5, t_final 10."""
+    rows = []
+    for i in range(n):
+        r = ['"1 - x%d^2"' % (i + 1) if (j == i and i % 7 == 0) else "-1" if j == i else "1" if j == i + 1 else "0"
+             for j in range(n)]
+        rows.append("[" + ", ".join(r) + "]")
+    q = ["[" + ", ".join("1" if j == i else "0" for j in range(n)) + "]" for i in range(n)]
+    s = 'name = "big_%d"\n\n[model]\n' % n
+    s += "states = [" + ", ".join('"x%d"' % (i + 1) for i in range(n)) + "]\n"
+    s += 'inputs = ["u1"]\n'
+    s += "A = [" + ", ".join(rows) + "]\n"
+    s += "B = [" + ",\n     ".join("[1]" for _ in range(n)) + "]\n"
+    s += "\n[cost]\nQ = [" + ", ".join(q) + "]\nR = [[1]]\n\n[simulation]\n"
+    s += "x0 = [" + ", ".join("0.5" for _ in range(n)) + "]\nt_final = 10.0\n\n" + controllers
+    return s.encode()
+
+
 GENERATED = {
     "care-crash-01": ("care-crash-01.json",
                       lambda: ('{"A": ' + "[" * 1000000 + "1" + "]" * 1000000 +
                                ', "B": [[1]], "Q": [[1]], "R": [[1]]}').encode()),
+    "scenario-hang-09": ("scenario-hang-09.toml", lambda: big_scenario(500, "[controllers.sdre]\n")),
 }
 
 LIMIT_S = {"care-hang-02": 60.0, "care-hang-03": 30.0}  # n = 1000 and 500: SB02MD-class times

@@ -282,7 +282,7 @@ const std::vector<std::string> kSimulationKeys = {"x0",       "t0",           "t
                                                   "initial_step", "step",     "regulation_tolerance",
                                                   "divergence_ratio", "max_rhs_evaluations", "true_cost",
                                                   "control",  "control_period", "hold", "triggers",
-                                                  "min_update_gap", "tolerance_check", "max_time"};
+                                                  "min_update_gap", "tolerance_check", "max_time", "max_states"};
 
 // A table of the file as the SettingsTable a controller's reader asks (registry.hpp): values come
 // with their location, and errors are ScenarioErrors that point at them.
@@ -500,6 +500,30 @@ void CheckInitialPoles(const Reader& r, const Table& t, const ControllerSpec& sp
       }
 }
 
+std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers, int n, int m);
+
+// Bounded work: sdre and irl_sdre solve a CARE (or a least-squares problem in n(n+1)/2 unknowns)
+// of the model's size at every gain request, O(n^3) each and thousands of requests per run: a
+// 500-state scenario ran for hours (scenario-hang-09). The default limit, 100 states, keeps a run
+// to minutes; [simulation] max_states raises it.
+constexpr long long kDefaultMaxStates = 100;
+void CheckStateLimit(const Reader& r, const Scenario& s, const Table& model, const Table& sim) {
+  long long limit = kDefaultMaxStates;
+  if (const toml::node* v = sim.Get("max_states")) limit = r.Integer(*v, sim.Path("max_states"), 1, 100000);
+  if (s.model.num_states <= limit) return;
+  for (const ControllerSpec& spec : s.controllers) {
+    if (std::holds_alternative<UncontrolledSpec>(spec)) continue;
+    const std::string name = ControllerName(spec);
+    const toml::node* states = model.Get("states");
+    const std::string msg = std::to_string(s.model.num_states) + " states, but [controllers." + name +
+                            "] takes at most " + std::to_string(limit) + (sim.Get("max_states") ? "" : " by default") +
+                            ": every gain request solves a problem of the model's size (O(n^3) work, thousands of "
+                            "requests per run); raise the limit with [simulation] max_states = N";
+    if (states != nullptr) r.Fail(*states, model.Path("states"), msg);
+    r.Fail(model, msg);
+  }
+}
+
 std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers, int n, int m) {
   for (const auto& [key, node] : *controllers.t) {
     const std::string k(key.str());
@@ -579,6 +603,7 @@ Scenario ParseScenario(std::string_view toml_text, const std::string& source) {
   s.sim = ReadSimulation(r, sim, s.model.num_states);
   CheckAtInitialState(r, s.model, s.sim.x0, model, cost);
   s.controllers = ReadControllers(r, controllers, s.model.num_states, s.model.num_inputs);
+  CheckStateLimit(r, s, model, sim);
   return s;
 }
 

@@ -506,3 +506,49 @@ TEST(ScenarioFile, RepeatedInitialPolesWithSeveralInputsAreRefusedAtTheKey) {
 
 }  // namespace
 }  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// A scenario of n states with A = -I, B = 1, Q = I, R = 1 and the given controllers.
+std::string Diagonal(int n, const std::string& extra_simulation, const std::string& controllers) {
+  std::ostringstream os;
+  os << "[model]\nstates = [";
+  for (int i = 0; i < n; ++i) os << (i ? ", " : "") << "\"x" << i << "\"";
+  os << "]\ninputs = [\"u\"]\n";
+  auto matrix = [&](const char* name, double diag) {
+    os << name << " = [";
+    for (int i = 0; i < n; ++i) {
+      os << (i ? ", " : "") << "[";
+      for (int j = 0; j < n; ++j) os << (j ? ", " : "") << (i == j ? diag : 0.0);
+      os << "]";
+    }
+    os << "]\n";
+  };
+  matrix("A", -1.0);
+  os << "B = [";
+  for (int i = 0; i < n; ++i) os << (i ? ", " : "") << "[1]";
+  os << "]\n[cost]\n";
+  matrix("Q", 1.0);
+  os << "R = [[1]]\n[simulation]\nx0 = [";
+  for (int i = 0; i < n; ++i) os << (i ? ", " : "") << "0.1";
+  os << "]\nt_final = 1.0\n" << extra_simulation << controllers;
+  return os.str();
+}
+
+// Bounded work: more than 100 states with a controller that solves a problem of the model's size
+// at every request is refused at [model].states, naming the key that raises the limit.
+TEST(ScenarioFile, StateLimitForGainComputingControllers) {
+  const std::string e = ErrorOf(Diagonal(101, "", "[controllers.sdre]\n"));
+  EXPECT_THAT(e, HasSubstr("[model].states: 101 states"));
+  EXPECT_THAT(e, HasSubstr("max_states"));
+  EXPECT_THAT(ErrorOf(Diagonal(101, "", "[controllers.irl_sdre]\nlearner = \"known_b\"\n")),
+              HasSubstr("[controllers.irl_sdre] takes at most 100"));
+  EXPECT_NO_THROW(ParseScenario(Diagonal(101, "", "[controllers.uncontrolled]\n"), "ok.toml"));
+  EXPECT_NO_THROW(ParseScenario(Diagonal(101, "max_states = 101\n", "[controllers.sdre]\n"), "ok.toml"));
+  EXPECT_NO_THROW(ParseScenario(Diagonal(100, "", "[controllers.sdre]\n"), "ok.toml"));
+  EXPECT_THAT(ErrorOf(Diagonal(3, "max_states = 0\n", "[controllers.sdre]\n")), HasSubstr("max_states"));
+}
+
+}  // namespace
+}  // namespace sdre
