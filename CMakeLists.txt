@@ -20,6 +20,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(muparser 2 REQUIRED)
+# The reference LAPACK (Debian liblapack-dev) for the large real Schur forms and Lyapunov solves
+# (src/linalg/lapack.cpp).
+find_package(LAPACK REQUIRED)
 
 # ---- library -------------------------------------------------------------
 file(GLOB_RECURSE SDRE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
@@ -43,7 +46,7 @@ target_include_directories(sdre PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_include_directories(sdre PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(sdre PUBLIC Eigen3::Eigen PRIVATE fmt::fmt nlohmann_json::nlohmann_json
-  tomlplusplus::tomlplusplus muparser::muparser)
+  tomlplusplus::tomlplusplus muparser::muparser LAPACK::LAPACK)
 target_compile_options(sdre PRIVATE -Wall -Wextra -Wpedantic)
 
 # ---- command-line tool ---------------------------------------------------

@@ -83,8 +83,8 @@ void BM_SolveCareFastPath(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_SolveCareSchur)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Sb02md)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SolveCareSchur)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Sb02md)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveCarePencil)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Sb02od)->Arg(2)->Arg(4)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveCareFastPath)->Arg(1)->Arg(2);

@@ -13,3 +13,7 @@ add_custom_target(sdre_carex_doc
   COMMAND sdre_carex_report ${PROJECT_SOURCE_DIR}/docs/carex.md
   COMMENT "Writing docs/carex.md (CAREX: SolveCare against SLICOT SB02MD)"
   VERBATIM)
+# sdre_care_peer_time: one `sdre care` JSON problem, SolveCare against SB02MD, timed.
+add_executable(sdre_care_peer_time care_peer_time.cpp)
+target_link_libraries(sdre_care_peer_time PRIVATE sdre_slicot_peer sdre_cli_commands)
+target_compile_options(sdre_care_peer_time PRIVATE -Wall -Wextra -Wpedantic)

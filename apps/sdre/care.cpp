@@ -104,7 +104,10 @@ int Solve(const CareArgs& args) {
     return options.method == CareMethod::kNewton ? SolveCareNewton(A, B, Q, R, warm, options)
                                                  : SolveCare(A, B, Q, R, options);
   };
-  CareResult r = solve();
+  // A warm-up solve only when the median of several is asked for: for one, the timed solve is
+  // the result (a large problem took twice its time for nothing).
+  CareResult r;
+  if (a->repeat > 1) r = solve();
   std::vector<double> ns;
   for (int i = 0; i < a->repeat; ++i) {
     const auto t0 = std::chrono::steady_clock::now();

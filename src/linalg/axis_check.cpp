@@ -1,5 +1,7 @@
 #include "linalg/axis_check.hpp"
 
+#include "linalg/lapack.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
@@ -40,6 +42,24 @@ AxisMargin AxisMarginOf(const Eigen::MatrixXd& M, double factor) {
   if (M.size() == 0) return out;
   const Eigen::MatrixXd Mb = BalanceFrobenius(M);
   const double norm = Mb.norm();
+  if (Mb.rows() >= kLapackFromOrder) {  // LAPACK: both eigenvector sets, no inverse
+    Eigen::VectorXcd lambda;
+    Eigen::VectorXd kappa;
+    if (LapackEigenConditions(Mb, lambda, kappa)) {
+      double best = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < lambda.size(); ++j) {
+        const double radius = factor * kappa(j) * kEps * norm;
+        const double ratio = radius > 0.0 ? std::abs(lambda(j).real()) / radius : std::numeric_limits<double>::infinity();
+        if (ratio < best || j == 0) {
+          best = ratio;
+          out.eigenvalue = lambda(j);
+          out.radius = radius;
+        }
+      }
+      out.within = best <= 1.0;
+      return out;
+    }
+  }
   Eigen::EigenSolver<Eigen::MatrixXd> es(Mb, /*computeEigenvectors=*/true);
   if (es.info() != Eigen::Success) {
     out.decided = false;

@@ -13,6 +13,7 @@
 #include <sdre/linalg/lyapunov.hpp>
 
 #include "linalg/axis_check.hpp"
+#include "linalg/lapack.hpp"
 #include "linalg/care_small.hpp"
 #include "linalg/qz_reorder.hpp"
 #include "linalg/schur_reorder.hpp"
@@ -68,10 +69,21 @@ MatrixXd InputWeight(const MatrixXd& B, const Eigen::LLT<MatrixXd>& r_chol) {
 }
 
 
+// The eigenvalues of M: LAPACK's dgeev from order detail::kLapackFromOrder on (Eigen's below it,
+// or when dgeev fails); false when the QR iteration fails.
+bool Eigenvalues(const MatrixXd& M, Eigen::VectorXcd& lambda) {
+  if (M.rows() >= detail::kLapackFromOrder && detail::LapackEigenvalues(M, lambda)) return true;
+  Eigen::EigenSolver<MatrixXd> es(M, /*computeEigenvectors=*/false);
+  if (es.info() != Eigen::Success) return false;
+  lambda = es.eigenvalues();
+  return true;
+}
+
 double SpectralAbscissa(const MatrixXd& M) {
   if (M.size() == 0) return -std::numeric_limits<double>::infinity();
-  Eigen::EigenSolver<MatrixXd> es(M, /*computeEigenvectors=*/false);
-  return es.eigenvalues().real().maxCoeff();
+  Eigen::VectorXcd lambda;
+  if (!Eigenvalues(M, lambda)) return std::numeric_limits<double>::quiet_NaN();
+  return lambda.real().maxCoeff();
 }
 
 // Smallest singular value of [A - s I, B] (PBH test for the mode s), relative to scale.
@@ -108,16 +120,20 @@ std::string ShowMode(Cplx s) {
 // singular value is computed only for a multiple eigenvalue, where one eigenvector does not
 // span the eigenspace. O(n^3) in all (the SVD for every mode made n = 200 take minutes). A
 // diagnosis is given only where proven; otherwise the method's own message stands.
-Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
+Diagnosis DiagnoseUncached(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
   constexpr double tol = 1e-10;
   constexpr double eps = std::numeric_limits<double>::epsilon();
   const Eigen::Index n = A.rows();
   if (n == 0 || !A.allFinite()) return {};
-  Eigen::EigenSolver<MatrixXd> es(A, /*computeEigenvectors=*/true);
-  if (es.info() != Eigen::Success) return {};
-  const Eigen::VectorXcd lambda = es.eigenvalues();
-  const Eigen::MatrixXcd& V = es.eigenvectors();
-  const Eigen::MatrixXcd W = V.partialPivLu().inverse();  // rows: left eigenvectors, W V = I
+  Eigen::VectorXcd lambda;
+  Eigen::MatrixXcd V, W;  // right eigenvectors (columns), left ones (rows), W V = I
+  if (n < detail::kLapackFromOrder || !detail::LapackEigenvectors(A, lambda, V, W)) {
+    Eigen::EigenSolver<MatrixXd> es(A, /*computeEigenvectors=*/true);
+    if (es.info() != Eigen::Success) return {};
+    lambda = es.eigenvalues();
+    V = es.eigenvectors();
+    W = V.partialPivLu().inverse();
+  }
   // Each part relative to its own size: the PBH rank does not change when B (or Q) is scaled, so
   // ||y B|| is measured against ||y|| ||B||, and the singular value of [A - sI, beta B] with
   // beta = ||A|| / ||B|| against ||A|| (with ||[A, B]|| instead, a column of A of size 1e12 made
@@ -182,6 +198,27 @@ Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
               "care: (Q, A) is not detectable: the mode " + ShowMode(s) + " on the imaginary axis is unobservable"};
   }
   return {};
+}
+
+// Diagnose() is asked once per failing method and scale of one SolveCare call (up to six times
+// for the same problem): the last problem's answer is kept per thread, compared by value.
+Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
+  struct Last {
+    MatrixXd A, B, Q;
+    Diagnosis d;
+    bool valid = false;
+  };
+  thread_local Last last;
+  const auto same = [](const MatrixXd& x, const MatrixXd& y) {
+    return x.rows() == y.rows() && x.cols() == y.cols() && std::equal(x.data(), x.data() + x.size(), y.data());
+  };
+  if (last.valid && same(last.A, A) && same(last.B, B) && same(last.Q, Q)) return last.d;
+  last.d = DiagnoseUncached(A, B, Q);
+  last.A = A;
+  last.B = B;
+  last.Q = Q;
+  last.valid = true;
+  return last.d;
 }
 
 }  // namespace
@@ -415,6 +452,14 @@ std::vector<double> ScaleFactors(const MatrixXd& Q, const MatrixXd& G, const Car
   return out;
 }
 
+// A Schur failure, at every scale, for a basis so ill-conditioned (rcond(U11) 1000 times below
+// min_rcond) that another orthonormal basis of the same subspace cannot be accepted. (Another
+// scale can rescue such a basis, CAREX 2.1 at eps = 1e-8: the rounding in the computed subspace
+// depends on it; another method for the same subspace cannot.)
+bool BasisBeyondRescue(const CareResult& r, const CareOptions& options) {
+  return r.status == CareStatus::kIllConditioned && r.rcond > 0.0 && r.rcond * 1e3 < options.min_rcond;
+}
+
 using SubspaceMethod = CareResult (*)(const MatrixXd&, const MatrixXd&, const MatrixXd&, const MatrixXd&,
                                        const MatrixXd&, const Eigen::LLT<MatrixXd>&, const CareOptions&, double,
                                        bool);
@@ -501,6 +546,12 @@ CareResult Dispatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   }
   CareResult schur = SolveLadder(&SolveSchurScaled, A, B, Q, R, G(), r_chol, options, accurate);
   if (schur.ok() || options.method == CareMethod::kSchur) return schur;
+  // With R well conditioned (here) the pencil's stable deflating subspace is the Hamiltonian's
+  // stable invariant subspace: the same U11 up to rounding, so a basis beyond rescue stays so.
+  if (BasisBeyondRescue(schur, options)) {
+    schur.message += "; the extended pencil was not tried: with R well conditioned its stable subspace is the same";
+    return schur;
+  }
   CareResult pencil = SolveLadder(&SolvePencilScaled, A, B, Q, R, G(), r_chol, options, accurate);
   if (pencil.ok()) return pencil;
   schur.message += std::string("; the extended pencil gives no acceptable solution either (") +
@@ -570,12 +621,12 @@ void CertifyGeneral(CareResult& r, const MatrixXd& A, const MatrixXd& B, const M
                     const CareOptions& options) {
   if (!r.ok() || !(options.axis_rounding_factor > 0.0)) return;
   const Eigen::Index n = A.rows();
-  Eigen::EigenSolver<MatrixXd> es(A - B * r.K, /*computeEigenvectors=*/false);
-  if (es.info() == Eigen::Success) {
+  Eigen::VectorXcd lambda;
+  if (Eigenvalues(A - B * r.K, lambda)) {
     std::vector<Cplx> spectrum(2 * n);
     for (Eigen::Index i = 0; i < n; ++i) {
-      spectrum[i] = es.eigenvalues()(i);
-      spectrum[n + i] = -std::conj(es.eigenvalues()(i));
+      spectrum[i] = lambda(i);
+      spectrum[n + i] = -std::conj(lambda(i));
     }
     const double norm_h = ScaledHamiltonianNorm(A.squaredNorm(), Q.norm(), G.norm());
     if (detail::ClearOfAxisByBound(spectrum.data(), spectrum.size(), norm_h, options.axis_rounding_factor)) return;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "detail/checks.hpp"
+#include "linalg/lapack.hpp"
 
 namespace sdre {
 
@@ -16,6 +17,10 @@ Eigen::MatrixXd SolveLyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C
   detail::CheckFinite("SolveLyapunov: A", A);
   detail::CheckFinite("SolveLyapunov: C", C);
   const Eigen::Index n = A.rows();
+  if (n >= detail::kLapackFromOrder) {
+    Eigen::MatrixXd X;
+    if (detail::LapackLyapunov(A, C, X)) return X;
+  }
   // A = U T U^H; with Y = U^H X U and F = U^H C U the equation becomes T^H Y + Y T = -F, solved
   // one column at a time: (T^H + t_jj I) y_j = -f_j - sum_{k<j} y_k t_kj, T^H lower triangular.
   Eigen::ComplexSchur<Eigen::MatrixXd> schur(A);

@@ -1,5 +1,7 @@
 #include "linalg/qz_reorder.hpp"
 
+#include "linalg/lapack.hpp"
+
 #include "linalg/schur_reorder.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -118,6 +120,12 @@ double SwapBlocks(MatrixXd& S, MatrixXd& T, MatrixXd& Q, MatrixXd& Z, Index j, i
 }  // namespace
 
 OrderedQz StableFirstQz(const MatrixXd& M, const MatrixXd& E) {
+  OrderedQz out;
+  if (M.rows() >= kLapackFromOrder && LapackStableFirstQz(M, E, out)) return out;
+  return EigenStableFirstQz(M, E);
+}
+
+OrderedQz EigenStableFirstQz(const MatrixXd& M, const MatrixXd& E) {
   OrderedQz out;
   Eigen::RealQZ<MatrixXd> qz(M, E, /*computeQZ=*/true);
   out.converged = qz.info() == Eigen::Success;

@@ -26,6 +26,10 @@ struct OrderedQz {
 
 /// Orders the generalized real Schur form of (M, E) so that the finite eigenvalues with Re < 0
 /// come first. M and E are square and of the same size.
+/// From order kLapackFromOrder (linalg/lapack.hpp) on by LAPACK's dgges, otherwise (or when dgges
+/// fails) by EigenStableFirstQz().
 OrderedQz StableFirstQz(const Eigen::MatrixXd& M, const Eigen::MatrixXd& E);
+/// Eigen's RealQZ, ordered by swapping adjacent blocks.
+OrderedQz EigenStableFirstQz(const Eigen::MatrixXd& M, const Eigen::MatrixXd& E);
 
 }  // namespace sdre::detail

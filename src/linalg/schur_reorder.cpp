@@ -1,5 +1,7 @@
 #include "linalg/schur_reorder.hpp"
 
+#include "linalg/lapack.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
@@ -62,6 +64,12 @@ std::vector<int> QuasiTriangularBlockSizes(const MatrixXd& T) {
 }
 
 OrderedSchur StableFirstSchur(const MatrixXd& M) {
+  OrderedSchur out;
+  if (M.rows() >= kLapackFromOrder && LapackStableFirstSchur(M, out)) return out;
+  return EigenStableFirstSchur(M);
+}
+
+OrderedSchur EigenStableFirstSchur(const MatrixXd& M) {
   OrderedSchur out;
   Eigen::RealSchur<MatrixXd> rs(M, /*computeU=*/true);
   out.T = rs.matrixT();

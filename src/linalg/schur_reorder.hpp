@@ -21,7 +21,11 @@ struct OrderedSchur {
 /// Sizes (1 or 2) of the diagonal blocks of a quasi upper triangular T, read off its subdiagonal.
 std::vector<int> QuasiTriangularBlockSizes(const Eigen::MatrixXd& T);
 
-/// Orders the real Schur form of M so that the eigenvalues with Re < 0 come first.
+/// Orders the real Schur form of M so that the eigenvalues with Re < 0 come first. From order
+/// kLapackFromOrder (linalg/lapack.hpp) on by LAPACK's dgees, otherwise (or when dgees fails) by
+/// EigenStableFirstSchur().
 OrderedSchur StableFirstSchur(const Eigen::MatrixXd& M);
+/// Eigen's real Schur form, ordered by swapping adjacent blocks (Bai & Demmel's direct swap).
+OrderedSchur EigenStableFirstSchur(const Eigen::MatrixXd& M);
 
 }  // namespace sdre::detail
