@@ -15,6 +15,9 @@ namespace sdre::detail {
 /// stable-first selection, dtrsyl); below it the Eigen-based code, whose results the tests
 /// compare with these at sizes on both sides.
 constexpr Eigen::Index kLapackFromOrder = 64;
+/// The same for SolveLyapunov(), whose A is half the Hamiltonian's order: from n = 32 on, so that
+/// a CARE takes one path (its 2n x 2n Schur form from n = 32 on as well).
+constexpr Eigen::Index kLapackLyapunovFromOrder = 32;
 
 /// The real Schur form M = U T U' with the eigenvalues of negative real part leading (dgees,
 /// SORT = 'S'), as StableFirstSchur() returns it. False when dgees fails (the QR iteration did

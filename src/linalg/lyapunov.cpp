@@ -17,7 +17,7 @@ Eigen::MatrixXd SolveLyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C
   detail::CheckFinite("SolveLyapunov: A", A);
   detail::CheckFinite("SolveLyapunov: C", C);
   const Eigen::Index n = A.rows();
-  if (n >= detail::kLapackFromOrder) {
+  if (n >= detail::kLapackLyapunovFromOrder) {
     Eigen::MatrixXd X;
     if (detail::LapackLyapunov(A, C, X)) return X;
   }

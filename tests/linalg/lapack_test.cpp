@@ -57,7 +57,7 @@ TEST(Lapack, LyapunovSolvesItsEquation) {
     ASSERT_TRUE(LapackLyapunov(A, C, X));
     const double res = (A.transpose() * X + X * A + C).norm() / (2 * A.norm() * X.norm() + C.norm());
     EXPECT_LT(res, 1e-14) << "n = " << n;
-    if (n < kLapackFromOrder) EXPECT_LE((X - SolveLyapunov(A, C)).norm(), 1e-10 * X.norm());
+    if (n < kLapackLyapunovFromOrder) EXPECT_LE((X - SolveLyapunov(A, C)).norm(), 1e-10 * X.norm());
   }
 }
 
