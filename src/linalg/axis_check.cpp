@@ -15,7 +15,20 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();  // 2^-52
 }  // namespace
 
 Eigen::MatrixXd BalanceFrobenius(Eigen::MatrixXd M) {
+  Eigen::VectorXd t;
+  BalanceFrobenius(M, t);
+  return M;
+}
+
+Eigen::VectorXd BalancingOf(Eigen::MatrixXd M) {
+  Eigen::VectorXd t;
+  BalanceFrobenius(M, t);
+  return t;
+}
+
+void BalanceFrobenius(Eigen::MatrixXd& M, Eigen::VectorXd& t) {
   const Eigen::Index N = M.rows();
+  t = Eigen::VectorXd::Ones(N);
   // Scaling row i by 1/f and column i by f changes the off-diagonal squares of that row and
   // column from r2 + c2 to r2 / f^2 + c2 f^2, least at f^4 = r2 / c2.
   for (int sweep = 0; sweep < 32; ++sweep) {
@@ -30,11 +43,11 @@ Eigen::MatrixXd BalanceFrobenius(Eigen::MatrixXd M) {
       if (!(r2 / (f * f) + c2 * f * f < 0.95 * (r2 + c2))) continue;
       M.row(i) /= f;
       M.col(i) *= f;
+      t(i) *= f;
       changed = true;
     }
     if (!changed) break;
   }
-  return M;
 }
 
 AxisMargin AxisMarginOf(const Eigen::MatrixXd& M, double factor) {

@@ -12,6 +12,10 @@ namespace sdre::detail {
 /// M after a diagonal similarity by powers of two (exact: the eigenvalues do not change), each
 /// step taken only where it lowers ||M||_F, so the result's Frobenius norm is at most M's.
 Eigen::MatrixXd BalanceFrobenius(Eigen::MatrixXd M);
+/// The same in place, with the similarity: M <- diag(t)^-1 M diag(t), t powers of two.
+void BalanceFrobenius(Eigen::MatrixXd& M, Eigen::VectorXd& t);
+/// The t of that similarity for M (M itself unchanged).
+Eigen::VectorXd BalancingOf(Eigen::MatrixXd M);
 
 /// The eigenvalue of a matrix closest to the imaginary axis relative to its rounding radius
 /// factor * kappa(mu) * eps * ||M_bal||_F (kappa the eigenvalue's condition number in the

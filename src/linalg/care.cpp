@@ -309,22 +309,53 @@ CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const
     K = r_chol.solve(B.transpose() * P);
     return detail::RelativeResidual(A, G, Q, P, &res);
   };
+  //
+  // From order kLapackLyapunovFromOrder on, the Schur form of the closed loop is kept and reused
+  // (chord steps: the Lyapunov operator of an earlier closed loop, which converges linearly at a
+  // rate of the change in A - BK since, tiny once P is close), and refactored at the current P
+  // (an exact Newton step) whenever a chord step fails to gain a factor 10. The Schur form is
+  // most of a step's cost: CAREX #20 (n = 421) took three exact steps.
   MatrixXd K, res;
   result.residual = evaluate(result.P, K, res);
+  const bool chord = n >= detail::kLapackLyapunovFromOrder;
+  detail::LapackLyapunovFactor closed_loop;
   for (int it = 0; it < options.max_refinement_steps && result.residual > options.refine_above; ++it) {
-    MatrixXd D = SolveLyapunov(A - B * K, res);
-    if (!D.allFinite()) break;
+    MatrixXd D;
+    bool exact = true;
+    if (chord) {
+      exact = !closed_loop.Ready();
+      if (exact && !closed_loop.Factor(A - B * K)) break;
+      closed_loop.Solve(res, D);
+    } else {
+      D = SolveLyapunov(A - B * K, res);
+    }
+    // A chord step that fails, or gains less than the factor 10 that tells the rounding floor
+    // from a stale factorization, is followed by an exact step.
+    auto retry_exact = [&] {
+      if (exact) return false;
+      closed_loop.Reset();
+      return true;
+    };
+    if (!D.allFinite()) {
+      if (retry_exact()) continue;
+      break;
+    }
     D = 0.5 * (D + D.transpose()).eval();
     const MatrixXd P_new = result.P + D;
     MatrixXd K_new, res_new;
     const double r_new = evaluate(P_new, K_new, res_new);
-    if (!(r_new < result.residual)) break;
+    if (!(r_new < result.residual)) {
+      if (retry_exact()) continue;
+      break;
+    }
     const bool stalling = r_new > 0.5 * result.residual;  // at the rounding floor: stop
+    const bool slow_chord = !exact && r_new > 0.1 * result.residual;
     result.P = P_new;
     result.residual = r_new;
     K = std::move(K_new);
     res = std::move(res_new);
     ++result.refinement_steps;
+    if (slow_chord && retry_exact()) continue;
     if (stalling) break;
   }
   result.K = std::move(K);
@@ -594,6 +625,33 @@ double ScaledHamiltonianNorm(double a_norm2, double q_norm, double g_norm) {
   return std::sqrt(2.0 * a_norm2 + s * s * g_norm * g_norm + q_norm * q_norm / (s * s));
 }
 
+// Where the Hamiltonian's own test is open, the theorem of existence may still settle it from the
+// data: a stabilizing solution exists when (A, B) is stabilizable, Q >= 0 and (Q, A) has no
+// unobservable mode on the imaginary axis (Lancaster & Rodman 1995, Thm 9.1.2 and 9.2.2; Kucera
+// 1972). Here the computed K is the witness of stabilizability (A - BK with every eigenvalue clear
+// of the axis by its rounding radius), Q is positive semidefinite to the rounding of its
+// eigenvalues (lambda_min >= -n eps ||Q||_F), and A has no eigenvalue within its rounding radius
+// of the axis, which leaves no axis mode to observe. The Hamiltonian of CAREX #20 (n = 421, A
+// stable) has its eigenvalue pair +-0.2286 with condition number 2.8e10, a rounding radius of 15,
+// although A's eigenvalues (balanced) have condition numbers near 1 and lie 3e7 radii from the
+// axis: the Hamiltonian alone cannot see what the data prove. CAREX #11 (Q indefinite), CAREX 2.5
+// at eps = 0 and Drake's undetectable problem (A with eigenvalues on the axis) still go to the
+// Hamiltonian's test.
+bool ExistenceCertified(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const CareResult& r,
+                        double factor) {
+  const Eigen::Index n = A.rows();
+  if (Q.size() > 0) {
+    Eigen::SelfAdjointEigenSolver<MatrixXd> qs(Q, Eigen::EigenvaluesOnly);
+    if (qs.info() != Eigen::Success) return false;
+    const double floor = static_cast<double>(n) * std::numeric_limits<double>::epsilon() * Q.norm();
+    if (!(qs.eigenvalues()(0) >= -floor)) return false;
+  }
+  const detail::AxisMargin a = detail::AxisMarginOf(A, factor);
+  if (!a.decided || a.within) return false;
+  const detail::AxisMargin f = detail::AxisMarginOf(A - B * r.K, factor);
+  return f.decided && !f.within && f.eigenvalue.real() < 0.0 && r.closed_loop_abscissa < 0.0;
+}
+
 // CareOptions::axis_rounding_factor on a solved result. The Hamiltonian's spectrum is the closed
 // loop's and its mirror image -conj; Smith's bound decides from it alone in most cases (the
 // SDRE hot path computes nothing more); otherwise the condition numbers of the balanced
@@ -601,6 +659,7 @@ double ScaledHamiltonianNorm(double a_norm2, double q_norm, double g_norm) {
 // with a formed solution does.
 void RefuseWithinRounding(CareResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& G,
                           const CareOptions& options) {
+  if (ExistenceCertified(A, B, Q, r, options.axis_rounding_factor)) return;
   const Eigen::Index n = A.rows();
   const double s = HamiltonianScale(Q.norm(), G.norm());
   MatrixXd H(2 * n, 2 * n);
@@ -691,6 +750,25 @@ bool LeanMethod(const CareOptions& options) {
 
 }  // namespace
 
+namespace {
+
+// CareOptions::balance: the powers of two t of detail::BalanceFrobenius on A, taken when the
+// scaled Hamiltonian's Frobenius norm (ScaledHamiltonianNorm) at least halves.
+bool StateBalancing(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const Eigen::LLT<MatrixXd>& r_chol,
+                    Eigen::VectorXd& t) {
+  if (A.rows() < 2) return false;
+  t = detail::BalancingOf(A);
+  if ((t.array() == 1.0).all()) return false;
+  const Eigen::VectorXd ti = t.cwiseInverse();
+  const double before = ScaledHamiltonianNorm(A.squaredNorm(), Q.norm(), InputWeight(B, r_chol).norm());
+  const double after = ScaledHamiltonianNorm((ti.asDiagonal() * A * t.asDiagonal()).squaredNorm(),
+                                             (t.asDiagonal() * Q * t.asDiagonal()).norm(),
+                                             InputWeight(ti.asDiagonal() * B, r_chol).norm());
+  return std::isfinite(after) && after <= 0.5 * before;
+}
+
+}  // namespace
+
 CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                      const CareOptions& options) {
   // The paper's size first: no Cholesky object, no dispatch, when the lean path succeeds.
@@ -707,6 +785,28 @@ CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
     }
   }
   const Eigen::LLT<MatrixXd> r_chol = CheckedCholesky("SolveCare", A, B, Q, R, options);
+  if (options.balance) {
+    Eigen::VectorXd t;
+    if (StateBalancing(A, B, Q, r_chol, t)) {
+      // T = diag(t): T^-1 A T, T^-1 B, T Q T, and P = T^-1 Pb T^-1, K = Kb T^-1 (all exact).
+      const MatrixXd Ab = t.cwiseInverse().asDiagonal() * A * t.asDiagonal();
+      const MatrixXd Bb = t.cwiseInverse().asDiagonal() * B;
+      const MatrixXd Qb = t.asDiagonal() * Q * t.asDiagonal();
+      CareResult rb = Dispatch(Ab, Bb, Qb, R, nullptr, r_chol, options);
+      SetWarning(rb, Ab, Bb, options);
+      if (rb.ok()) CertifyGeneral(rb, Ab, Bb, Qb, InputWeight(Bb, r_chol), options);
+      if (rb.ok()) {
+        const Eigen::VectorXd ti = t.cwiseInverse();
+        rb.P = ti.asDiagonal() * rb.P * ti.asDiagonal();
+        rb.K = rb.K * ti.asDiagonal();
+        // As Finish() evaluates it: in twice the working precision only for an ill-conditioned R.
+        rb.residual = ConditionOfR(B, r_chol) < kAccurateResidualBelowRcond
+                          ? detail::EvaluateResidual(A, B, Q, R, r_chol, rb.P).relative
+                          : detail::RelativeResidual(A, InputWeight(B, r_chol), Q, rb.P, nullptr);
+        if (rb.residual <= options.residual_tolerance) return rb;
+      }
+    }
+  }
   CareResult r = Dispatch(A, B, Q, R, nullptr, r_chol, options);
   SetWarning(r, A, B, options);
   if (r.ok()) CertifyGeneral(r, A, B, Q, InputWeight(B, r_chol), options);

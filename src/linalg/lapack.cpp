@@ -193,30 +193,43 @@ bool LapackStableFirstSchur(const Eigen::MatrixXd& M, OrderedSchur& out) {
   return true;
 }
 
-bool LapackLyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, Eigen::MatrixXd& X) {
-  const int n = static_cast<int>(A.rows());
-  Eigen::MatrixXd T, U;
+bool LapackLyapunovFactor::Factor(const Eigen::MatrixXd& A) {
   std::vector<double> wr, wi;
   int sdim = 0;
-  if (!Dgees(A, /*sort=*/false, T, U, wr, wi, sdim)) {
+  ready_ = Dgees(A, /*sort=*/false, T_, U_, wr, wi, sdim);
+  return ready_;
+}
+
+bool LapackLyapunovFactor::Solve(const Eigen::MatrixXd& C, Eigen::MatrixXd& X) const {
+  const int n = static_cast<int>(C.rows());
+  if (!ready_ || T_.rows() != n) {
     X = Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN());
     return false;
   }
   // A = U T U': T' Y + Y T = -U' C U with X = U Y U'.
-  Eigen::MatrixXd Y = -(U.transpose() * C * U);
+  Eigen::MatrixXd Y = -(U_.transpose() * C * U_);
   const char trana = 'T', tranb = 'N';
   const int isgn = 1;
   double scale = 1.0;
   int info = 0;
-  dtrsyl_(&trana, &tranb, &isgn, &n, &n, T.data(), &n, T.data(), &n, Y.data(), &n, &scale, &info, 1, 1);
+  dtrsyl_(&trana, &tranb, &isgn, &n, &n, T_.data(), &n, T_.data(), &n, Y.data(), &n, &scale, &info, 1, 1);
   // INFO = 1: A and -A' have close eigenvalues and the solution was perturbed: still the best
   // available, and the residual check of the caller decides. INFO < 0 is a programming error.
   if (info < 0 || !(scale > 0.0)) {
     X = Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN());
     return false;
   }
-  X = U * (Y / scale) * U.transpose();
+  X = U_ * (Y / scale) * U_.transpose();
   return true;
+}
+
+bool LapackLyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, Eigen::MatrixXd& X) {
+  LapackLyapunovFactor f;
+  if (!f.Factor(A)) {
+    X = Eigen::MatrixXd::Constant(A.rows(), A.rows(), std::numeric_limits<double>::quiet_NaN());
+    return false;
+  }
+  return f.Solve(C, X);
 }
 
 }  // namespace sdre::detail

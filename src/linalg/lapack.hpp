@@ -30,6 +30,22 @@ bool LapackStableFirstSchur(const Eigen::MatrixXd& M, OrderedSchur& out);
 /// one size; C symmetric.
 bool LapackLyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, Eigen::MatrixXd& X);
 
+/// The same with the Schur form of A kept for several right-hand sides (SolveCare's refinement
+/// reuses one closed loop's factorization over chord steps): Factor() once, Solve() per C.
+class LapackLyapunovFactor {
+ public:
+  /// False when dgees fails; Ready() is then false.
+  bool Factor(const Eigen::MatrixXd& A);
+  bool Ready() const { return ready_; }
+  void Reset() { ready_ = false; }
+  /// X with A' X + X A + C = 0 for the factored A; false (X NaN) when not Ready() or dtrsyl fails.
+  bool Solve(const Eigen::MatrixXd& C, Eigen::MatrixXd& X) const;
+
+ private:
+  Eigen::MatrixXd T_, U_;
+  bool ready_ = false;
+};
+
 /// The generalized real Schur form Q' M Z = S, Q' E Z = T with the finite eigenvalues of negative
 /// real part leading (dgges, SORT = 'S'), as StableFirstQz() returns it. False when it fails
 /// (no convergence, or a failed reordering); then out is not to be used.

@@ -108,6 +108,15 @@ struct CareOptions {
   /// (the order that keeps the forward error within 10x SB02MD's on CAREX, src/linalg/care.cpp).
   /// false: s = 1 only.
   bool scale = true;
+  /// Balance the state coordinates first (general path, n >= 2): a diagonal similarity T of
+  /// powers of two (exact in floating point) that lowers ||T^-1 A T||_F, taken only when it at
+  /// least halves the scaled Hamiltonian's norm; the equation is solved for T P T with
+  /// T^-1 A T, T^-1 B and T Q T, and P, K are returned in the original coordinates with the
+  /// residual evaluated there. A failed balanced solve falls back to the original coordinates.
+  /// CAREX #20 (||A||_F = 6e11, balanced 1.7e6): the Newton refinement in the original
+  /// coordinates left P with a forward error of 9e-6 and an eigenvalue -2.4e3 (P must be >= 0);
+  /// balanced, 3e-12 and P >= 0. false: the original coordinates only.
+  bool balance = true;
   /// Newton (Kleinman) refinement steps applied to the Schur or pencil solution while its
   /// relative residual exceeds refine_above; a step is kept only if it lowers the residual, and
   /// the refinement stops after a step that gains less than a factor 2 (the rounding floor).
