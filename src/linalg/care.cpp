@@ -680,8 +680,11 @@ void CertifyGeneral(CareResult& r, const MatrixXd& A, const MatrixXd& B, const M
                     const CareOptions& options) {
   if (!r.ok() || !(options.axis_rounding_factor > 0.0)) return;
   const Eigen::Index n = A.rows();
+  // Smith's bound grows as t^(n - 1/2) with t >= 1 + departure^2 / ((2n - 1) delta^2): from the
+  // LAPACK orders on it settles nothing but nearly normal closed loops, and the eigenvalues it
+  // needs would be computed a second time by the existence certificate that follows.
   Eigen::VectorXcd lambda;
-  if (Eigenvalues(A - B * r.K, lambda)) {
+  if (n < detail::kLapackFromOrder && Eigenvalues(A - B * r.K, lambda)) {
     std::vector<Cplx> spectrum(2 * n);
     for (Eigen::Index i = 0; i < n; ++i) {
       spectrum[i] = lambda(i);

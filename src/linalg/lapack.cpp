@@ -22,6 +22,14 @@ void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const
 void dtrsyl_(const char* trana, const char* tranb, const int* isgn, const int* m, const int* n, const double* a,
              const int* lda, const double* b, const int* ldb, double* c, const int* ldc, double* scale, int* info,
              std::size_t trana_len, std::size_t tranb_len);
+void dtrevc_(const char* side, const char* howmny, int* select, const int* n, const double* t, const int* ldt,
+             double* vl, const int* ldvl, double* vr, const int* ldvr, const int* mm, int* m, double* work, int* info,
+             std::size_t side_len, std::size_t howmny_len);
+// LAPACK 3.10 on: the blocked (level 3) triangular Sylvester solver.
+void dtrsyl3_(const char* trana, const char* tranb, const int* isgn, const int* m, const int* n, const double* a,
+              const int* lda, const double* b, const int* ldb, double* c, const int* ldc, double* scale, int* iwork,
+              const int* liwork, double* swork, const int* ldswork, int* info, std::size_t trana_len,
+              std::size_t tranb_len);
 }
 
 namespace sdre::detail {
@@ -148,9 +156,43 @@ bool LapackEigenvectors(const Eigen::MatrixXd& M, Eigen::VectorXcd& lambda, Eige
   return true;
 }
 
+namespace {
+
+// The eigenvalues of M and the left and right eigenvectors of its real Schur form T (dgees
+// without Schur vectors, dtrevc on T): the condition numbers are those of M (an orthogonal
+// similarity keeps them), at about half of dgeev's cost with both vector sets back-transformed.
+bool SchurEigenvectors(const Eigen::MatrixXd& M, Eigen::VectorXcd& lambda, Eigen::MatrixXd& VL, Eigen::MatrixXd& VR) {
+  const int n = static_cast<int>(M.rows());
+  Eigen::MatrixXd T = M;
+  std::vector<double> wr(static_cast<std::size_t>(n)), wi(static_cast<std::size_t>(n));
+  std::vector<int> bwork(1);
+  int info = 0, lwork = -1, sdim = 0, ldvs = 1;
+  double query = 0.0, vs = 0.0;
+  const char jobvs = 'N', srt = 'N';
+  dgees_(&jobvs, &srt, StableLeft, &n, T.data(), &n, &sdim, wr.data(), wi.data(), &vs, &ldvs, &query, &lwork,
+         bwork.data(), &info, 1, 1);
+  if (info != 0) return false;
+  lwork = static_cast<int>(query);
+  std::vector<double> work(static_cast<std::size_t>(std::max(lwork, 3 * n)));
+  dgees_(&jobvs, &srt, StableLeft, &n, T.data(), &n, &sdim, wr.data(), wi.data(), &vs, &ldvs, work.data(), &lwork,
+         bwork.data(), &info, 1, 1);
+  if (info != 0) return false;
+  VL.resize(n, n);
+  VR.resize(n, n);
+  const char side = 'B', howmny = 'A';
+  int m = 0;
+  dtrevc_(&side, &howmny, nullptr, &n, T.data(), &n, VL.data(), &n, VR.data(), &n, &n, &m, work.data(), &info, 1, 1);
+  if (info != 0 || m != n) return false;
+  lambda.resize(n);
+  for (int i = 0; i < n; ++i) lambda(i) = {wr[static_cast<std::size_t>(i)], wi[static_cast<std::size_t>(i)]};
+  return true;
+}
+
+}  // namespace
+
 bool LapackEigenConditions(const Eigen::MatrixXd& M, Eigen::VectorXcd& lambda, Eigen::VectorXd& kappa) {
   Eigen::MatrixXd VL, VR;
-  if (!Dgeev(M, true, lambda, VL, VR)) return false;
+  if (!SchurEigenvectors(M, lambda, VL, VR)) return false;
   const Eigen::Index n = M.rows();
   kappa.resize(n);
   const double inf = std::numeric_limits<double>::infinity();
@@ -212,7 +254,29 @@ bool LapackLyapunovFactor::Solve(const Eigen::MatrixXd& C, Eigen::MatrixXd& X) c
   const int isgn = 1;
   double scale = 1.0;
   int info = 0;
-  dtrsyl_(&trana, &tranb, &isgn, &n, &n, T_.data(), &n, T_.data(), &n, Y.data(), &n, &scale, &info, 1, 1);
+  // dtrsyl3 (blocked, from order 64 on: below it its blocks are dtrsyl's own work): the
+  // workspace query first, then the solve; dtrsyl wherever dtrsyl3 refuses its arguments.
+  bool solved = false;
+  if (n >= 64) {
+    int query_i = 0, minus_one = -1;
+    double query_s[2] = {0.0, 0.0};
+    dtrsyl3_(&trana, &tranb, &isgn, &n, &n, T_.data(), &n, T_.data(), &n, Y.data(), &n, &scale, &query_i, &minus_one,
+             query_s, &minus_one, &info, 1, 1);
+    if (info == 0 && query_i > 0 && query_s[0] >= 1.0 && query_s[1] >= 1.0) {
+      const int liwork = query_i, ldswork = std::max(2, static_cast<int>(query_s[0]));
+      std::vector<int> iwork(static_cast<std::size_t>(liwork));
+      std::vector<double> swork(static_cast<std::size_t>(ldswork) * static_cast<std::size_t>(query_s[1]));
+      dtrsyl3_(&trana, &tranb, &isgn, &n, &n, T_.data(), &n, T_.data(), &n, Y.data(), &n, &scale, iwork.data(), &liwork,
+               swork.data(), &ldswork, &info, 1, 1);
+      solved = info >= 0;
+    }
+  }
+  if (!solved) {
+    Y = -(U_.transpose() * C * U_);
+    scale = 1.0;
+    info = 0;
+    dtrsyl_(&trana, &tranb, &isgn, &n, &n, T_.data(), &n, T_.data(), &n, Y.data(), &n, &scale, &info, 1, 1);
+  }
   // INFO = 1: A and -A' have close eigenvalues and the solution was perturbed: still the best
   // available, and the residual check of the caller decides. INFO < 0 is a programming error.
   if (info < 0 || !(scale > 0.0)) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <random>
 
@@ -85,7 +86,13 @@ TEST(Lapack, EigenConditionsMatchTheInverseOfTheEigenvectors) {
   }
   Eigen::VectorXcd only;
   ASSERT_TRUE(LapackEigenvalues(M, only));
-  for (Eigen::Index j = 0; j < n; ++j) EXPECT_EQ(only(j), lambda(j));
+  // dgeev (balanced) for the eigenvalues alone, dgees + dtrevc for the conditions: the same
+  // eigenvalues to rounding, not necessarily in the same order.
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < n; ++i) nearest = std::min(nearest, std::abs(only(i) - lambda(j)));
+    EXPECT_LT(nearest, 1e-12 * M.norm()) << j;
+  }
 }
 
 }  // namespace
