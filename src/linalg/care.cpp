@@ -770,24 +770,10 @@ bool StateBalancing(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   return std::isfinite(after) && after <= 0.5 * before;
 }
 
-}  // namespace
-
-CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
-                     const CareOptions& options) {
-  // The paper's size first: no Cholesky object, no dispatch, when the lean path succeeds.
-  if (LeanMethod(options) && LeanInputs(A, B, Q, R)) {
-    std::string why;
-    if (!options.IsValid(&why)) throw std::invalid_argument("SolveCare: " + why);
-    detail::Lean2x1 lean;
-    if (detail::SolveCare2x1Lean(A, B.col(0), Q, R(0, 0), options, lean)) {
-      CareResult r;
-      FillLean(r, lean);
-      SetLeanWarning(r, lean, options);
-      CertifyLean(r, A, B, Q, R, options);
-      return r;
-    }
-  }
-  const Eigen::LLT<MatrixXd> r_chol = CheckedCholesky("SolveCare", A, B, Q, R, options);
+// The general path after the checks: in balanced coordinates first where CareOptions::balance
+// takes them, then in the original ones; the warning and the existence rule in either.
+CareResult SolveGeneral(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                        const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options) {
   if (options.balance) {
     Eigen::VectorXd t;
     if (StateBalancing(A, B, Q, r_chol, t)) {
@@ -816,6 +802,27 @@ CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
   return r;
 }
 
+}  // namespace
+
+CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                     const CareOptions& options) {
+  // The paper's size first: no Cholesky object, no dispatch, when the lean path succeeds.
+  if (LeanMethod(options) && LeanInputs(A, B, Q, R)) {
+    std::string why;
+    if (!options.IsValid(&why)) throw std::invalid_argument("SolveCare: " + why);
+    detail::Lean2x1 lean;
+    if (detail::SolveCare2x1Lean(A, B.col(0), Q, R(0, 0), options, lean)) {
+      CareResult r;
+      FillLean(r, lean);
+      SetLeanWarning(r, lean, options);
+      CertifyLean(r, A, B, Q, R, options);
+      return r;
+    }
+  }
+  const Eigen::LLT<MatrixXd> r_chol = CheckedCholesky("SolveCare", A, B, Q, R, options);
+  return SolveGeneral(A, B, Q, R, r_chol, options);
+}
+
 CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                            const MatrixXd& P0, const CareOptions& options) {
   const Eigen::LLT<MatrixXd> r_chol = CheckedCholesky("SolveCareNewton", A, B, Q, R, options);
@@ -831,10 +838,7 @@ CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
     }
   CareOptions fallback = options;
   if (fallback.method == CareMethod::kNewton) fallback.method = CareMethod::kAuto;
-  CareResult r = Dispatch(A, B, Q, R, &G, r_chol, fallback);
-  SetWarning(r, A, B, options);
-  CertifyGeneral(r, A, B, Q, G, options);
-  return r;
+  return SolveGeneral(A, B, Q, R, r_chol, fallback);
 }
 
 CareSolver::CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& options)
