@@ -755,18 +755,25 @@ bool LeanMethod(const CareOptions& options) {
 
 namespace {
 
+// The balanced problem (T = diag(t): T^-1 A T, T^-1 B, T Q T) when it is taken.
+struct Balanced {
+  Eigen::VectorXd t;
+  MatrixXd A, B, Q;
+};
+
 // CareOptions::balance: the powers of two t of detail::BalanceFrobenius on A, taken when the
 // scaled Hamiltonian's Frobenius norm (ScaledHamiltonianNorm) at least halves.
 bool StateBalancing(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const Eigen::LLT<MatrixXd>& r_chol,
-                    Eigen::VectorXd& t) {
+                    Balanced& b) {
   if (A.rows() < 2) return false;
-  t = detail::BalancingOf(A);
-  if ((t.array() == 1.0).all()) return false;
-  const Eigen::VectorXd ti = t.cwiseInverse();
+  b.t = detail::BalancingOf(A);
+  if ((b.t.array() == 1.0).all()) return false;
+  const Eigen::VectorXd ti = b.t.cwiseInverse();
+  b.A = ti.asDiagonal() * A * b.t.asDiagonal();
+  b.B = ti.asDiagonal() * B;
+  b.Q = b.t.asDiagonal() * Q * b.t.asDiagonal();
   const double before = ScaledHamiltonianNorm(A.squaredNorm(), Q.norm(), InputWeight(B, r_chol).norm());
-  const double after = ScaledHamiltonianNorm((ti.asDiagonal() * A * t.asDiagonal()).squaredNorm(),
-                                             (t.asDiagonal() * Q * t.asDiagonal()).norm(),
-                                             InputWeight(ti.asDiagonal() * B, r_chol).norm());
+  const double after = ScaledHamiltonianNorm(b.A.squaredNorm(), b.Q.norm(), InputWeight(b.B, r_chol).norm());
   return std::isfinite(after) && after <= 0.5 * before;
 }
 
@@ -775,17 +782,14 @@ bool StateBalancing(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
 CareResult SolveGeneral(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                         const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options) {
   if (options.balance) {
-    Eigen::VectorXd t;
-    if (StateBalancing(A, B, Q, r_chol, t)) {
-      // T = diag(t): T^-1 A T, T^-1 B, T Q T, and P = T^-1 Pb T^-1, K = Kb T^-1 (all exact).
-      const MatrixXd Ab = t.cwiseInverse().asDiagonal() * A * t.asDiagonal();
-      const MatrixXd Bb = t.cwiseInverse().asDiagonal() * B;
-      const MatrixXd Qb = t.asDiagonal() * Q * t.asDiagonal();
-      CareResult rb = Dispatch(Ab, Bb, Qb, R, nullptr, r_chol, options);
-      SetWarning(rb, Ab, Bb, options);
-      if (rb.ok()) CertifyGeneral(rb, Ab, Bb, Qb, InputWeight(Bb, r_chol), options);
+    Balanced b;
+    if (StateBalancing(A, B, Q, r_chol, b)) {
+      // P = T^-1 Pb T^-1, K = Kb T^-1 (exact: powers of two).
+      CareResult rb = Dispatch(b.A, b.B, b.Q, R, nullptr, r_chol, options);
+      SetWarning(rb, b.A, b.B, options);
+      if (rb.ok()) CertifyGeneral(rb, b.A, b.B, b.Q, InputWeight(b.B, r_chol), options);
       if (rb.ok()) {
-        const Eigen::VectorXd ti = t.cwiseInverse();
+        const Eigen::VectorXd ti = b.t.cwiseInverse();
         rb.P = ti.asDiagonal() * rb.P * ti.asDiagonal();
         rb.K = rb.K * ti.asDiagonal();
         // As Finish() evaluates it: in twice the working precision only for an ill-conditioned R.
