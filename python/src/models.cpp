@@ -108,6 +108,33 @@ ExpressionMatrix Expressions(py::handle obj, const std::string& what) {
   return out;
 }
 
+// u_min, u_max (m numbers each, inf for no limit, or None), state_labels, input_labels (or None).
+void SetExtras(Model& model, py::object u_min, py::object u_max, py::object state_labels, py::object input_labels,
+               const std::string& who) {
+  const auto limits = [&](py::object v, const char* name) {
+    Eigen::VectorXd out;
+    if (v.is_none()) return out;
+    if (py::isinstance<py::str>(v)) throw py::type_error(who + ": " + name + " must be a list of numbers, got a string");
+    const auto values = py::cast<std::vector<double>>(v);
+    out = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+    return out;
+  };
+  model.u_min = limits(u_min, "u_min");
+  model.u_max = limits(u_max, "u_max");
+  if (!state_labels.is_none()) model.state_labels = py::cast<std::vector<std::string>>(state_labels);
+  if (!input_labels.is_none()) model.input_labels = py::cast<std::vector<std::string>>(input_labels);
+  try {
+    model.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(who + ": " + e.what());
+  }
+}
+
+py::object Limits(const Eigen::VectorXd& v) {
+  if (v.size() == 0) return py::none();
+  return Array(v);
+}
+
 constexpr const char* kModelDoc = R"(A nonlinear input-affine system in state-dependent coefficient form
 
     x' = f(x) + g(x) u,  f(x) = A(x) x,  g(x) = B(x),  cost = integral of x'Q(x)x + u'R(x)u dt.
@@ -123,7 +150,8 @@ exception (a ValueError naming the function and the shapes).)";
 void BindModels(py::module_& m) {
   py::class_<Model>(m, "Model", kModelDoc)
       .def(py::init([](py::object states, py::object inputs, py::object A, py::object B, py::object Q, py::object R,
-                       py::object f, py::object g, const std::string& name) {
+                       py::object f, py::object g, const std::string& name, py::object u_min, py::object u_max,
+                       py::object state_labels, py::object input_labels) {
              Model model;
              model.name = name;
              model.num_states = Count(states, model.state_names, "states");
@@ -135,11 +163,18 @@ void BindModels(py::module_& m) {
              model.R = MatrixFrom(R, "R", k, k);
              if (!f.is_none()) model.f = VectorFrom(f, "f", n);
              if (!g.is_none()) model.g = MatrixFrom(g, "g", n, k);
-             model.Validate();
+             SetExtras(model, u_min, u_max, state_labels, input_labels, "sdre.Model");
              return model;
            }),
            "states"_a, "inputs"_a, "A"_a, "B"_a, "Q"_a, "R"_a, py::kw_only(), "f"_a = py::none(), "g"_a = py::none(),
-           "name"_a = "model")
+           "name"_a = "model", "u_min"_a = py::none(), "u_max"_a = py::none(), "state_labels"_a = py::none(),
+           "input_labels"_a = py::none())
+      .def_property_readonly("u_min", [](const Model& m) { return Limits(m.u_min); },
+                             "The actuator's lower limits (m entries, -inf for none), or None.")
+      .def_property_readonly("u_max", [](const Model& m) { return Limits(m.u_max); },
+                             "The actuator's upper limits (m entries, inf for none), or None.")
+      .def_property_readonly("state_labels", &Model::StateLabels, "Display names of the states (default: the names).")
+      .def_property_readonly("input_labels", &Model::InputLabels, "Display names of the inputs (default: the names).")
       .def_readonly("name", &Model::name)
       .def_readonly("num_states", &Model::num_states)
       .def_readonly("num_inputs", &Model::num_inputs)
@@ -161,7 +196,9 @@ void BindModels(py::module_& m) {
 
   m.def("expression_model", [](const std::vector<std::string>& states, const std::vector<std::string>& inputs,
                                py::object A, py::object B, py::object Q, py::object R, py::object constants,
-                               py::object f, py::object g, const std::string& name) {
+                               py::object f, py::object g, const std::string& name, py::object expressions,
+                               py::object time_varying, py::object u_min, py::object u_max, py::object state_labels,
+                               py::object input_labels) {
           ExpressionModelSpec spec;
           spec.name = name;
           spec.states = states;
@@ -176,13 +213,29 @@ void BindModels(py::module_& m) {
             for (py::handle e : f) spec.f.push_back(py::cast<std::string>(py::str(e)));
           }
           if (!g.is_none()) spec.g = Expressions(g, "sdre.expression_model: g");
-          return MakeExpressionModel(spec);
+          if (!expressions.is_none()) {
+            if (!py::isinstance<py::dict>(expressions))
+              throw py::type_error("sdre.expression_model: expressions must be a dict {name: expression}, in order");
+            for (const auto& [k, v] : py::cast<py::dict>(expressions))
+              spec.expressions.push_back({py::cast<std::string>(k), py::cast<std::string>(py::str(v))});
+          }
+          if (!time_varying.is_none())
+            spec.time = py::cast<bool>(time_varying) ? TimeUse::kEverywhere : TimeUse::kNowhere;
+          Model model = MakeExpressionModel(spec);
+          SetExtras(model, u_min, u_max, state_labels, input_labels, "sdre.expression_model");
+          return model;
         },
         "states"_a, "inputs"_a, "A"_a, "B"_a, "Q"_a, "R"_a, py::kw_only(), "constants"_a = py::none(),
-        "f"_a = py::none(), "g"_a = py::none(), "name"_a = "model",
+        "f"_a = py::none(), "g"_a = py::none(), "name"_a = "model", "expressions"_a = py::none(),
+        "time_varying"_a = py::none(), "u_min"_a = py::none(), "u_max"_a = py::none(), "state_labels"_a = py::none(),
+        "input_labels"_a = py::none(),
         R"(A Model from expression strings (muParser syntax, as the [model] and [cost] tables of a
 scenario file): states and inputs are the variable names, A, B, Q, R lists of rows of
-expressions (numbers are taken as they are), constants a dict of names usable in every entry.
+expressions (numbers are taken as they are), constants a dict of names usable in every entry,
+expressions a dict of named sub-expressions (evaluated in order; each may use the states, the
+constants, t where allowed and the ones before it). t (the time) may appear in f and g; in A, B,
+Q, R only with time_varying=True; time_varying=False forbids it everywhere. u_min, u_max: the
+actuator limits (m numbers, inf for none); state_labels, input_labels: display names.
 Raises ValueError naming the entry (e.g. "A[0][1]") for an expression that does not parse.)");
 
   m.def("paper_model", &PaperModel, "The paper's 2-state example (Section IV) as a compiled model.");

@@ -1,7 +1,9 @@
 #include <sdre/io/expression_model.hpp>
+#include <sdre/util/did_you_mean.hpp>
 
 #include <muParser.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <memory>
@@ -17,6 +19,27 @@ namespace {
 // MATLAB (checked in expression_model_test.cpp). `pi` is added as a constant beside muParser's
 // own `_pi` and `_e`.
 constexpr double kPi = 3.14159265358979323846;
+
+// The functions added to muParser's: what SDC factorizations and mechanical models need.
+// sinc makes sin(q) = sinc(q) q exact at q = 0 (the usual SDC factorization of a pendulum).
+double Sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }
+double Hypot(double a, double b) { return std::hypot(a, b); }
+double Sec(double x) { return 1.0 / std::cos(x); }
+double Csc(double x) { return 1.0 / std::sin(x); }
+double Cot(double x) { return std::cos(x) / std::sin(x); }
+double Clamp(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+void DefineFunctions(mu::Parser& p) {
+  p.DefineFun("sinc", Sinc);
+  p.DefineFun("hypot", Hypot);
+  p.DefineFun("sec", Sec);
+  p.DefineFun("csc", Csc);
+  p.DefineFun("cot", Cot);
+  p.DefineFun("clamp", Clamp);
+}
+
+// The name of the time in expressions.
+const std::string kTime = "t";
 
 // muParser refuses longer names (ParserBase MaxLenIdentifier, muParserDef.h: 100); a name is
 // checked against it when the model is read, so the parser is never given one.
@@ -77,17 +100,32 @@ bool HasAssignment(const std::string& e) {
   return false;
 }
 
-// The immutable description every parser of a model is built from.
+// The immutable description every parser of a model is built from. Every parser sees the
+// constants (and the sub-expressions folded to constants) as constants, and the states, the time
+// and the state-dependent sub-expressions as variables at the addresses its binding gives.
 struct Context {
   std::map<std::string, double> constants;
   std::vector<std::string> state_names;
+  std::vector<std::string> expression_names;  // the state- or time-dependent sub-expressions, in order
+  std::vector<std::string> expression_texts;
+  std::vector<std::vector<int>> expression_deps;  // the earlier ones each one uses (indices)
+  std::vector<bool> expression_time;              // whether each depends on t (itself or through deps)
+  std::map<std::string, double> folded;           // sub-expressions without state or time: constants
 
-  std::unique_ptr<mu::Parser> NewParser(std::vector<double>* state) const {
+  // `expressions`: how many of the expression variables to define (the first k), and where
+  // their values are; time: where t is (null: t is not defined).
+  std::unique_ptr<mu::Parser> NewParser(std::vector<double>* state, double* time = nullptr,
+                                        std::vector<double>* expressions = nullptr, std::size_t k = 0) const {
     auto p = std::make_unique<mu::Parser>();
+    DefineFunctions(*p);
     p->DefineConst("pi", kPi);
     for (const auto& [name, value] : constants) p->DefineConst(name, value);
+    for (const auto& [name, value] : folded) p->DefineConst(name, value);
     if (state != nullptr)
       for (std::size_t i = 0; i < state_names.size(); ++i) p->DefineVar(state_names[i], &(*state)[i]);
+    if (time != nullptr) p->DefineVar(kTime, time);
+    if (expressions != nullptr)
+      for (std::size_t i = 0; i < k; ++i) p->DefineVar(expression_names[i], &(*expressions)[i]);
     return p;
   }
 };
@@ -106,6 +144,7 @@ struct Program {
   };
   Eigen::MatrixXd base;
   std::vector<Piece> pieces;  // empty when every entry is constant
+  std::vector<int> needed;    // the sub-expressions to evaluate first, in order
   bool Constant() const { return pieces.empty(); }
 };
 
@@ -126,9 +165,18 @@ class ProgramSource final : public detail::FunctionSource<Value> {
  private:
   class Bound final : public detail::BoundFunction<Value> {
    public:
-    Bound(const Context& context, const Program& program) : state_(context.state_names.size(), 0.0), base_(program.base) {
+    Bound(const Context& context, const Program& program)
+        : state_(context.state_names.size(), 0.0), expressions_(context.expression_names.size(), 0.0),
+          base_(program.base) {
+      const std::size_t all = expressions_.size();
+      for (const int e : program.needed) {
+        auto parser = context.NewParser(&state_, &time_, &expressions_, static_cast<std::size_t>(e));
+        parser->SetExpr(context.expression_texts[static_cast<std::size_t>(e)]);
+        parser->Eval();
+        needed_.push_back({std::move(parser), e});
+      }
       for (const Program::Piece& piece : program.pieces) {
-        Part part{context.NewParser(&state_), piece.slots};
+        Part part{context.NewParser(&state_, &time_, &expressions_, all), piece.slots};
         part.parser->SetExpr(piece.joined);
         int count = 0;
         part.parser->Eval(count);  // compiles to bytecode now, not at the first evaluation
@@ -138,8 +186,10 @@ class ProgramSource final : public detail::FunctionSource<Value> {
         parts_.push_back(std::move(part));
       }
     }
-    void Evaluate(double, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) override {
+    void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) override {
       for (std::size_t i = 0; i < state_.size(); ++i) state_[i] = x(static_cast<Eigen::Index>(i));
+      time_ = t;
+      for (Needed& e : needed_) expressions_[static_cast<std::size_t>(e.index)] = e.parser->Eval();
       for (Eigen::Index k = 0; k < base_.size(); ++k) out[k] = base_.data()[k];
       for (Part& part : parts_) {
         int count = 0;
@@ -153,8 +203,15 @@ class ProgramSource final : public detail::FunctionSource<Value> {
       std::unique_ptr<mu::Parser> parser;
       std::vector<Eigen::Index> slots;
     };
-    std::vector<double> state_;  // the parsers' variables point here: never resized
+    struct Needed {
+      std::unique_ptr<mu::Parser> parser;
+      int index;
+    };
+    std::vector<double> state_;        // the parsers' variables point here: never resized
+    double time_ = 0.0;
+    std::vector<double> expressions_;  // the sub-expressions' values at the current point
     Eigen::MatrixXd base_;
+    std::vector<Needed> needed_;
     std::vector<Part> parts_;
   };
 
@@ -173,15 +230,50 @@ ModelFunction<Value> MakeFunction(const std::shared_ptr<const Context>& context,
 
 class Compiler {
  public:
-  explicit Compiler(const Context& context) : context_(context), state_(context.state_names.size(), 0.0),
-                                              checker_(context.NewParser(&state_)) {
-    for (const auto& [name, cb] : checker_->GetFunDef()) functions_.insert(name);
+  Compiler(Context& context, TimeUse time, std::size_t expressions)
+      : context_(context), time_use_(time), state_(context.state_names.size(), 0.0), expressions_(expressions, 0.0) {
+    const auto probe = context.NewParser(nullptr);
+    for (const auto& [name, cb] : probe->GetFunDef()) functions_.insert(name);
   }
 
   const std::set<std::string>& functions() const { return functions_; }
 
-  // Compiles a rows x cols matrix named `name` (entries "name[i][j]").
-  Program Compile(const std::string& name, const ExpressionMatrix& M, std::size_t rows, std::size_t cols) {
+  // The sub-expressions, in order: each checked like an entry, against the states, the constants,
+  // t and the expressions before it. One with neither state nor time in it is folded to a constant.
+  void CompileExpressions(const std::vector<NamedExpression>& all) {
+    all_ = &all;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      const std::string entry = "expressions." + all[k].name;
+      const std::string& text = all[k].text;
+      CheckText(entry, text);
+      auto checker = context_.NewParser(&state_, time_use_ == TimeUse::kNowhere ? nullptr : &time_, &expressions_,
+                                        context_.expression_names.size());
+      double value = 0.0;
+      const std::set<std::string> used = Parse(*checker, entry, text, &value, time_use_ != TimeUse::kNowhere, k);
+      if (used.empty()) {  // a constant
+        if (!std::isfinite(value)) throw ExpressionError(entry, "'" + text + "' evaluates to " + Show(value));
+        context_.folded[all[k].name] = value;
+        continue;
+      }
+      std::vector<int> deps;
+      bool time = false;
+      for (const std::string& v : used) {
+        if (v == kTime) time = true;
+        const int e = ExpressionIndex(v);
+        if (e >= 0) {
+          deps.push_back(e);
+          if (context_.expression_time[static_cast<std::size_t>(e)]) time = true;
+        }
+      }
+      context_.expression_names.push_back(all[k].name);
+      context_.expression_texts.push_back(text);
+      context_.expression_deps.push_back(deps);
+      context_.expression_time.push_back(time);
+    }
+  }
+
+  // Compiles a rows x cols matrix named `name` (entries "name[i][j]"); `time`: whether t may appear.
+  Program Compile(const std::string& name, const ExpressionMatrix& M, std::size_t rows, std::size_t cols, bool time) {
     if (M.size() != rows)
       throw ExpressionError(name, "must be " + std::to_string(rows) + " x " + std::to_string(cols) + ", got " +
                                       std::to_string(M.size()) + (M.size() == 1 ? " row" : " rows"));
@@ -195,22 +287,30 @@ class Compiler {
     for (std::size_t j = 0; j < cols; ++j)
       for (std::size_t i = 0; i < rows; ++i)
         entries.emplace_back(name + "[" + std::to_string(i) + "][" + std::to_string(j) + "]", M[i][j]);
-    return Build(entries, static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+    return Build(name, entries, static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols), time);
   }
 
-  Program CompileVector(const std::string& name, const std::vector<std::string>& v, std::size_t rows) {
+  Program CompileVector(const std::string& name, const std::vector<std::string>& v, std::size_t rows, bool time) {
     if (v.size() != rows)
       throw ExpressionError(name, "must have " + std::to_string(rows) + " entries, got " + std::to_string(v.size()));
     std::vector<std::pair<std::string, std::string>> entries;
     for (std::size_t i = 0; i < rows; ++i) entries.emplace_back(name + "[" + std::to_string(i) + "]", v[i]);
-    return Build(entries, static_cast<Eigen::Index>(rows), 1);
+    return Build(name, entries, static_cast<Eigen::Index>(rows), 1, time);
   }
 
  private:
-  Program Build(const std::vector<std::pair<std::string, std::string>>& entries, Eigen::Index rows,
-                Eigen::Index cols) {
+  int ExpressionIndex(const std::string& name) const {
+    const auto& names = context_.expression_names;
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  }
+
+  Program Build(const std::string& matrix, const std::vector<std::pair<std::string, std::string>>& entries,
+                Eigen::Index rows, Eigen::Index cols, bool time) {
     Program p;
     p.base = Eigen::MatrixXd::Zero(rows, cols);
+    std::set<int> needed;
+    mu::Parser& checker = Checker(time);
     for (std::size_t k = 0; k < entries.size(); ++k) {
       const auto& [entry, text] = entries[k];
       double value = 0.0;
@@ -218,44 +318,80 @@ class Compiler {
         p.base.data()[k] = value;
         continue;
       }
-      if (Check(entry, text, &value)) {  // no state in it: evaluated once, here
+      CheckText(entry, text);
+      const std::set<std::string> used = Parse(checker, entry, text, &value, time, std::string::npos);
+      if (used.empty()) {  // no state, time or sub-expression in it: evaluated once, here
+        if (!std::isfinite(value)) throw ExpressionError(entry, "'" + text + "' evaluates to " + Show(value));
         p.base.data()[k] = value;
         continue;
       }
-      // (Check has parsed the entry alone, so it is under the limit by itself.)
+      for (const std::string& v : used) {
+        const int e = ExpressionIndex(v);
+        if (e < 0) continue;
+        if (!time && context_.expression_time[static_cast<std::size_t>(e)])
+          throw ExpressionError(entry, "'" + text + "' uses the sub-expression '" + v + "', which depends on the time t, but " +
+                                           TimeRule(matrix));
+        Close(e, needed);
+      }
+      // (Parse has parsed the entry alone, so it is under the limit by itself.)
       if (p.pieces.empty() || p.pieces.back().joined.size() + text.size() + 4 > kMaxJoinedLength)
         p.pieces.emplace_back();
       Program::Piece& piece = p.pieces.back();
-      // (alone in its piece an entry needs no parentheses: Check found one expression in it)
+      // (alone in its piece an entry needs no parentheses: Parse found one expression in it)
       piece.joined += piece.joined.empty() ? text : ", (" + text + ")";
       piece.slots.push_back(static_cast<Eigen::Index>(k));
     }
+    p.needed.assign(needed.begin(), needed.end());  // ascending: the order written
     return p;
   }
 
-  // Parses one entry; true (and its value) when it uses no state variable.
-  bool Check(const std::string& entry, const std::string& text, double* value) {
+  // e and every sub-expression it needs, into `needed`.
+  void Close(int e, std::set<int>& needed) const {
+    if (!needed.insert(e).second) return;
+    for (const int d : context_.expression_deps[static_cast<std::size_t>(e)]) Close(d, needed);
+  }
+
+  mu::Parser& Checker(bool time) {
+    std::unique_ptr<mu::Parser>& c = time ? with_time_ : without_time_;
+    if (!c) c = context_.NewParser(&state_, time ? &time_ : nullptr, &expressions_, context_.expression_names.size());
+    return *c;
+  }
+
+  std::string TimeRule(const std::string& matrix) const {
+    if (time_use_ == TimeUse::kNowhere) return "the model is declared time-free ([model] time_varying = false)";
+    return matrix + " is part of the SDC model, which is time-free unless [model] time_varying = true (t may appear "
+                    "in f and g)";
+  }
+
+  static void CheckText(const std::string& entry, const std::string& text) {
     if (Trim(text).empty()) throw ExpressionError(entry, "empty expression");
     if (HasAssignment(text))
       throw ExpressionError(entry, "assignment '=' is not allowed in '" + text + "' (compare with ==)");
+  }
+
+  // Parses one entry or sub-expression (index `self` among all of them, or npos) and returns the
+  // variables it uses; *value is its value when it uses none.
+  std::set<std::string> Parse(mu::Parser& parser, const std::string& entry, const std::string& text, double* value,
+                              bool time, std::size_t self) {
     int count = 0;
     const double* r = nullptr;
     try {
-      checker_->SetExpr(text);
-      r = checker_->Eval(count);
+      parser.SetExpr(text);
+      r = parser.Eval(count);
     } catch (const mu::Parser::exception_type& e) {
-      throw ExpressionError(entry, Explain(e, text));
+      throw ExpressionError(entry, Explain(e, text, time, entry, self));
     }
     if (count != 1)
       throw ExpressionError(entry, "'" + text + "' has " + std::to_string(count) +
                                        " comma-separated expressions; an entry is one expression");
-    if (!checker_->GetUsedVar().empty()) return false;
-    *value = r[0];
-    if (!std::isfinite(*value)) throw ExpressionError(entry, "'" + text + "' evaluates to " + Show(*value));
-    return true;
+    std::set<std::string> used;
+    for (const auto& [name, address] : parser.GetUsedVar()) used.insert(name);
+    if (used.empty()) *value = r[0];
+    return used;
   }
 
-  std::string Explain(const mu::Parser::exception_type& e, const std::string& text) const {
+  std::string Explain(const mu::Parser::exception_type& e, const std::string& text, bool time, const std::string& entry,
+                      std::size_t self) const {
     const std::string& token = e.GetToken();
     if (e.GetCode() == mu::ecUNASSIGNABLE_TOKEN && IsIdentifier(token)) {
       if (functions_.count(token) != 0)
@@ -263,13 +399,35 @@ class Compiler {
       const auto pos = static_cast<std::size_t>(e.GetPos());
       const auto after = pos + token.size() <= text.size() ? text.find_first_not_of(" \t", pos + token.size())
                                                            : std::string::npos;
-      if (after != std::string::npos && text[after] == '(')
-        return "unknown function '" + token + "' in '" + text + "' (the functions are " +
-               JoinNames({functions_.begin(), functions_.end()}) + ")";
+      if (after != std::string::npos && text[after] == '(') {
+        const std::vector<std::string> names(functions_.begin(), functions_.end());
+        return "unknown function '" + token + "' in '" + text + "'; " + DidYouMean(token, names) + "the functions are " +
+               JoinNames(names);
+      }
+      if (token == kTime && !time) {
+        const std::string matrix = entry.substr(0, entry.find('['));
+        return "the time 't' in '" + text + "': " + TimeRule(entry.compare(0, 12, "expressions.") == 0 ? "the model" : matrix);
+      }
+      if (all_ != nullptr)
+        for (std::size_t k = 0; k < all_->size(); ++k)
+          if ((*all_)[k].name == token && (self == std::string::npos || k >= self))
+            return k == self ? "'" + text + "' refers to itself ('" + token + "')"
+                             : "'" + text + "' refers to '" + token +
+                                   "', which is defined after it (sub-expressions are evaluated in the order written)";
       std::vector<std::string> constants = {"pi"};
       for (const auto& [name, v] : context_.constants) constants.push_back(name);
-      return "unknown variable '" + token + "' in '" + text + "' (the states are " + JoinNames(context_.state_names) +
-             "; the constants are " + JoinNames(constants) + ")";
+      std::vector<std::string> known = context_.state_names;
+      known.insert(known.end(), constants.begin(), constants.end());
+      std::string expressions;
+      if (all_ != nullptr)
+        for (std::size_t k = 0; k < all_->size() && k < self; ++k) {
+          known.push_back((*all_)[k].name);
+          expressions += (expressions.empty() ? "" : ", ") + (*all_)[k].name;
+        }
+      if (time) known.push_back(kTime);
+      return "unknown variable '" + token + "' in '" + text + "'; " + DidYouMean(token, known) + "the states are " +
+             JoinNames(context_.state_names) + "; the constants are " + JoinNames(constants) +
+             (expressions.empty() ? "" : "; the sub-expressions are " + expressions) + (time ? "; the time is t" : "");
     }
     // muParser's messages mostly say where ("... found at position 4"); add it when one does not.
     const bool add_position = e.GetPos() >= 0 && static_cast<std::size_t>(e.GetPos()) < text.size() &&
@@ -278,11 +436,27 @@ class Compiler {
            (add_position ? " (at position " + std::to_string(e.GetPos()) + ")" : "");
   }
 
-  const Context& context_;
-  std::vector<double> state_;  // what the checker's state variables point to
-  std::unique_ptr<mu::Parser> checker_;
+  Context& context_;
+  TimeUse time_use_;
+  const std::vector<NamedExpression>* all_ = nullptr;
+  std::vector<double> state_;        // what the checkers' variables point to
+  double time_ = 0.0;
+  std::vector<double> expressions_;  // sized for all sub-expressions up front: never resized
+  std::unique_ptr<mu::Parser> with_time_, without_time_;
   std::set<std::string> functions_;
 };
+
+std::set<std::string> ReservedNames() {
+  std::set<std::string> reserved = {"pi", "_pi", "_e", kTime};
+  mu::Parser probe;
+  DefineFunctions(probe);
+  for (const auto& [name, cb] : probe.GetFunDef()) reserved.insert(name);
+  return reserved;
+}
+
+std::string ReservedWhy(const std::string& name) {
+  return name == kTime ? "'t' is the time" : "'" + name + "' is the name of a built-in function or constant";
+}
 
 std::string NameProblem(const std::string& name) {
   if (name.size() > kMaxNameLength)
@@ -298,12 +472,69 @@ void CheckNames(const std::string& what, const std::vector<std::string>& names, 
     const std::string& name = names[i];
     if (!IsIdentifier(name))
       throw ExpressionError(entry, NameProblem(name));
-    if (reserved.count(name) != 0) throw ExpressionError(entry, "'" + name + "' is the name of a built-in function or constant");
+    if (reserved.count(name) != 0) throw ExpressionError(entry, ReservedWhy(name));
     if (!taken.insert(name).second) throw ExpressionError(entry, "the name '" + name + "' is used twice");
   }
 }
 
 }  // namespace
+
+std::vector<std::string> ExpressionFunctionNames() {
+  mu::Parser probe;
+  DefineFunctions(probe);
+  std::vector<std::string> out;
+  for (const auto& [name, cb] : probe.GetFunDef()) out.push_back(name);
+  return out;
+}
+
+std::map<std::string, double> EvaluateConstants(const std::vector<NamedExpression>& constants,
+                                                const std::map<std::string, double>& overrides) {
+  const std::set<std::string> reserved = ReservedNames();
+  std::map<std::string, double> values;
+  for (std::size_t k = 0; k < constants.size(); ++k) {
+    const auto& [name, text] = constants[k];
+    const std::string entry = "constants." + name;
+    if (!IsIdentifier(name)) throw ExpressionError(entry, NameProblem(name));
+    if (reserved.count(name) != 0) throw ExpressionError(entry, ReservedWhy(name));
+    if (values.count(name) != 0) throw ExpressionError(entry, "the name '" + name + "' is used twice");
+    double value = 0.0;
+    if (const auto it = overrides.find(name); it != overrides.end()) {
+      value = it->second;
+    } else if (!ParseNumber(text, &value)) {
+      if (Trim(text).empty()) throw ExpressionError(entry, "empty expression");
+      if (HasAssignment(text)) throw ExpressionError(entry, "assignment '=' is not allowed in '" + text + "'");
+      Context c;
+      c.constants = values;
+      const auto parser = c.NewParser(nullptr);
+      int count = 0;
+      try {
+        parser->SetExpr(text);
+        const double* r = parser->Eval(count);
+        if (count == 1) value = r[0];
+      } catch (const mu::Parser::exception_type& e) {
+        const std::string& token = e.GetToken();
+        if (e.GetCode() == mu::ecUNASSIGNABLE_TOKEN && IsIdentifier(token)) {
+          for (std::size_t j = k; j < constants.size(); ++j)
+            if (constants[j].name == token)
+              throw ExpressionError(entry, j == k ? "'" + text + "' refers to itself"
+                                                  : "'" + text + "' refers to '" + token +
+                                                        "', which is defined after it (a constant may use the "
+                                                        "constants before it)");
+          std::vector<std::string> known = {"pi"};
+          for (const auto& [n, v] : values) known.push_back(n);
+          throw ExpressionError(entry, "unknown name '" + token + "' in '" + text + "'; " + DidYouMean(token, known) +
+                                           "a constant may use pi, the functions and the constants before it (" +
+                                           JoinNames(known) + ")");
+        }
+        throw ExpressionError(entry, "syntax error in '" + text + "': " + e.GetMsg());
+      }
+      if (count != 1) throw ExpressionError(entry, "'" + text + "' is not one expression");
+    }
+    if (!std::isfinite(value)) throw ExpressionError(entry, "must be finite, got " + Show(value));
+    values[name] = value;
+  }
+  return values;
+}
 
 Model MakeExpressionModel(const ExpressionModelSpec& spec) {
   const std::size_t n = spec.states.size();
@@ -311,39 +542,45 @@ Model MakeExpressionModel(const ExpressionModelSpec& spec) {
   if (n == 0) throw ExpressionError("states", "at least one state is required");
   if (m == 0) throw ExpressionError("inputs", "at least one input is required");
 
-  std::set<std::string> reserved = {"pi", "_pi", "_e"};
-  {
-    mu::Parser probe;
-    for (const auto& [name, cb] : probe.GetFunDef()) reserved.insert(name);
-  }
+  const std::set<std::string> reserved = ReservedNames();
   std::set<std::string> taken;
   CheckNames("states", spec.states, taken, reserved);
   CheckNames("inputs", spec.inputs, taken, reserved);
   for (const auto& [name, value] : spec.constants) {
     const std::string entry = "constants." + name;
     if (!IsIdentifier(name)) throw ExpressionError(entry, NameProblem(name));
-    if (reserved.count(name) != 0) throw ExpressionError(entry, "'" + name + "' is the name of a built-in function or constant");
+    if (reserved.count(name) != 0) throw ExpressionError(entry, ReservedWhy(name));
     if (!taken.insert(name).second)
       throw ExpressionError(entry, "the name '" + name + "' is also a state or input name");
     if (!std::isfinite(value)) throw ExpressionError(entry, "must be finite, got " + Show(value));
+  }
+  for (const NamedExpression& e : spec.expressions) {
+    const std::string entry = "expressions." + e.name;
+    if (!IsIdentifier(e.name)) throw ExpressionError(entry, NameProblem(e.name));
+    if (reserved.count(e.name) != 0) throw ExpressionError(entry, ReservedWhy(e.name));
+    if (!taken.insert(e.name).second)
+      throw ExpressionError(entry, "the name '" + e.name + "' is also a state, input, constant or earlier sub-expression");
   }
 
   auto context = std::make_shared<Context>();
   context->constants = spec.constants;
   context->state_names = spec.states;
-  Compiler c(*context);
+  Compiler c(*context, spec.time, spec.expressions.size());
+  c.CompileExpressions(spec.expressions);
+  const bool sdc_time = spec.time == TimeUse::kEverywhere;
+  const bool plant_time = spec.time != TimeUse::kNowhere;
   Model model;
   model.name = spec.name;
   model.num_states = static_cast<int>(n);
   model.num_inputs = static_cast<int>(m);
   model.state_names = spec.states;
   model.input_names = spec.inputs;
-  model.A = MakeFunction<Eigen::MatrixXd>(context, c.Compile("A", spec.A, n, n));
-  model.B = MakeFunction<Eigen::MatrixXd>(context, c.Compile("B", spec.B, n, m));
-  model.Q = MakeFunction<Eigen::MatrixXd>(context, c.Compile("Q", spec.Q, n, n));
-  model.R = MakeFunction<Eigen::MatrixXd>(context, c.Compile("R", spec.R, m, m));
-  if (!spec.f.empty()) model.f = MakeFunction<Eigen::VectorXd>(context, c.CompileVector("f", spec.f, n));
-  if (!spec.g.empty()) model.g = MakeFunction<Eigen::MatrixXd>(context, c.Compile("g", spec.g, n, m));
+  model.A = MakeFunction<Eigen::MatrixXd>(context, c.Compile("A", spec.A, n, n, sdc_time));
+  model.B = MakeFunction<Eigen::MatrixXd>(context, c.Compile("B", spec.B, n, m, sdc_time));
+  model.Q = MakeFunction<Eigen::MatrixXd>(context, c.Compile("Q", spec.Q, n, n, sdc_time));
+  model.R = MakeFunction<Eigen::MatrixXd>(context, c.Compile("R", spec.R, m, m, sdc_time));
+  if (!spec.f.empty()) model.f = MakeFunction<Eigen::VectorXd>(context, c.CompileVector("f", spec.f, n, plant_time));
+  if (!spec.g.empty()) model.g = MakeFunction<Eigen::MatrixXd>(context, c.Compile("g", spec.g, n, m, plant_time));
   return model;
 }
 

@@ -5,6 +5,8 @@
 
 #include <sdre/io/scenario.hpp>
 #include <sdre/io/expression_model.hpp>
+#include <sdre/io/output_times.hpp>
+#include <sdre/util/did_you_mean.hpp>
 
 #include <toml++/toml.h>
 
@@ -16,6 +18,7 @@
 #include <climits>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -62,19 +65,10 @@ std::string Describe(const toml::node& n) {
   return "a value of unknown type";
 }
 
-std::size_t EditDistance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
+std::vector<std::string> ControllerNames() {
+  std::vector<std::string> out;
+  for (const ControllerEntry& entry : Controllers()) out.push_back(entry.name);
+  return out;
 }
 
 // A table of the file with the name it is shown by: "" for the root, "simulation",
@@ -115,15 +109,7 @@ class Reader {
     for (const auto& [key, node] : *table.t) {
       const std::string k(key.str());
       if (std::find(known.begin(), known.end(), k) != known.end()) continue;
-      std::string hint;
-      std::size_t best = 3;
-      for (const std::string& candidate : known) {
-        const std::size_t d = EditDistance(k, candidate);
-        if (d < best) {
-          best = d;
-          hint = "did you mean '" + candidate + "'? ";
-        }
-      }
+      const std::string hint = DidYouMean(k, known);
       Fail(&key.source(), table.Path(k),
            "unknown key in " + table.Shown() + "; " +
                (known.empty() ? "this table takes no keys" : hint + "the known keys are " + Join(known)));
@@ -272,17 +258,21 @@ class Reader {
 
 // ---- sections -----------------------------------------------------------------------------
 
-const std::vector<std::string> kTopKeys = {"name", "constants", "model", "cost", "simulation", "controllers", "sweep"};
-const std::vector<std::string> kModelKeys = {"states", "inputs", "A", "B", "f", "g"};
+const std::vector<std::string> kTopKeys = {"name",       "constants",   "expressions", "model",
+                                           "cost",       "simulation",  "controllers", "sweep"};
+const std::vector<std::string> kModelKeys = {"states", "inputs", "A", "B", "f", "g", "time_varying",
+                                             "u_min", "u_max", "state_labels", "input_labels"};
 const std::vector<std::string> kCostKeys = {"Q", "R"};
 const std::vector<std::string> kOde45Keys = {"rel_tol", "abs_tol", "refine", "max_step", "initial_step"};
 const std::vector<std::string> kFixedStepKeys = {"step"};
 const std::vector<std::string> kSimulationKeys = {"x0",       "t0",           "t_final", "integrator",
                                                   "rel_tol",  "abs_tol",      "refine",  "max_step",
                                                   "initial_step", "step",     "regulation_tolerance",
+                                                  "regulation_trend_multiple", "regulation_trend_decay",
                                                   "divergence_ratio", "max_rhs_evaluations", "true_cost",
                                                   "control",  "control_period", "hold", "triggers",
-                                                  "min_update_gap", "tolerance_check", "max_time", "max_states"};
+                                                  "min_update_gap", "tolerance_check", "max_time", "max_states",
+                                                  "output_times"};
 
 // A table of the file as the SettingsTable a controller's reader asks (registry.hpp): values come
 // with their location, and errors are ScenarioErrors that point at them.
@@ -329,24 +319,110 @@ class TomlSettings final : public SettingsTable {
   const Table& t_;
 };
 
-Model ReadModel(Reader& r, const std::string& name, const std::optional<Table>& constants, const Table& model,
-                const Table& cost, const std::vector<std::pair<std::string, double>>& overrides,
-                std::map<std::string, double>& values) {
-  ExpressionModelSpec spec;
-  spec.name = name;
-  if (constants) {
-    for (const auto& [key, node] : *constants->t) {
-      const std::string k(key.str());
-      r.Remember("constants." + k, constants->Path(k), node);
-      spec.constants[k] = r.Number(node, constants->Path(k));
+// The entries of a table in the order of the file (toml++ keeps a table sorted by key), for
+// tables whose entries may refer to earlier ones.
+std::vector<std::pair<std::string, const toml::node*>> InFileOrder(const toml::table& t) {
+  std::vector<std::pair<std::string, const toml::node*>> out;
+  for (const auto& [key, node] : t) out.emplace_back(std::string(key.str()), &node);
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    const auto& x = a.second->source().begin;
+    const auto& y = b.second->source().begin;
+    return x.line != y.line ? x.line < y.line : x.column < y.column;
+  });
+  return out;
+}
+
+// A number that may be -inf or +inf (an actuator limit), never NaN.
+double NumberOrInfinity(const Reader& r, const toml::node& n, const std::string& path) {
+  if (const auto* f = n.as_floating_point())
+    if (std::isinf(f->get())) return f->get();
+  return r.Number(n, path);
+}
+
+// [model] u_min, u_max: arrays of m numbers, +-inf for no limit, u_min < u_max entry-wise.
+void ReadInputLimits(const Reader& r, const Table& model, Model& out) {
+  const int m = out.num_inputs;
+  Eigen::VectorXd limits[2];
+  const char* keys[2] = {"u_min", "u_max"};
+  for (int k = 0; k < 2; ++k) {
+    const toml::node* v = model.Get(keys[k]);
+    if (v == nullptr) continue;
+    const std::string path = model.Path(keys[k]);
+    const toml::array& a = r.Array(*v, path, "numbers (one per input; inf for no limit)");
+    if (static_cast<int>(a.size()) != m)
+      r.Fail(*v, path, "must have " + std::to_string(m) + (m == 1 ? " entry" : " entries") + " (one per input), got " +
+                           std::to_string(a.size()));
+    limits[k].resize(m);
+    for (int i = 0; i < m; ++i) limits[k](i) = NumberOrInfinity(r, a[static_cast<std::size_t>(i)], path + Index(static_cast<std::size_t>(i)));
+  }
+  for (int i = 0; i < m; ++i) {
+    const double lo = limits[0].size() ? limits[0](i) : -std::numeric_limits<double>::infinity();
+    const double hi = limits[1].size() ? limits[1](i) : std::numeric_limits<double>::infinity();
+    if (!(lo < hi) || lo == std::numeric_limits<double>::infinity() || hi == -std::numeric_limits<double>::infinity()) {
+      const int k = limits[1].size() ? 1 : 0;
+      const toml::node& at = (*model.Get(keys[k])->as_array())[static_cast<std::size_t>(i)];
+      r.Fail(at, model.Path(keys[k]) + Index(static_cast<std::size_t>(i)),
+             "u_min must be below u_max for input " + std::to_string(i) + ", got u_min = " + ShowNumber(lo) +
+                 " and u_max = " + ShowNumber(hi));
     }
   }
+  out.u_min = limits[0];
+  out.u_max = limits[1];
+}
+
+// [model] state_labels, input_labels: display names, one per state / input, none empty.
+std::vector<std::string> ReadLabels(const Reader& r, const Table& model, const char* key, std::size_t count,
+                                    const char* of) {
+  const toml::node* v = model.Get(key);
+  if (v == nullptr) return {};
+  const std::string path = model.Path(key);
+  std::vector<std::string> labels = r.Names(*v, path);
+  if (labels.size() != count)
+    r.Fail(*v, path, "must have " + std::to_string(count) + " labels (one per " + of + "), got " + std::to_string(labels.size()));
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i].find_first_not_of(" \t") == std::string::npos || labels[i].find_first_of("\n\r") != std::string::npos)
+      r.Fail((*v->as_array())[i], path + Index(i), "a label must be one line of text, not empty");
+  return labels;
+}
+
+Model ReadModel(Reader& r, const std::string& name, const std::optional<Table>& constants,
+                const std::optional<Table>& expressions, const Table& model, const Table& cost,
+                const std::vector<std::pair<std::string, double>>& overrides, std::map<std::string, double>& values) {
+  ExpressionModelSpec spec;
+  spec.name = name;
+  std::vector<NamedExpression> constant_texts;
+  if (constants) {
+    for (const auto& [k, node] : InFileOrder(*constants->t)) {
+      const std::string path = constants->Path(k);
+      r.Remember("constants." + k, path, *node);
+      if (const auto* text = node->as_string()) constant_texts.push_back({k, text->get()});
+      else if (node->is_number()) constant_texts.push_back({k, ShowNumber(r.Number(*node, path))});
+      else r.Fail(*node, path, "expected a number or an expression of earlier constants (a string), got " + Describe(*node));
+    }
+  }
+  std::map<std::string, double> set;
   for (const auto& [k, v] : overrides) {
-    if (spec.constants.count(k) == 0)
+    if (std::none_of(constant_texts.begin(), constant_texts.end(), [&](const NamedExpression& c) { return c.name == k; }))
       r.Fail(nullptr, "[constants]", "has no constant '" + k + "' to set (a sweep axis names one)");
     if (!std::isfinite(v)) r.Fail(nullptr, "[constants]." + k, "the value set is not finite");
-    spec.constants[k] = v;
+    set[k] = v;
   }
+  try {
+    spec.constants = EvaluateConstants(constant_texts, set);
+  } catch (const ExpressionError& e) {
+    r.Fail(e, *constants);
+  }
+  if (expressions) {
+    for (const auto& [k, node] : InFileOrder(*expressions->t)) {
+      const std::string path = expressions->Path(k);
+      r.Remember("expressions." + k, path, *node);
+      if (const auto* text = node->as_string()) spec.expressions.push_back({k, text->get()});
+      else if (node->is_number()) spec.expressions.push_back({k, ShowNumber(r.Number(*node, path))});
+      else r.Fail(*node, path, "expected an expression (a string), got " + Describe(*node));
+    }
+  }
+  if (const toml::node* v = model.Get("time_varying"))
+    spec.time = r.Bool(*v, model.Path("time_varying")) ? TimeUse::kEverywhere : TimeUse::kNowhere;
   values = spec.constants;
   r.CheckKeys(model, kModelKeys);
   r.CheckKeys(cost, kCostKeys);
@@ -377,11 +453,16 @@ Model ReadModel(Reader& r, const std::string& name, const std::optional<Table>& 
   }
   if (model.Get("f") != nullptr && spec.f.empty())
     r.Fail(*model.Get("f"), model.Path("f"), "must have " + n + " entries, got an empty array");
+  Model out;
   try {
-    return MakeExpressionModel(spec);
+    out = MakeExpressionModel(spec);
   } catch (const ExpressionError& e) {
     r.Fail(e, model);
   }
+  ReadInputLimits(r, model, out);
+  out.state_labels = ReadLabels(r, model, "state_labels", spec.states.size(), "state");
+  out.input_labels = ReadLabels(r, model, "input_labels", spec.inputs.size(), "input");
+  return out;
 }
 
 // control, control_period, hold, triggers = {sdc = 0.1, ...}, min_update_gap.
@@ -430,6 +511,30 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
   }();
   o.t_final = r.Number(r.Require(sim, "t_final", "the final time, a number"), sim.Path("t_final"));
   number("t0", o.t0);
+  if (const toml::node* v = sim.Get("output_times")) {
+    const std::string path = sim.Path("output_times");
+    if (const auto* text = v->as_string()) {
+      try {
+        o.output_times = ParseOutputTimes(text->get());
+      } catch (const std::invalid_argument& e) {
+        r.Fail(*v, path, e.what());
+      }
+    } else if (v->is_array()) {
+      o.output_times = r.Numbers(*v, path);
+      if (o.output_times.empty()) r.Fail(*v, path, "an empty list of output times");
+      for (std::size_t i = 1; i < o.output_times.size(); ++i)
+        if (!(o.output_times[i] > o.output_times[i - 1]))
+          r.Fail((*v->as_array())[i], path + Index(i), "the output times must be strictly increasing, but " +
+                                                           ShowNumber(o.output_times[i]) + " follows " +
+                                                           ShowNumber(o.output_times[i - 1]));
+    } else {
+      r.Fail(*v, path, "expected a grid \"from:step:to\" or an array of times, got " + Describe(*v));
+    }
+    if (o.output_times.front() < o.t0 || o.output_times.back() > o.t_final)
+      r.Fail(*v, path, "the output times must lie within [t0, t_final] = [" + ShowNumber(o.t0) + ", " +
+                           ShowNumber(o.t_final) + "], got " + ShowNumber(o.output_times.front()) + " to " +
+                           ShowNumber(o.output_times.back()));
+  }
 
   std::string integrator = "ode45";
   if (const toml::node* v = sim.Get("integrator")) {
@@ -470,6 +575,8 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
                             sim.Path("step"));
   }
   number("regulation_tolerance", o.regulation_tolerance);
+  number("regulation_trend_multiple", o.regulation_trend_multiple);
+  number("regulation_trend_decay", o.regulation_trend_decay);
   number("divergence_ratio", o.divergence_ratio);
   number("max_time", o.max_time);
   if (const toml::node* v = sim.Get("max_rhs_evaluations"))
@@ -536,7 +643,8 @@ std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers,
   for (const auto& [key, node] : *controllers.t) {
     const std::string k(key.str());
     if (FindController(k) == nullptr)
-      r.Fail(&key.source(), controllers.Path(k), "unknown controller '" + k + "'; known: " + ControllerNameList());
+      r.Fail(&key.source(), controllers.Path(k),
+             "unknown controller '" + k + "'; " + DidYouMean(k, ControllerNames()) + "known: " + ControllerNameList());
     if (!node.is_table())
       r.Fail(node, controllers.Path(k), "expected a table ([controllers." + k + "], empty for the defaults), got " +
                                             Describe(node));
@@ -602,7 +710,8 @@ SweepPlan ReadSweep(const Reader& r, const Table& t, const Scenario& s) {
     } else if (k == "controllers") {
       plan.controllers = r.Names(node, path);
       for (const std::string& c : plan.controllers)
-        if (FindController(c) == nullptr) r.Fail(node, path, "unknown controller \"" + c + "\"; known: " + ControllerNameList());
+        if (FindController(c) == nullptr)
+          r.Fail(node, path, "unknown controller \"" + c + "\"; " + DidYouMean(c, ControllerNames()) + "known: " + ControllerNameList());
     } else if (k == "max_points") {
       plan.max_points = static_cast<std::size_t>(r.Integer(node, path, 1, 1000000000000LL));
     } else if (k == "seeds") {
@@ -688,6 +797,8 @@ Scenario ParseScenario(std::string_view toml_text, const std::string& source,
   r.CheckKeys(top, kTopKeys);
 
   Scenario s;
+  s.source = source;
+  s.source_text = std::string(toml_text);
   s.name = std::filesystem::path(source).stem().string();
   if (const toml::node* v = root.get("name")) s.name = r.String(*v, "name");
   if (s.name.empty()) s.name = "scenario";
@@ -698,7 +809,8 @@ Scenario ParseScenario(std::string_view toml_text, const std::string& source,
   const Table sim = *r.Section(root, "simulation", true);
   const Table controllers = *r.Section(root, "controllers", true);
 
-  s.model = ReadModel(r, s.name, constants, model, cost, constant_values, s.constants);
+  const std::optional<Table> expressions = r.Section(root, "expressions", false);
+  s.model = ReadModel(r, s.name, constants, expressions, model, cost, constant_values, s.constants);
   s.sim = ReadSimulation(r, sim, s.model.num_states);
   CheckAtInitialState(r, s.model, s.sim.x0, model, cost);
   s.controllers = ReadControllers(r, controllers, s.model.num_states, s.model.num_inputs);

@@ -1,5 +1,8 @@
 #include <sdre/model/model.hpp>
 
+#include <cmath>
+#include <limits>
+
 #include <sstream>
 #include <stdexcept>
 
@@ -95,6 +98,36 @@ void Model::Validate() const {
   if (!input_names.empty() && static_cast<int>(input_names.size()) != num_inputs)
     throw std::invalid_argument(who + "input_names has " + std::to_string(input_names.size()) +
                                 " names for " + std::to_string(num_inputs) + " inputs");
+  if (!state_labels.empty() && static_cast<int>(state_labels.size()) != num_states)
+    throw std::invalid_argument(who + "state_labels has " + std::to_string(state_labels.size()) + " labels for " +
+                                std::to_string(num_states) + " states");
+  if (!input_labels.empty() && static_cast<int>(input_labels.size()) != num_inputs)
+    throw std::invalid_argument(who + "input_labels has " + std::to_string(input_labels.size()) + " labels for " +
+                                std::to_string(num_inputs) + " inputs");
+  for (const auto& [what, v] : {std::pair{"u_min", &u_min}, std::pair{"u_max", &u_max}})
+    if (v->size() != 0 && v->size() != num_inputs)
+      throw std::invalid_argument(who + what + " has " + std::to_string(v->size()) + " entries for " +
+                                  std::to_string(num_inputs) + " inputs (or give none for no limit)");
+  for (Eigen::Index i = 0; i < num_inputs; ++i) {
+    const double lo = u_min.size() ? u_min(i) : -std::numeric_limits<double>::infinity();
+    const double hi = u_max.size() ? u_max(i) : std::numeric_limits<double>::infinity();
+    if (std::isnan(lo) || std::isnan(hi) || !(lo < hi) || lo == std::numeric_limits<double>::infinity() ||
+        hi == -std::numeric_limits<double>::infinity())
+      throw std::invalid_argument(who + "input " + std::to_string(i) + ": u_min = " + std::to_string(lo) +
+                                  " must be below u_max = " + std::to_string(hi));
+  }
+}
+
+bool Model::HasInputLimits() const {
+  return (u_min.size() != 0 && u_min.array().isFinite().any()) || (u_max.size() != 0 && u_max.array().isFinite().any());
+}
+
+std::vector<std::string> Model::StateLabels() const {
+  return state_labels.empty() ? StateNames() : state_labels;
+}
+
+std::vector<std::string> Model::InputLabels() const {
+  return input_labels.empty() ? InputNames() : input_labels;
 }
 
 SdcMatrices Model::Evaluate(const Eigen::VectorXd& x, double t) const {
@@ -112,9 +145,15 @@ Eigen::VectorXd Model::PlantRhs(const Eigen::VectorXd& x, const Eigen::VectorXd&
   if (u.size() != num_inputs)
     throw std::invalid_argument("model: the input u must have " + std::to_string(num_inputs) + " entries, got " +
                                 std::to_string(u.size()));
+  // The plant is driven by the input clamped to the actuator limits (NaN stays NaN).
+  Eigen::VectorXd applied = u;
+  if (u_min.size() != 0) applied = applied.cwiseMax(u_min).eval();
+  if (u_max.size() != 0) applied = applied.cwiseMin(u_max).eval();
+  for (Eigen::Index i = 0; i < u.size(); ++i)
+    if (std::isnan(u(i))) applied(i) = u(i);
   ModelEvaluator ev(*this);
   Eigen::VectorXd dx(num_states);
-  ev.PlantRhs(t, x, ev.Sdc(t, x), u, dx);
+  ev.PlantRhs(t, x, ev.Sdc(t, x), applied, dx);
   return dx;
 }
 

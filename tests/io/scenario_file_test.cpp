@@ -159,8 +159,20 @@ TEST(ShippedScenarios, ParseAndSdreRegulatesWithAccurateCareSolutions) {
                                    [](const ControllerSpec& c) { return ControllerName(c) == "sdre"; });
     ASSERT_NE(sdre, s.controllers.end());
     const sdre::Run run = Simulate(s.model, *sdre, s.sim);
-    EXPECT_EQ(run.status, RunStatus::kRegulated) << run.message;
     ASSERT_GT(run.x.size(), 2u);
+    if (s.name == "duffing_forced") {
+      // A persistent forcing gamma cos(omega t) that the SDC model does not know: no controller
+      // brings the state to rest, so the honest status is not_regulated. What SDRE does is hold
+      // it near the origin: over the last quarter |x| stays below 0.1, where the uncontrolled
+      // double-well oscillator swings between the wells at |x| ~ 1.
+      EXPECT_EQ(run.status, RunStatus::kNotRegulated) << run.message;
+      double late = 0.0;
+      for (std::size_t k = 0; k < run.t.size(); ++k)
+        if (run.t[k] >= 0.75 * s.sim.t_final) late = std::max(late, run.x[k].norm());
+      EXPECT_LT(late, 0.1);
+    } else {
+      EXPECT_EQ(run.status, RunStatus::kRegulated) << run.message;
+    }
     double worst = 0.0;
     for (const Eigen::VectorXd& x : run.x) {
       const SdcMatrices m = s.model.Evaluate(x);
@@ -294,8 +306,9 @@ TEST(ScenarioFileErrors, WrongType) {
   EXPECT_THAT(e, HasSubstr("bad.toml:6:6: [model].B[0]: expected a row"));
   e = ErrorOf(With("B = [[1], [1]]", "B = [[true], [1]]"));
   EXPECT_THAT(e, HasSubstr("[model].B[0][0]: expected a number or an expression string, got a boolean"));
-  e = ErrorOf(With("[model]\n", "[constants]\nk = \"2\"\n[model]\n"));
-  EXPECT_THAT(e, HasSubstr("bad.toml:3:5: [constants].k: expected a number"));
+  // (a string is an expression of earlier constants since issue 13: scenario_language_test.cpp)
+  e = ErrorOf(With("[model]\n", "[constants]\nk = true\n[model]\n"));
+  EXPECT_THAT(e, HasSubstr("bad.toml:3:5: [constants].k: expected a number or an expression of earlier constants"));
   e = ErrorOf(With("t_final = 10.0\n", "t_final = 10.0\nrefine = 2.5\n"));
   EXPECT_THAT(e, HasSubstr("[simulation].refine: expected an integer, got a float (2.5)"));
   e = ErrorOf(With("[controllers.sdre]\n", "[controllers]\nsdre = true\n"));

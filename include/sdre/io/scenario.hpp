@@ -27,6 +27,11 @@ struct Scenario {
   std::map<std::string, double> constants;  ///< the file's [constants], as read (or overridden)
   /// The file's [sweep] table (axes named and checked against the model; `sdre sweep` runs it).
   std::optional<SweepPlan> sweep;
+  /// Where the scenario came from: the path given to LoadScenario(), the `source` of
+  /// ParseScenario(), "builtin:paper.toml" for BuiltinPaperScenario(), "" for one built in code.
+  std::string source;
+  /// The TOML text it was parsed from ("" for one built in code): its SHA-256 is the provenance.
+  std::string source_text;
 };
 
 /// A scenario file that cannot be used: where ("paper.toml:12:5" or "paper.toml: [model].A[1][0]")

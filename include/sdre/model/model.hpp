@@ -184,6 +184,15 @@ struct Model {
   MatrixFunction A, B, Q, R;             ///< required: n x n, n x m, n x n, m x m
   VectorFunction f;                      ///< optional plant drift (n); empty means A(x) x
   MatrixFunction g;                      ///< optional plant input matrix (n x m); empty means B(x)
+  /// Display names for figures and reports ("θ [rad]", "F [N]"): n and m of them, or empty for the
+  /// names above.
+  std::vector<std::string> state_labels;
+  std::vector<std::string> input_labels;
+  /// Actuator limits: the plant is driven by u clamped entry-wise to [u_min, u_max]. Each empty
+  /// (no limits) or m entries with u_min < u_max; an entry may be -inf / +inf (no limit there).
+  Eigen::VectorXd u_min, u_max;
+  /// True when any limit is finite.
+  bool HasInputLimits() const;
 
   /// Throws std::invalid_argument naming the missing or inconsistent member.
   void Validate() const;
@@ -191,11 +200,15 @@ struct Model {
   /// @throws std::invalid_argument if x has the wrong size or a function returns a matrix of the
   /// wrong size (the message names the function and shows the state).
   SdcMatrices Evaluate(const Eigen::VectorXd& x, double t = 0.0) const;
-  /// The plant's right-hand side f(x) + g(x) u (f, g default to the SDC form); convenience as Evaluate.
+  /// The plant's right-hand side f(x) + g(x) sat(u), sat clamping u entry-wise to [u_min, u_max]
+  /// (f, g default to the SDC form); convenience as Evaluate.
   Eigen::VectorXd PlantRhs(const Eigen::VectorXd& x, const Eigen::VectorXd& u, double t = 0.0) const;
   /// Names with the defaults filled in.
   std::vector<std::string> StateNames() const;
   std::vector<std::string> InputNames() const;
+  /// Display labels with the fallback to the names filled in.
+  std::vector<std::string> StateLabels() const;
+  std::vector<std::string> InputLabels() const;
 };
 
 /// Evaluates one model's functions, for one thread at a time, into storage it owns: a
@@ -229,7 +242,8 @@ class ModelEvaluator {
     const Eigen::MatrixXd& R;
   };
   Weights WeightsAt(double t, const Eigen::Ref<const Eigen::VectorXd>& x);
-  /// The plant's f(x, t) + g(x, t) u into dx. `sdc` must be Sdc(t, x) of the same point: the SDC
+  /// The plant's f(x, t) + g(x, t) u into dx, u being the applied input (the caller clamps it to
+  /// the actuator limits; the closed loop does). `sdc` must be Sdc(t, x) of the same point: the SDC
   /// defaults f = A(x) x and g = B(x) reuse it instead of evaluating A and B again.
   void PlantRhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& sdc,
                 const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> dx);
