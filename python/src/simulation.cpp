@@ -133,7 +133,8 @@ settings are the defaults). controller: a name ("sdre", "irl_sdre", "uncontrolle
 The keyword options are those of the [simulation] table: x0, t0, t_final, integrator ("ode45",
 "rk4", "euler"), rel_tol, abs_tol, step (rk4, euler), control ("continuous", "sampled",
 "triggered"), control_period, hold ("input", "gain"), triggers ({"sdc": 0.1, "lyapunov": 0.5, ...}),
-min_update_gap, tolerance_check, true_cost, max_time, regulation_tolerance.
+min_update_gap, tolerance_check, true_cost, max_time, regulation_tolerance, output_times (rows at
+these times only, strictly increasing within [t0, t_final]; the integration is unchanged).
 
 Returns a Run: status (sdre.RunStatus), cause, message; t (N,), x (N, n), u (N, m), K (N, m, n) as
 read-only NumPy views of the run's storage; cost (the stage-wise cost), cost_trapz (the paper's
@@ -191,7 +192,10 @@ Prepared Prepare(py::object system, py::handle controller, const py::kwargs& kw)
     else if (k == "true_cost") p.options.true_cost = boolean();
     else if (k == "max_time") p.options.max_time = number();
     else if (k == "regulation_tolerance") p.options.regulation_tolerance = number();
-    else if (k == "triggers") {
+    else if (k == "output_times") {
+      const Eigen::VectorXd times = Vector(v, what);
+      p.options.output_times.assign(times.data(), times.data() + times.size());
+    } else if (k == "triggers") {
       if (!py::isinstance<py::dict>(v)) throw py::value_error(what + " must be a dict, e.g. {\"sdc\": 0.1}");
       p.options.control.triggers = Triggers{};
       for (const auto& [tk, tv] : py::reinterpret_borrow<py::dict>(v)) {
@@ -204,7 +208,7 @@ Prepared Prepare(py::object system, py::handle controller, const py::kwargs& kw)
       throw py::type_error("sdre.simulate() got an unknown option '" + k +
                            "'; known: x0, t0, t_final, integrator, rel_tol, abs_tol, step, control, "
                            "control_period, hold, triggers, min_update_gap, tolerance_check, true_cost, "
-                           "max_time, regulation_tolerance");
+                           "max_time, regulation_tolerance, output_times");
     }
   }
   if (!have_x0) throw py::value_error("sdre.simulate: x0 is needed (the initial state, " + std::to_string(n) + " entries)");
@@ -259,6 +263,8 @@ void BindSimulation(py::module_& m) {
         d["rejected_steps"] = r.stats.rejected_steps;
         d["gain_updates"] = r.stats.gain_updates;
         d["deferred_updates"] = r.stats.deferred_updates;
+        d["input_saturation_time"] = r.stats.input_saturation_time;
+        d["saturation_time"] = r.stats.saturation_time;
         return d;
       })
       .def_property_readonly("diagnostics", [](const Run& r) {

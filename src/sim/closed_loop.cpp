@@ -13,6 +13,7 @@ namespace sdre::detail {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The loop's shared state: the model evaluator, the controller, the stepper and the output.
 class Loop {
@@ -62,7 +63,29 @@ class Loop {
       locate_ = Eigen::VectorXd::Zero(n_ + 1);
       x_j_ = o_.x0;
       A_j_ = Eigen::MatrixXd::Zero(n_, n_);
+      held_v_ = Eigen::VectorXd::Zero(m_);
     }
+    v_ = Eigen::VectorXd::Zero(m_);
+    ua_ = Eigen::VectorXd::Zero(m_);
+    limits_ = model.HasInputLimits();
+    if (limits_) {
+      lo_ = Eigen::VectorXd::Constant(m_, -kInf);
+      hi_ = Eigen::VectorXd::Constant(m_, kInf);
+      if (model.u_min.size() != 0) lo_ = model.u_min;
+      if (model.u_max.size() != 0) hi_ = model.u_max;
+      sat_v_ = Eigen::VectorXd::Zero(m_);
+      out_.input_saturation_time.assign(static_cast<std::size_t>(m_), 0.0);
+    }
+    selected_ = !o_.output_times.empty();
+    if (selected_) {
+      reached_x_ = Eigen::VectorXd::Zero(n_);
+      reached_u_ = Eigen::VectorXd::Zero(m_);
+      reached_K_ = Eigen::MatrixXd::Zero(m_, n_);
+    }
+    trend_w_ = (o_.t_final - o_.t0) / 12.0;
+    trend_from_ = o_.t_final - 6.0 * trend_w_;
+    trend_x_ = Eigen::VectorXd::Zero(n_ + 1);
+    emit_x_ = Eigen::VectorXd::Zero(n_ + 1);
   }
 
   LoopOutput Run() {
@@ -79,7 +102,28 @@ class Loop {
     out_.evaluations = stepper_->evaluations();
     out_.accepted = stepper_->accepted_steps();
     out_.rejected = stepper_->rejected_steps();
-    if (out_.status == IntegrationStatus::kSuccess) out_.cost = stepper_->x()(n_);
+    const bool success = out_.status == IntegrationStatus::kSuccess;
+    if (success) out_.cost = stepper_->x()(n_);
+    if (selected_ && reached_) {
+      // The requested times not reached yet: t_final itself (pending until the end in the held
+      // modes). A run that stopped early shows its last good point as the last row.
+      if (success) {
+        if (next_ < o_.output_times.size() && o_.output_times[next_] <= reached_t_) RecordReached();
+      } else if (out_.t.empty() || reached_t_ > out_.t.back()) {
+        RecordReached();
+      }
+    }
+    if (selected_ && success) {
+      out_.t_end = reached_t_;
+      out_.x_end = reached_x_;
+    } else if (!out_.t.empty()) {
+      out_.t_end = out_.t.back();
+      out_.x_end = out_.x.back();
+    } else {
+      out_.t_end = o_.t0;
+      out_.x_end = o_.x0;
+    }
+    if (limits_) out_.saturation_time = sat_any_;
     return std::move(out_);
   }
 
@@ -90,9 +134,17 @@ class Loop {
   void RunContinuous() {
     ContinuousSystem<N, M> sys(*this);
     if (!Started(sys, o_.t0)) return;
-    Record(o_.t0, z_.data(), sys.u.data(), sys.gain.K, sys.running);
+    {
+      const double* v = limits_ ? Unclamped(sys.gain.K, z_.data()) : sys.u.data();
+      Visit(o_.t0, z_.data(), v, sys.u.data(), sys.gain.K, sys.running);
+      NoteReached(o_.t0, z_.data(), sys.u.data(), sys.gain.K, sys.running);
+      if (selected_ && o_.output_times[next_] == o_.t0) RecordReached();
+    }
     ctrl_.Commit(sys.gain);
     GainOutput point = MakeGainOutput(m_, n_);
+    // With output_times and no limits the law is not needed at the interior points (only their
+    // state, for the trend); with limits it is, for the saturation times.
+    const bool interior_law = !selected_ || limits_;
     while (stepper_->t() < o_.t_final) {
       if (!Stepped(sys, o_.t_final)) break;
       // The FSAL evaluation of ode45 was at the step's end: its gain is the one applied there.
@@ -101,18 +153,39 @@ class Loop {
       for (int k = 0; k < stepper_->InteriorPoints(); ++k) {
         const double tk = ode45_ != nullptr ? detail::Ode45Access::InteriorPoint<N == 0 ? 0 : N + 1>(*ode45_, k, point_.data())
                                             : stepper_->InteriorPoint(k, point_);
-        if (!RecordGainAt<N, M>(tk, point_.data(), sys.constant ? sys.gain : point))
-          return Finish(IntegrationStatus::kNonFiniteDerivative);
+        if (!interior_law) {
+          TrendAt(tk, point_.data());
+          continue;
+        }
+        GainOutput& g = sys.constant ? sys.gain : point;
+        if (!LawAt<N, M>(tk, point_.data(), g)) return Finish(IntegrationStatus::kNonFiniteDerivative);
+        Visit(tk, point_.data(), v_.data(), ua_.data(), g.K, law_running_);
       }
       const double t = stepper_->t();
       const auto x = stepper_->x().head(n_);
+      // The requested times inside the step, with the law there against the step's committed state.
+      if (selected_) {
+        for (; next_ < o_.output_times.size() && o_.output_times[next_] < t; ++next_) {
+          const double tau = o_.output_times[next_];
+          stepper_->Interpolate(tau, emit_x_);
+          GainOutput& g = sys.constant ? sys.gain : point;
+          if (!LawAt<N, M>(tau, emit_x_.data(), g)) return Finish(IntegrationStatus::kNonFiniteDerivative);
+          Record(tau, emit_x_.data(), ua_.data(), g.K, law_running_);
+        }
+      }
       if (sys.At(t, x.data())) {
-        Record(t, x.data(), sys.u.data(), sys.gain.K, sys.running);
+        const double* v = limits_ ? Unclamped(sys.gain.K, x.data()) : sys.u.data();
+        Visit(t, x.data(), v, sys.u.data(), sys.gain.K, sys.running);
+        NoteReached(t, x.data(), sys.u.data(), sys.gain.K, sys.running);
         ctrl_.Commit(sys.gain);
       } else {  // a fixed-step method: no evaluation at the step's end
-        if (!RecordGainAt<N, M>(t, x.data(), point)) return Finish(IntegrationStatus::kNonFiniteDerivative);
+        if (!LawAt<N, M>(t, x.data(), point)) return Finish(IntegrationStatus::kNonFiniteDerivative);
+        Visit(t, x.data(), v_.data(), ua_.data(), point.K, law_running_);
+        NoteReached(t, x.data(), ua_.data(), point.K, law_running_);
         ctrl_.Commit(point);
       }
+      if (selected_ && next_ < o_.output_times.size() && o_.output_times[next_] == t) RecordReached();
+      TrendGrid();
     }
     if (out_.status == IntegrationStatus::kNotRun) out_.status = IntegrationStatus::kSuccess;
   }
@@ -133,6 +206,8 @@ class Loop {
       while (stepper_->t() < t_next) {
         if (!Stepped(sys, t_next)) return;
         RecordHeldStep(sys);
+        EmitHeld(sys, stepper_->t());
+        TrendGrid();
       }
       z_ = stepper_->x();
       if (t_next >= o_.t_final) break;
@@ -193,11 +268,15 @@ class Loop {
       if (fired >= 0) {
         stepper_->CutAt(te);
         RecordHeld(sys, te, stepper_->x().head(n_));
+        EmitHeld(sys, te);
+        TrendGrid();
         if (!UpdateAndRestart(sys, fired)) return;
         TriggerValues(stepper_->t(), stepper_->x().head(n_), g_before);
         armed = !(gap > 0.0);
         continue;
       }
+      EmitHeld(sys, stepper_->t());
+      TrendGrid();
       const double t = stepper_->t();
       if (t >= o_.t_final) break;
       if (tr.periodic && t == t_j_ + *tr.periodic) {
@@ -274,11 +353,13 @@ class Loop {
       }
       if constexpr (N > 0) {
         FeedbackFixed<N, M>(gain.K.data(), z, u.data());
+        if (loop.limits_) loop.Clamp(u.data());
         if (sdc_plant) LinearRhsFixed<N, M>(s.A.data(), s.B.data(), z, u.data(), dz);
         else loop.eval_.PlantRhs(t, z, s, u.data(), dz);
         running = RunningCostFixed<N, M>(s.Q.data(), s.R.data(), z, u.data());
       } else {
         loop.Feedback(gain.K, z, u.data());
+        if (loop.limits_) loop.Clamp(u.data());
         loop.eval_.PlantRhs(t, z, s, u.data(), dz);
         running = loop.Cost(s, z, u.data());
       }
@@ -315,11 +396,19 @@ class Loop {
       last.Note(t, z);
       return true;
     }
+    // The applied input at x (held_u_ is clamped already).
     void Input(const double* x, double* into) const {
-      if (hold_input)
+      if (hold_input) {
         std::copy(loop.held_u_.data(), loop.held_u_.data() + loop.m_, into);
-      else
+      } else {
         loop.Feedback(loop.held_.K, x, into);
+        if (loop.limits_) loop.Clamp(into);
+      }
+    }
+    // The controller's (unclamped) input at x.
+    const double* Unclamped(const double* x) const {
+      if (hold_input) return loop.held_v_.data();
+      return loop.Unclamped(loop.held_.K, x);
     }
     bool At(double t, const double* x) const { return last.At(t, x); }
 
@@ -347,14 +436,22 @@ class Loop {
     out_.running.push_back(running);
   }
 
-  // An output point of a held segment, with the held law's u there.
-  void RecordHeld(HeldSystem& sys, double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  // The held law at (t, x): the applied u into u_, the running cost returned (the values of the
+  // system's last evaluation when it was there).
+  double HeldLaw(HeldSystem& sys, double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
     if (sys.At(t, x.data())) {
-      Record(t, x.data(), sys.u.data(), held_.K, sys.running);
-      return;
+      std::copy(sys.u.data(), sys.u.data() + m_, u_.data());
+      return sys.running;
     }
     sys.Input(x.data(), u_.data());
-    Record(t, x.data(), u_.data(), held_.K, Cost(eval_.Sdc(t, x), x.data(), u_.data()));
+    return Cost(eval_.Sdc(t, x), x.data(), u_.data());
+  }
+
+  // An integrator point of a held segment, with the held law's u there.
+  void RecordHeld(HeldSystem& sys, double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const double running = HeldLaw(sys, t, x);
+    Visit(t, x.data(), limits_ ? sys.Unclamped(x.data()) : u_.data(), u_.data(), held_.K, running);
+    NoteReached(t, x.data(), u_.data(), held_.K, running);
   }
 
   void RecordHeldStep(HeldSystem& sys) {
@@ -363,6 +460,126 @@ class Loop {
       RecordHeld(sys, tk, point_.head(n_));
     }
     RecordHeld(sys, stepper_->t(), stepper_->x().head(n_));
+  }
+
+  // The requested output times before t_hi in the last step, with the held law. A requested time
+  // at the step's end waits: an update there gives it the new law (Update), otherwise the next
+  // step or the end of the run gives it the held one.
+  void EmitHeld(HeldSystem& sys, double t_hi) {
+    if (!selected_) return;
+    for (; next_ < o_.output_times.size() && o_.output_times[next_] < t_hi; ++next_) {
+      const double tau = o_.output_times[next_];
+      if (tau == stepper_->t_previous()) emit_x_ = stepper_->x_previous();
+      else stepper_->Interpolate(tau, emit_x_);
+      const auto x = emit_x_.head(n_);
+      const double running = HeldLaw(sys, tau, x);
+      Record(tau, x.data(), u_.data(), held_.K, running);
+    }
+  }
+
+  // ---- what every integrator point feeds: saturation, trend, and the rows by default ---------
+
+  // An integrator point with the law there: v the controller's u, u the applied one.
+  void Visit(double t, const double* x, const double* v, const double* u, const Eigen::MatrixXd& K, double running) {
+    if (limits_) Saturation(t, v);
+    TrendAt(t, x);
+    if (!selected_) Record(t, x, u, K, running);
+  }
+
+  // The last integrator point with its law (the last row of a run that stops early).
+  void NoteReached(double t, const double* x, const double* u, const Eigen::MatrixXd& K, double running) {
+    if (!selected_) return;
+    reached_ = true;
+    reached_t_ = t;
+    std::copy(x, x + n_, reached_x_.data());
+    std::copy(u, u + m_, reached_u_.data());
+    reached_K_ = K;
+    reached_running_ = running;
+  }
+
+  // The reached point as a row, consuming a requested time there.
+  void RecordReached() {
+    Record(reached_t_, reached_x_.data(), reached_u_.data(), reached_K_, reached_running_);
+    if (next_ < o_.output_times.size() && o_.output_times[next_] == reached_t_) ++next_;
+  }
+
+  // u clamped entry-wise to [u_min, u_max] (NaN stays NaN, so the integrator sees it).
+  void Clamp(double* u) const {
+    for (int i = 0; i < m_; ++i) u[i] = std::min(std::max(u[i], lo_(i)), hi_(i));
+  }
+
+  // -K x into v_.
+  const double* Unclamped(const Eigen::MatrixXd& K, const double* x) {
+    Feedback(K, x, v_.data());
+    return v_.data();
+  }
+
+  // The part of [0, 1] where v0 + s (v1 - v0) lies strictly inside (lo, hi), as [a, b] (b < a: empty).
+  static void Inside(double v0, double v1, double lo, double hi, double& a, double& b) {
+    if (!std::isfinite(v0) || !std::isfinite(v1)) {  // a failing run: not counted
+      a = 0.0;
+      b = 1.0;
+      return;
+    }
+    const double dv = v1 - v0;
+    if (dv == 0.0) {
+      a = lo < v0 && v0 < hi ? 0.0 : 1.0;
+      b = lo < v0 && v0 < hi ? 1.0 : 0.0;
+      return;
+    }
+    const double s_lo = (lo - v0) / dv, s_hi = (hi - v0) / dv;
+    a = std::max(0.0, std::min(s_lo, s_hi));
+    b = std::min(1.0, std::max(s_lo, s_hi));
+  }
+
+  // Adds the time at a limit on [sat_t_, t], the controller's u taken as linear in between; a
+  // point at the same t (a gain update) replaces the previous one.
+  void Saturation(double t, const double* v) {
+    if (sat_started_ && t > sat_t_) {
+      const double len = t - sat_t_;
+      double all_a = 0.0, all_b = 1.0;  // where every input is inside: the intersection
+      for (int i = 0; i < m_; ++i) {
+        double a, b;
+        Inside(sat_v_(i), v[i], lo_(i), hi_(i), a, b);
+        out_.input_saturation_time[static_cast<std::size_t>(i)] += len * (1.0 - std::max(0.0, b - a));
+        all_a = std::max(all_a, a);
+        all_b = std::min(all_b, b);
+      }
+      sat_any_ += len * (1.0 - std::max(0.0, all_b - all_a));
+    }
+    sat_started_ = true;
+    sat_t_ = t;
+    std::copy(v, v + m_, sat_v_.data());
+  }
+
+  // ||x|| at t into the maxima of the trend's windows (SimOptions::regulation_tolerance).
+  void TrendAt(double t, const double* x) {
+    if (t < trend_from_) return;
+    double x2 = 0.0;
+    for (int i = 0; i < n_; ++i) x2 += x[i] * x[i];
+    const double norm = std::sqrt(x2);
+    for (int k = 0; k < 6; ++k) {
+      const double a = trend_from_ + k * trend_w_, b = k == 5 ? o_.t_final : trend_from_ + (k + 1) * trend_w_;
+      if (t >= a && t <= b) out_.trend_max[k] = std::max(out_.trend_max[k], norm);
+    }
+  }
+
+  // The trend's grid points (12 per window) in the last step, from its continuous extension.
+  void TrendGrid() {
+    constexpr int kGrid = 72;
+    const double t = stepper_->t();
+    if (t < trend_from_) return;
+    for (; trend_next_ <= kGrid; ++trend_next_) {
+      const double g = trend_next_ == kGrid ? o_.t_final : trend_from_ + (o_.t_final - trend_from_) * trend_next_ / kGrid;
+      if (g > t) break;
+      if (g < stepper_->t_previous()) continue;
+      if (g == t) {
+        TrendAt(g, stepper_->x().data());
+      } else {
+        stepper_->Interpolate(g, trend_x_);
+        TrendAt(g, trend_x_.data());
+      }
+    }
   }
 
   bool Started(OdeSystem& sys, double t) {
@@ -406,9 +623,10 @@ class Loop {
   }
 
   // The controller's gain at an output point (not committed; a constant gain is taken as it
-  // is), and the point's row with it.
+  // is) and the law there: the controller's u into v_, the applied one into ua_, the running
+  // cost into law_running_.
   template <int N, int M>
-  bool RecordGainAt(double t, const double* x, GainOutput& g) {
+  bool LawAt(double t, const double* x, GainOutput& g) {
     const Eigen::Map<const Eigen::VectorXd> xm(x, n_);
     const double* q = nullptr;
     const double* r = nullptr;
@@ -426,15 +644,12 @@ class Loop {
       q = s.Q.data();
       r = s.R.data();
     }
-    double cost;
-    if constexpr (N > 0) {
-      FeedbackFixed<N, M>(g.K.data(), x, u_.data());
-      cost = RunningCostFixed<N, M>(q, r, x, u_.data());
-    } else {
-      Feedback(g.K, x, u_.data());
-      cost = kernels_.running_cost(q, r, x, u_.data(), n_, m_);
-    }
-    Record(t, x, u_.data(), g.K, cost);
+    if constexpr (N > 0) FeedbackFixed<N, M>(g.K.data(), x, v_.data());
+    else Feedback(g.K, x, v_.data());
+    std::copy(v_.data(), v_.data() + m_, ua_.data());
+    if (limits_) Clamp(ua_.data());
+    if constexpr (N > 0) law_running_ = RunningCostFixed<N, M>(q, r, x, ua_.data());
+    else law_running_ = kernels_.running_cost(q, r, x, ua_.data(), n_, m_);
     return true;
   }
 
@@ -457,8 +672,14 @@ class Loop {
     t_j_ = t;
     x_j_ = x;
     A_j_ = s.A;
-    Feedback(held_.K, x.data(), held_u_.data());
-    Record(t, x.data(), held_u_.data(), held_.K, Cost(s, x.data(), held_u_.data()));
+    Feedback(held_.K, x.data(), held_v_.data());
+    held_u_ = held_v_;
+    if (limits_) Clamp(held_u_.data());
+    const double running = Cost(s, x.data(), held_u_.data());
+    Visit(t, x.data(), held_v_.data(), held_u_.data(), held_.K, running);
+    NoteReached(t, x.data(), held_u_.data(), held_.K, running);
+    // A requested time at the update gets the law from here on.
+    if (selected_ && next_ < o_.output_times.size() && o_.output_times[next_] == t) RecordReached();
     return true;
   }
 
@@ -488,6 +709,7 @@ class Loop {
     if (tr.lyapunov) {
       // V_j = x'P_j x decreases at least at the rate sigma x'Qx while g < 0.
       Feedback(held_.K, x.data(), u_.data());
+      if (limits_) Clamp(u_.data());
       eval_.PlantRhs(t, x.data(), s, u_.data(), dx_.data());
       double pxdot = 0.0, xqx = 0.0;
       for (Eigen::Index i = 0; i < n_; ++i)
@@ -526,7 +748,27 @@ class Loop {
   Eigen::VectorXd point_;  // an output point (state and quadrature)
   Eigen::VectorXd u_, dx_, locate_;
   GainOutput held_;        // the gain of the last update (sampled, triggered)
-  Eigen::VectorXd held_u_; // its input at the update state
+  Eigen::VectorXd held_u_; // its input at the update state, clamped (applied)
+  Eigen::VectorXd held_v_; // the same unclamped (the controller's)
+  Eigen::VectorXd v_, ua_; // the law at a point: the controller's u, the applied one
+  double law_running_ = 0.0;
+  // Actuator limits and the saturation times (RunStats).
+  bool limits_ = false;
+  Eigen::VectorXd lo_, hi_, sat_v_;
+  bool sat_started_ = false;
+  double sat_t_ = 0.0, sat_any_ = 0.0;
+  // output_times: the next requested time, and the last integrator point reached with its law.
+  bool selected_ = false;
+  std::size_t next_ = 0;
+  Eigen::VectorXd emit_x_;
+  bool reached_ = false;
+  double reached_t_ = 0.0, reached_running_ = 0.0;
+  Eigen::VectorXd reached_x_, reached_u_;
+  Eigen::MatrixXd reached_K_;
+  // The trend's windows: [trend_from_ + k w, trend_from_ + (k + 1) w], k = 0 .. 5, and its grid.
+  double trend_from_ = 0.0, trend_w_ = 0.0;
+  int trend_next_ = 0;
+  Eigen::VectorXd trend_x_;
   double t_j_ = 0.0;       // the last update
   Eigen::VectorXd x_j_;
   Eigen::MatrixXd A_j_;

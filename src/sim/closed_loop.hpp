@@ -36,6 +36,18 @@ struct LoopOutput {
   long trigger_fired[4] = {0, 0, 0, 0};
   long deferred_updates = 0;
   std::vector<std::string> warnings;
+
+  /// The last point the run reached (t_final when it succeeded, whatever output_times asks).
+  double t_end = 0.0;
+  Eigen::VectorXd x_end;
+  /// Time at a limit per input (empty without limits) and of any input (RunStats).
+  std::vector<double> input_saturation_time;
+  double saturation_time = 0.0;
+  /// The maxima of ||x|| over the six windows of the last half of [t0, t_final]
+  /// (SimOptions::regulation_tolerance); -inf for a window the run did not reach.
+  double trend_max[6] = {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                         -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                         -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
 };
 
 /// Integrates the closed loop of `model` under `controller` as options.control says. The

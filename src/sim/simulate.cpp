@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -100,6 +101,21 @@ bool SimOptions::IsValid(int n, std::string* why) const {
   }
   if (!(regulation_tolerance > 0.0))
     return fail("regulation_tolerance must be > 0, got " + std::to_string(regulation_tolerance));
+  if (!(regulation_trend_multiple >= 1.0 && std::isfinite(regulation_trend_multiple)))
+    return fail("regulation_trend_multiple must be finite and >= 1 (1: the trend never counts), got " +
+                Show(regulation_trend_multiple));
+  if (!(regulation_trend_decay > 0.0 && regulation_trend_decay < 1.0))
+    return fail("regulation_trend_decay must be in (0, 1), got " + Show(regulation_trend_decay));
+  for (std::size_t i = 0; i < output_times.size(); ++i) {
+    const double t = output_times[i];
+    const std::string at = "output_times[" + std::to_string(i) + "] = " + Show(t);
+    if (!std::isfinite(t)) return fail(at + " is not finite");
+    if (t < t0 || t > t_final)
+      return fail(at + " lies outside [t0, t_final] = [" + Show(t0) + ", " + Show(t_final) + "]");
+    if (i > 0 && !(t > output_times[i - 1]))
+      return fail(at + " does not follow output_times[" + std::to_string(i - 1) + "] = " + Show(output_times[i - 1]) +
+                  ": the output times must be strictly increasing");
+  }
   if (max_rhs_evaluations < 0 || max_rhs_evaluations > kMaxRhsEvaluations)
     return fail("max_rhs_evaluations must be in [0, " + std::to_string(kMaxRhsEvaluations) + "] (0: automatic), got " +
                 std::to_string(max_rhs_evaluations));
@@ -139,6 +155,65 @@ std::string Where(double t, const Eigen::VectorXd& x) {
   return "t = " + detail::FormatG(t, 8) + ", x = " + detail::ShowVector(x);
 }
 
+std::string G(double v) { return detail::FormatG(v, 3); }
+
+// The maxima of the trend's windows as "a, b, c, d, e, f".
+std::string ShowMaxima(const double (&e)[6]) {
+  std::string s;
+  for (int k = 0; k < 6; ++k) s += (k ? ", " : "") + G(e[k]);
+  return s;
+}
+
+// Regulated or not for a run that reached t_final (SimOptions::regulation_tolerance has the rule).
+void ClassifyEnd(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
+  const double tol = o.regulation_tolerance * std::max(1.0, o.x0.norm());
+  const double end = run.x_end.norm();
+  if (end <= tol) {
+    run.status = RunStatus::kRegulated;
+    return;
+  }
+  const double(&e)[6] = lo.trend_max;
+  const double d = o.regulation_trend_decay, F = o.regulation_trend_multiple;
+  std::ostringstream why;
+  why.precision(3);
+  why << "the state is not near the origin at the end: " << Where(run.t_end, run.x_end) << ": ||x(T)|| = " << G(end)
+      << " is " << G(end / tol) << "x the tolerance " << G(tol) << " (regulation_tolerance x max(1, ||x0||))";
+  const std::string maxima = "the maxima of ||x|| over six equal windows of the last half of the run are " + ShowMaxima(e);
+  bool reached = true;
+  for (double v : e) reached = reached && std::isfinite(v);
+  int rise = -1;
+  for (int k = 1; k < 6 && rise < 0; ++k)
+    if (e[k] > e[k - 1]) rise = k;
+  if (!reached) {
+    why << "; the trend was not sampled";
+  } else if (!(e[5] <= F * tol)) {
+    why << ", and ||x|| is " << G(e[5] / tol) << "x it over the last twelfth of the run (max " << G(e[5])
+        << "): more than regulation_trend_multiple = " << G(F) << "x, so no trend counts";
+  } else if (rise >= 0) {
+    why << ", and ||x|| is not decaying steadily: " << maxima << " (window " << rise + 1
+        << " rises): an oscillation that does not die out, a limit cycle or a drift";
+  } else if (!(e[3] <= d * e[0] && e[5] <= d * e[3])) {
+    why << ", and ||x|| is not decaying clearly: " << maxima << " (the fourth is " << G(e[3] / e[0])
+        << "x the first, the sixth " << G(e[5] / e[3]) << "x the fourth; a trend needs both <= regulation_trend_decay = "
+        << G(d) << "): a steady offset or a slow drift";
+  } else {
+    run.status = RunStatus::kRegulated;
+    const double rate = std::log(e[3] / e[5]) / (2.0 * (o.t_final - o.t0) / 12.0);
+    std::ostringstream os;
+    os << "converging: ||x(T)|| = " << G(end) << " is " << G(end / tol) << "x the tolerance " << G(tol)
+       << ", and ||x|| is decaying: " << maxima << " (never rising, falling at about " << G(rate)
+       << " /s over the last quarter), so the run counts as regulated by its trend";
+    run.message = os.str();
+    std::ostringstream w;
+    w << "regulated by its trend, not by its final state: ||x(T)|| = " << G(end) << " is " << G(end / tol)
+      << "x the tolerance, decaying at about " << G(rate) << " /s (the message has the numbers)";
+    run.warnings.push_back(w.str());
+    return;
+  }
+  run.status = RunStatus::kNotRegulated;
+  run.message = why.str();
+}
+
 // The run's status, cause and message from how the loop ended and where the state is.
 void Classify(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
   const double scale = std::max(1.0, o.x0.norm());
@@ -153,9 +228,7 @@ void Classify(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
   switch (lo.status) {
     case IntegrationStatus::kSuccess:
       run.cause = Cause();
-      run.status = run.x_end.norm() <= o.regulation_tolerance * scale ? RunStatus::kRegulated : RunStatus::kNotRegulated;
-      if (run.status == RunStatus::kNotRegulated)
-        run.message = "the state is not near the origin at the end: " + Where(run.t_end, run.x_end);
+      ClassifyEnd(run, lo, o);
       return;
     case IntegrationStatus::kToleranceNotMet:
       run.status = escaped ? RunStatus::kDiverged : RunStatus::kToleranceNotMet;
@@ -186,6 +259,30 @@ void Classify(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
       run.message = lo.message.empty() ? "the integration stopped early" : lo.message;
       return;
   }
+}
+
+// The warning of a run whose inputs were at their limits: how long, and what fraction of the run.
+void SaturationWarning(Run& run, const Model& model, const SimOptions& o) {
+  if (!(run.stats.saturation_time > 0.0)) return;
+  const double span = run.t_end - o.t0;
+  const std::vector<std::string> names = model.InputNames();
+  auto part = [&](double time) {
+    std::ostringstream os;
+    os.precision(4);
+    os << time << " s (" << std::setprecision(3) << 100.0 * time / span << " % of the run)";
+    return os.str();
+  };
+  std::string s = "actuator limits: ";
+  if (names.size() == 1) {
+    s += names[0] + " was at a limit for " + part(run.stats.saturation_time);
+  } else {
+    s += "some input was at a limit for " + part(run.stats.saturation_time) + ":";
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (run.stats.input_saturation_time[i] > 0.0) s += " " + names[i] + " " + part(run.stats.input_saturation_time[i]) + ";";
+    s.pop_back();
+  }
+  s += "; u = -K x holds only where no input is at a limit (Run::u is the applied, clamped input)";
+  run.warnings.push_back(s);
 }
 
 // The costs as the status allows, and the warning when the two disagree.
@@ -298,8 +395,8 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   run.x = std::move(lo.x);
   run.u = std::move(lo.u);
   run.K = std::move(lo.K);
-  run.t_end = run.t.empty() ? options.t0 : run.t.back();
-  run.x_end = run.x.empty() ? Eigen::VectorXd(options.x0) : Eigen::VectorXd(run.x.back());
+  run.t_end = lo.t_end;
+  run.x_end = lo.x_end;
   run.stats.rhs_evaluations = lo.evaluations;
   run.stats.output_points = static_cast<long>(run.t.size());
   run.stats.accepted_steps = lo.accepted;
@@ -309,6 +406,8 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   run.stats.min_update_gap = lo.min_update_gap;
   std::copy(lo.trigger_fired, lo.trigger_fired + 4, run.stats.trigger_fired);
   run.stats.deferred_updates = lo.deferred_updates;
+  run.stats.input_saturation_time = lo.input_saturation_time;
+  run.stats.saturation_time = lo.saturation_time;
 
   ControllerReport report = controller->Report();
   run.diagnostics = std::move(report.values);
@@ -317,6 +416,7 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   Costs(run, lo, options);
   run.warnings.insert(run.warnings.end(), report.warnings.begin(), report.warnings.end());
   run.warnings.insert(run.warnings.end(), lo.warnings.begin(), lo.warnings.end());
+  SaturationWarning(run, model, options);
   run.time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   run.cost_check = kNaN;
   // A run stopped by a budget is not checked: the tighter run needs more work than the budget

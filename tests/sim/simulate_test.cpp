@@ -21,8 +21,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// Independent references (docs/paper-reproduction.md): an independent implementation of MATLAB's ode45 (docs/paper-reproduction.md) on
-// the paper's SDRE closed loop, and the true cost cross-checked with DOP853.
+// Independent references (docs/paper-reproduction.md): an independent implementation of MATLAB's
+// ode45 on the paper's SDRE closed loop, and the true cost cross-checked with DOP853.
 constexpr double kPaperSdreTrapzCost = 9.2113285;
 constexpr double kTrueSdreCost = 9.1956177223;
 constexpr double kUncontrolledEscapeTime = 1.073239068;

@@ -16,11 +16,23 @@
 /// triggered) the output has two rows with the same t: the values held before the update and the
 /// new ones, so plots show the held gains as steps and trapz treats the jump exactly.
 ///
+/// Actuator limits (Model::u_min, u_max): in every mode the plant is driven by the controller's
+/// u clamped entry-wise to [u_min, u_max]. Run::u and the running cost are those of the applied
+/// (clamped) input; Run::K stays the controller's gain, so u = -K x holds only where no input is
+/// at a limit.
+///
+/// Output times (SimOptions::output_times): one row per requested time instead, taken from the
+/// integrator's continuous extension of the same steps (the integration, x_end, cost and the
+/// saturation times are those of the run without them). At a requested time that is a gain update
+/// the row carries the u and K applied from there on (the new ones); at t_final, the ones that
+/// acted up to it. A run that stops early has the rows of the requested times it reached and a
+/// last row at t_end (its last good point), unless t_end was requested.
+///
 /// Two costs are reported. cost_trapz is the paper's figure: trapz of x'Qx + u'Ru over the output
-/// points. cost is the running cost integrated with the integrator's own stages along the same
-/// trajectory (a quadrature component of the state outside the step-size control, so the steps
-/// are those of the state alone): the cost of exactly the trajectory reported, with the u applied
-/// at every stage.
+/// rows (with output_times: over those rows only). cost is the running cost integrated with the
+/// integrator's own stages along the same trajectory (a quadrature component of the state outside
+/// the step-size control, so the steps are those of the state alone): the cost of exactly the
+/// trajectory reported, with the u applied at every stage.
 
 #include <sdre/control/registry.hpp>
 #include <sdre/ode/fixed_step.hpp>
@@ -127,8 +139,29 @@ struct SimOptions {
   /// tolerances) is then not silently reported as the answer. The check's run is not part of the
   /// result (its data, work and time are left out); its cost is Run::cost_check.
   bool tolerance_check = true;
-  /// "regulated" when ||x(t_final)|| <= regulation_tolerance * max(1, ||x0||).
+  /// When a run that reached t_final = T counts as regulated. With tol = regulation_tolerance *
+  /// max(1, ||x0||) and E_1 .. E_6 the maxima of ||x(t)|| over six equal windows of the last half
+  /// of the run ([T - 6w, T - 5w], ..., [T - w, T], w = (T - t0) / 12; sampled at the integrator's
+  /// output points and 12 points of the continuous extension per window), a run is regulated when
+  ///  (a) ||x(T)|| <= tol, or
+  ///  (b) by its trend: E_6 <= regulation_trend_multiple * tol (the last twelfth of the run stays
+  ///      near the tolerance, whatever the phase at T), E_1 >= E_2 >= ... >= E_6 (the envelope of
+  ///      ||x|| never rises), E_4 <= regulation_trend_decay * E_1 and E_6 <= regulation_trend_decay
+  ///      * E_4 (it falls clearly in the second-to-last quarter and again within the last one).
+  /// Otherwise it is not_regulated, and the message says which condition failed. What (b) rules
+  /// out: a limit cycle or any motion whose ||x|| is periodic with period up to 5/12 of the run
+  /// (some later window then holds E_1 again, so E_4 = E_1), a growing oscillation or a drift away
+  /// (a window rises), a steady offset or a slow drift (the maxima fall by less than the factor), an
+  /// offset or a cycle larger than regulation_trend_multiple * tol (E_6 is above it). What it cannot
+  /// tell from the data: a periodic ||x|| slower than 5/12 of the run that happens to fall through
+  /// the last half and end within the multiple, or a state still approaching an offset below
+  /// regulation_trend_multiple * tol. A run classified by (b) has a message and a warning
+  /// "converging: ...".
   double regulation_tolerance = 1e-2;
+  /// The multiple of the tolerance within which the trend counts (>= 1; 1: the trend never counts).
+  double regulation_trend_multiple = 2.0;
+  /// The decay factor the trend needs, in (0, 1).
+  double regulation_trend_decay = 0.75;
   /// An integration that fails with ||x|| > divergence_ratio * max(1, ||x0||) counts as "diverged"
   /// (a finite escape), otherwise as "tolerance_not_met".
   double divergence_ratio = 1e3;
@@ -145,6 +178,11 @@ struct SimOptions {
   /// other limit this one depends on the machine, so a run that reaches it is not reproducible;
   /// it is for interactive use and for bounding a batch's time.
   double max_time = 0.0;
+  /// Output at these times only (MATLAB's tspan vector): finite, strictly increasing, within
+  /// [t0, t_final]. The integration is the same as without (the points are taken from the
+  /// integrator's continuous extension; see the file comment for the rows at gain updates and of a
+  /// run that stops early); empty (the default): the integrator's own points.
+  std::vector<double> output_times;
 
   /// True when usable for n states; otherwise false and a message in *why (if not null).
   bool IsValid(int n, std::string* why) const;
@@ -155,8 +193,8 @@ struct SimOptions {
 /// How a simulation ended.
 enum class RunStatus {
   kNotRun,            ///< not simulated (a result nobody filled in)
-  kRegulated,         ///< reached t_final with the state near the origin
-  kNotRegulated,      ///< reached t_final, but the state is not near the origin
+  kRegulated,         ///< reached t_final with the state near the origin, or converging to it (SimOptions::regulation_tolerance)
+  kNotRegulated,      ///< reached t_final, neither near the origin nor clearly converging to it
   kDiverged,          ///< the state escaped (blow-up) before t_final
   kToleranceNotMet,   ///< the integrator could not meet its tolerances (no blow-up)
   kControllerFailed,  ///< the controller had no gain at some point (the cause says why)
@@ -213,6 +251,14 @@ struct RunStats {
   /// Triggered mode: updates fired by each trigger (TriggerKind order), the one at t0 not counted.
   long trigger_fired[4] = {0, 0, 0, 0};
   long deferred_updates = 0;  ///< triggered: updates that had to wait for min_update_gap
+  /// Actuator limits (Model::u_min, u_max): the time during which input i was at one of its limits
+  /// (m entries; empty for a model without limits), and the time during which any input was.
+  /// Measured on the integrator's own output points (ode45's Refine points and step ends, a fixed
+  /// step's ends; the same with or without output_times): between two of them the controller's
+  /// unclamped u is taken as linear (as held, for the input hold) and the instants where it crosses
+  /// a limit are located on that line, so the error is second order in the spacing of the points.
+  std::vector<double> input_saturation_time;
+  double saturation_time = 0.0;
   /// The Lyapunov trigger's count (trigger_fired[kLyapunov]): how often it was the one that fired.
   long guard_fired() const { return trigger_fired[static_cast<int>(TriggerKind::kLyapunov)]; }
 };
@@ -226,9 +272,9 @@ struct Run {
   std::string message;               ///< one line: what happened, when, where
   std::vector<double> t;             ///< output times, non-decreasing (equal at gain updates)
   VectorSeries x;                    ///< states at t
-  VectorSeries u;                    ///< inputs applied at t
-  MatrixSeries K;                    ///< gains applied at t
-  double cost_trapz = 0.0;           ///< paper style: trapz of x'Qx + u'Ru over t (+inf when diverged)
+  VectorSeries u;                    ///< inputs applied to the plant at t (clamped to the actuator limits)
+  MatrixSeries K;                    ///< the controller's gains at t (before any clamping of its u)
+  double cost_trapz = 0.0;           ///< paper style: trapz of x'Qx + u'Ru over the rows t (+inf when diverged)
   double cost = 0.0;                 ///< the stage-wise cost of the trajectory (+inf diverged, NaN unavailable)
   CostStatus cost_status = CostStatus::kNotRun;
   /// The cost of the tolerance check's run (SimOptions::tolerance_check); NaN when not run.

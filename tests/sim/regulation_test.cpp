@@ -1,0 +1,180 @@
+// How a run that reaches t_final is classified (SimOptions::regulation_tolerance): by its final
+// state, or by the trend of ||x|| over the last half of the run. Closed-form decays, the cart-pole
+// that is still converging at t_final, and the cases the trend must never call regulated: limit
+// cycles (Van der Pol), a steady offset, a growing oscillation.
+#include <sdre/sim/simulate.hpp>
+
+#include <sdre/io/scenario.hpp>
+#include <sdre/model/model.hpp>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace sdre {
+namespace {
+
+using ::testing::HasSubstr;
+
+SimOptions Tight(double x0, double t_final) {
+  SimOptions o;
+  o.x0 = Eigen::VectorXd::Constant(1, x0);
+  o.t_final = t_final;
+  o.ode45.rel_tol = 1e-10;
+  o.ode45.abs_tol = Eigen::VectorXd::Constant(1, 1e-12);
+  o.tolerance_check = false;
+  return o;
+}
+
+// x' = -lambda x (+ u, which the uncontrolled controller leaves at 0): x(t) = x0 e^{-lambda t}.
+Model Decay(double lambda) {
+  Model m;
+  m.num_states = 1;
+  m.num_inputs = 1;
+  m.A = MatrixFunction::Constant(Eigen::MatrixXd::Constant(1, 1, -lambda));
+  m.B = MatrixFunction::Constant(Eigen::MatrixXd::Ones(1, 1));
+  m.Q = MatrixFunction::Constant(Eigen::MatrixXd::Ones(1, 1));
+  m.R = MatrixFunction::Constant(Eigen::MatrixXd::Ones(1, 1));
+  return m;
+}
+
+bool Warned(const sdre::Run& run, const std::string& what) {
+  for (const std::string& w : run.warnings)
+    if (w.find(what) != std::string::npos) return true;
+  return false;
+}
+
+TEST(SimulateRegulation, DecayingStateIsRegulatedByItsTrend) {
+  // x(10) = 0.012 = 1.2 tol; the last twelfth's maximum x(55/6) = 0.012 e^{5 lambda / 6} = 0.0173
+  // <= 2 tol; the maxima fall by e^{-2.5 lambda} = 0.33 per quarter.
+  const double lambda = std::log(1.0 / 0.012) / 10.0;
+  const sdre::Run run = Simulate(Decay(lambda), UncontrolledSpec{}, Tight(1.0, 10.0));
+  EXPECT_NEAR(run.x_end(0), 0.012, 1e-9);
+  EXPECT_EQ(run.status, RunStatus::kRegulated) << run.message;
+  EXPECT_THAT(run.message, HasSubstr("converging: ||x(T)|| = 0.012 is 1.2x the tolerance 0.01"));
+  // The reported rate is lambda (the maxima of a monotone decay are at the windows' starts).
+  EXPECT_THAT(run.message, HasSubstr("falling at about 0.442 /s"));
+  EXPECT_TRUE(Warned(run, "regulated by its trend")) << run.message;
+
+  // Within the tolerance: regulated with no message.
+  const sdre::Run done = Simulate(Decay(0.6), UncontrolledSpec{}, Tight(1.0, 10.0));
+  EXPECT_EQ(done.status, RunStatus::kRegulated);
+  EXPECT_TRUE(done.message.empty()) << done.message;
+  EXPECT_FALSE(Warned(done, "trend"));
+
+  // The same decay stopped earlier: x(T) = 3 tol, more than the multiple.
+  const double t3 = std::log(1.0 / 0.03) / lambda;
+  const sdre::Run early = Simulate(Decay(lambda), UncontrolledSpec{}, Tight(1.0, t3));
+  EXPECT_EQ(early.status, RunStatus::kNotRegulated);
+  EXPECT_THAT(early.message, HasSubstr("more than regulation_trend_multiple = 2x, so no trend counts"));
+
+  // The trend switched off (multiple 1) or asked to fall faster than it does.
+  SimOptions off = Tight(1.0, 10.0);
+  off.regulation_trend_multiple = 1.0;
+  EXPECT_EQ(Simulate(Decay(lambda), UncontrolledSpec{}, off).status, RunStatus::kNotRegulated);
+  SimOptions steep = Tight(1.0, 10.0);
+  steep.regulation_trend_decay = 0.2;  // e^{-2.5 lambda} = 0.33 > 0.2
+  const sdre::Run slow = Simulate(Decay(lambda), UncontrolledSpec{}, steep);
+  EXPECT_EQ(slow.status, RunStatus::kNotRegulated);
+  EXPECT_THAT(slow.message, HasSubstr("not decaying clearly"));
+}
+
+TEST(SimulateRegulation, CartPoleStillConvergingAtTheEndIsRegulated) {
+  Scenario sc = LoadScenario(std::string(SDRE_SCENARIO_DIR) + "/cart_pole.toml");
+  sc.sim.x0 = Eigen::Vector4d(0.0, 1.0, 0.0, 0.0);
+  sc.sim.tolerance_check = false;
+  const sdre::Run run = Simulate(sc.model, SdreSpec{}, sc.sim);
+  EXPECT_GT(run.x_end.norm(), 0.01);  // not within the tolerance at t_final
+  EXPECT_LT(run.x_end.norm(), 0.02);
+  EXPECT_EQ(run.status, RunStatus::kRegulated) << run.message;
+  EXPECT_THAT(run.message, HasSubstr("converging"));
+}
+
+// Van der Pol, x1' = x2, x2' = -x1 + mu (1 - (x1/eps)^2) x2: the limit cycle of the unscaled
+// oscillator scaled by eps (the scenario's model for eps = 1).
+Model VanDerPol(double mu, double eps) {
+  Model m;
+  m.num_states = 2;
+  m.num_inputs = 1;
+  m.A = [mu, eps](const Eigen::VectorXd& x) {
+    Eigen::MatrixXd a(2, 2);
+    a << 0.0, 1.0, -1.0, mu * (1.0 - (x(0) / eps) * (x(0) / eps));
+    return a;
+  };
+  m.B = MatrixFunction::Constant((Eigen::MatrixXd(2, 1) << 0.0, 1.0).finished());
+  m.Q = MatrixFunction::Constant(Eigen::MatrixXd::Identity(2, 2));
+  m.R = MatrixFunction::Constant(Eigen::MatrixXd::Identity(1, 1));
+  return m;
+}
+
+TEST(SimulateRegulation, LimitCyclesAreNeverRegulated) {
+  const Scenario sc = LoadScenario(std::string(SDRE_SCENARIO_DIR) + "/van_der_pol.toml");
+  SimOptions o = sc.sim;
+  o.tolerance_check = false;
+  const sdre::Run run = Simulate(sc.model, UncontrolledSpec{}, o);
+  EXPECT_EQ(run.status, RunStatus::kNotRegulated);
+  EXPECT_THAT(run.message, HasSubstr("no trend counts"));
+
+  // The cycle scaled so that ||x|| on it stays within [1.15, 2.1] tol, run to many final times
+  // (so every phase of the cycle ends a run), relaxation oscillations (mu = 4) included: the
+  // final state is never within the tolerance, and the trend never counts.
+  int trend_refusals = 0;
+  for (const double mu : {1.0, 2.0, 4.0}) {
+    for (double t_final = 4.0; t_final <= 40.0; t_final += 0.7) {
+      SimOptions v;
+      v.x0 = Eigen::Vector2d(2 * 0.0075, 0.0);
+      v.t_final = t_final;
+      v.tolerance_check = false;
+      const sdre::Run r = Simulate(VanDerPol(mu, 0.0075), UncontrolledSpec{}, v);
+      SCOPED_TRACE("mu = " + std::to_string(mu) + ", t_final = " + std::to_string(t_final));
+      if (r.x_end.norm() <= 0.01) continue;  // an early final time on the way to the cycle
+      EXPECT_EQ(r.status, RunStatus::kNotRegulated) << r.message;
+      EXPECT_THAT(r.message, ::testing::Not(HasSubstr("converging")));
+      if (r.message.find("not decaying") != std::string::npos) ++trend_refusals;
+    }
+  }
+  EXPECT_GT(trend_refusals, 10);  // the windows' maxima were looked at, and refused
+}
+
+TEST(SimulateRegulation, SteadyOffsetAndGrowingOscillationAreNotRegulated) {
+  // x' = -(x - c) with the plant's own f: x -> c = 1.5 tol.
+  Model offset = Decay(1.0);
+  offset.f = [](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, -(x(0) - 0.015)); };
+  const sdre::Run flat = Simulate(offset, UncontrolledSpec{}, Tight(1.0, 10.0));
+  EXPECT_NEAR(flat.x_end(0), 0.015 + 0.985 * std::exp(-10.0), 1e-9);
+  EXPECT_EQ(flat.status, RunStatus::kNotRegulated);
+  EXPECT_THAT(flat.message, HasSubstr("not decaying clearly"));
+  EXPECT_THAT(flat.message, HasSubstr("a steady offset"));
+
+  // x' = [[s, w], [-w, s]] x: ||x|| = ||x0|| e^{s t}, rotating; ends at 1.5 tol.
+  Model grow;
+  grow.num_states = 2;
+  grow.num_inputs = 1;
+  grow.A = MatrixFunction::Constant((Eigen::MatrixXd(2, 2) << 0.05, 3.0, -3.0, 0.05).finished());
+  grow.B = MatrixFunction::Constant((Eigen::MatrixXd(2, 1) << 0.0, 1.0).finished());
+  grow.Q = MatrixFunction::Constant(Eigen::MatrixXd::Identity(2, 2));
+  grow.R = MatrixFunction::Constant(Eigen::MatrixXd::Identity(1, 1));
+  SimOptions o = Tight(0.0, 10.0);
+  o.x0 = Eigen::Vector2d(0.015 * std::exp(-0.5), 0.0);
+  const sdre::Run up = Simulate(grow, UncontrolledSpec{}, o);
+  EXPECT_NEAR(up.x_end.norm(), 0.015, 1e-9);
+  EXPECT_EQ(up.status, RunStatus::kNotRegulated);
+  EXPECT_THAT(up.message, HasSubstr("not decaying steadily"));
+}
+
+TEST(SimulateRegulation, TrendOptionsAreValidatedByName) {
+  SimOptions o = Tight(1.0, 10.0);
+  std::string why;
+  o.regulation_trend_multiple = 0.5;
+  EXPECT_FALSE(o.IsValid(1, &why));
+  EXPECT_THAT(why, HasSubstr("regulation_trend_multiple"));
+  o = Tight(1.0, 10.0);
+  o.regulation_trend_decay = 1.0;
+  EXPECT_FALSE(o.IsValid(1, &why));
+  EXPECT_THAT(why, HasSubstr("regulation_trend_decay"));
+}
+
+}  // namespace
+}  // namespace sdre
