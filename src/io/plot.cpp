@@ -8,15 +8,16 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <exception>
-#include <thread>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <iterator>
 #include <limits>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
 namespace sdre {
 namespace {
@@ -34,16 +35,27 @@ constexpr std::array<const char*, 7> kColors = {"#0072B2", "#D55E00", "#009E73",
                                                 "#E69F00", "#56B4E9", "#000000"};
 
 const char* Color(std::size_t i) { return kColors[i % kColors.size()]; }
-int DashType(std::size_t i) { return static_cast<int>(i % 5) + 1; }
+/// gnuplot's dash types solid, dashed, dash-dot, dash-dot-dot, dotted: the dotted one, the
+/// faintest, last (and the dotted lines of EscapeMarks() are thinner and vertical).
+constexpr std::array<int, 5> kDashes = {1, 2, 4, 5, 3};
+int DashType(std::size_t i) { return kDashes[i % kDashes.size()]; }
 
-/// A gnuplot double-quoted string (terminals are noenhanced, so only \ and " are special; a
-/// newline becomes gnuplot's \n).
+/// A gnuplot double-quoted string that prints `s` literally. The terminals are noenhanced, so
+/// only the string syntax matters: \ and " are escaped, a newline becomes gnuplot's \n (a title
+/// on two lines), other control characters a space, and a backquote its octal escape, because
+/// gnuplot runs `...` inside double quotes as a shell command before it reads the string.
 std::string Quoted(const std::string& s) {
   std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";  // gnuplot's newline escape: a title on two lines
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '`') {
+      out += "\\140";
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
+      out += ' ';
     } else {
       out += c;
     }
@@ -121,10 +133,11 @@ struct Range {
   }
 };
 
-/// Ranges of a run's values: per state, over all gain entries, of the accumulated cost.
+/// Ranges of a run's values: per state, over all inputs, over all gain entries, of the
+/// accumulated cost and of ||x|| (positive values only: it is drawn on a log axis).
 struct DataRanges {
   std::vector<Range> state;
-  Range gains, costs;
+  Range inputs, gains, costs, norms;
 };
 
 /// One run prepared for plotting.
@@ -132,7 +145,9 @@ struct RunData {
   const Run* run = nullptr;
   std::string stem;           ///< file name without extension (the controller, made unique)
   std::string block;          ///< gnuplot data block name, "$run0", ...
+  std::string marks;          ///< the block of the rows that carry point markers, "$mark0", ...
   std::vector<double> cost;   ///< AccumulatedCost()
+  std::vector<std::size_t> rows;  ///< detail::PlotRows()
   bool diverged = false;
   bool escaped = false;  ///< ||x|| exceeded kViewRatio * max(1, ||x0||) at some point
   Range t;
@@ -142,11 +157,42 @@ struct RunData {
   const DataRanges& own() const { return diverged ? view : all; }
 };
 
+/// ||x|| as drawn on the log axis: NaN (left out) unless positive and finite.
+double DrawnNorm(const Eigen::VectorXd& x) {
+  const double norm = x.norm();
+  return std::isfinite(norm) && norm > 0.0 ? norm : kNaN;
+}
+
 void AddPoint(const Run& run, std::size_t k, double cost, DataRanges* r) {
   for (Eigen::Index i = 0; i < run.x[k].size(); ++i) r->state[static_cast<std::size_t>(i)].Add(run.x[k](i));
+  for (Eigen::Index i = 0; i < run.u[k].size(); ++i) r->inputs.Add(run.u[k](i));
   if (!run.K.empty())
     for (Eigen::Index e = 0; e < run.K[k].size(); ++e) r->gains.Add(run.K[k](e));
   r->costs.Add(cost);
+  r->norms.Add(DrawnNorm(run.x[k]));
+}
+
+/// Point markers per curve: at kMarkers evenly spaced times, so that a grey print and curves
+/// that coincide can be told apart. Run r of R has its markers shifted by (r + 1) / (R + 1) of a
+/// spacing, so two coincident runs show their markers side by side.
+constexpr int kMarkers = 8;
+
+std::vector<std::size_t> MarkRows(const Run& run, const std::vector<std::size_t>& rows, std::size_t index,
+                                  std::size_t count) {
+  std::vector<std::size_t> marks;
+  if (rows.empty()) return marks;
+  const double t0 = run.t[rows.front()], span = run.t[rows.back()] - t0;
+  if (!(span > 0.0)) return {rows.front()};
+  const double phase = static_cast<double>(index + 1) / static_cast<double>(count + 1);
+  for (int k = 0; k < kMarkers; ++k) {
+    const double target = t0 + (k + phase) * span / kMarkers;
+    auto it = std::lower_bound(rows.begin(), rows.end(), target,
+                               [&run](std::size_t row, double t) { return run.t[row] < t; });
+    if (it == rows.end()) --it;
+    if (it != rows.begin() && target - run.t[*(it - 1)] < run.t[*it] - target) --it;
+    if (marks.empty() || marks.back() != *it) marks.push_back(*it);
+  }
+  return marks;
 }
 
 RunData Prepare(const Model& model, const Run& run, std::size_t index) {
@@ -166,7 +212,9 @@ RunData Prepare(const Model& model, const Run& run, std::size_t index) {
   RunData d;
   d.run = &run;
   d.block = fmt::format("$run{}", index);
+  d.marks = fmt::format("$mark{}", index);
   d.cost = AccumulatedCost(model, run);
+  d.rows = detail::PlotRows(run);
   d.diverged = run.status == RunStatus::kDiverged;
   const double limit = points == 0 ? kInf : kViewRatio * std::max(1.0, run.x.front().norm());
   d.all.state.resize(static_cast<std::size_t>(n));
@@ -182,34 +230,54 @@ RunData Prepare(const Model& model, const Run& run, std::size_t index) {
   return d;
 }
 
-/// The data block: t, x1..xn, the gain entries row by row, the accumulated cost.
-std::string DataBlock(const Model& model, const RunData& d) {
+/// The columns of a run's data blocks: t, x1..xn, u1..um, the gain entries row by row, the
+/// accumulated cost, ||x|| (NaN unless positive: the log axis leaves it out).
+int StateColumn(int i) { return 2 + i; }
+int InputColumn(const Model& model, int i) { return 2 + model.num_states + i; }
+int GainColumn(const Model& model, int i, int j) {
+  return 2 + model.num_states + model.num_inputs + i * model.num_states + j;
+}
+int CostColumn(const Model& model) { return 2 + model.num_states + model.num_inputs * (1 + model.num_states); }
+int NormColumn(const Model& model) { return CostColumn(model) + 1; }
+
+void AppendRow(const Model& model, const RunData& d, std::size_t k, std::string* out) {
   const Run& run = *d.run;
   const int n = model.num_states, m = model.num_inputs;
-  std::string out = d.block + " << EOD\n# t";
-  for (const auto& s : model.StateNames()) {
-    out += ' ';
-    out += s;
-  }
-  out += fmt::format(" K({}x{}, row-major) cost\n", m, n);
-  const std::vector<std::size_t> rows = detail::PlotRows(run);
-  if (rows.size() < run.t.size())
-    out += fmt::format("# {} of {} rows: per bucket of consecutive rows the first and each state's extremes\n",
-                       rows.size(), run.t.size());
-  for (const std::size_t k : rows) {
-    AppendValue(&out, run.t[k]);
-    for (int i = 0; i < n; ++i) AppendValue(&out, run.x[k](i), ' ');
-    for (int i = 0; i < m; ++i)
-      for (int j = 0; j < n; ++j) AppendValue(&out, run.K.empty() ? kNaN : run.K[k](i, j), ' ');
-    AppendValue(&out, d.cost[k], ' ');
-    out += '\n';
-  }
-  return out + "EOD\n";
+  AppendValue(out, run.t[k]);
+  for (int i = 0; i < n; ++i) AppendValue(out, run.x[k](i), ' ');
+  for (int i = 0; i < m; ++i) AppendValue(out, run.u[k](i), ' ');
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) AppendValue(out, run.K.empty() ? kNaN : run.K[k](i, j), ' ');
+  AppendValue(out, d.cost[k], ' ');
+  AppendValue(out, DrawnNorm(run.x[k]), ' ');
+  *out += '\n';
 }
 
-int StateColumn(int i) { return 2 + i; }
-int GainColumn(const Model& model, int i, int j) { return 2 + model.num_states + i * model.num_states + j; }
-int CostColumn(const Model& model) { return 2 + model.num_states * (1 + model.num_inputs); }
+/// The column names, as the data blocks' first comment line.
+std::string ColumnHeader(const Model& model) {
+  std::string out = "# t";
+  for (const auto& s : model.StateNames()) out += ' ' + s;
+  for (const auto& s : model.InputNames()) out += ' ' + s;
+  // A name is the caller's text: a line break in it would end the comment inside the data block.
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+  for (int i = 0; i < model.num_inputs; ++i)
+    for (int j = 0; j < model.num_states; ++j) out += fmt::format(" K{}_{}", i + 1, j + 1);
+  return out + " cost norm\n";
+}
+
+/// The data blocks of a run: every drawn row, and the rows with markers.
+std::string DataBlocks(const Model& model, const RunData& d, std::size_t index, std::size_t count) {
+  const Run& run = *d.run;
+  std::string out = d.block + " << EOD\n" + ColumnHeader(model);
+  if (d.rows.size() < run.t.size())
+    out += fmt::format("# {} of {} rows: per bucket of consecutive rows the first and each state's extremes\n",
+                       d.rows.size(), run.t.size());
+  for (const std::size_t k : d.rows) AppendRow(model, d, k, &out);
+  out += "EOD\n" + d.marks + " << EOD\n" + ColumnHeader(model);
+  for (const std::size_t k : MarkRows(run, d.rows, index, count)) AppendRow(model, d, k, &out);
+  return out + "EOD\n";
+}
 
 std::string GainName(const Model& model, int i, int j) {
   return model.num_inputs == 1 ? fmt::format("K{}", j + 1) : fmt::format("K{}_{}", i + 1, j + 1);
@@ -226,35 +294,93 @@ std::string Status(const RunData& d) {
   return s;
 }
 
+/// How a curve is drawn: colour, dash type and point marker, each cycled, so that any two of
+/// the first 35 styles differ in at least two of them.
+struct Style {
+  const char* color;
+  int dash;
+  int point;
+};
+/// Filled circle, square, triangle, diamond, inverted triangle, then open circle and square.
+constexpr std::array<int, 7> kPoints = {7, 5, 9, 13, 11, 6, 4};
+Style StyleOf(std::size_t i) { return {Color(i), DashType(i), kPoints[i % kPoints.size()]}; }
+
+/// One curve: its line from `block`, its markers from `marks`, and a legend entry showing both.
+struct Curve {
+  std::string block, marks;
+  std::string columns;  ///< gnuplot's "using", e.g. "1:3"
+  Style style;
+  double width = 2.0;
+  std::string title;
+};
+
+std::string Join(const std::vector<std::string>& parts, const std::string& separator) {
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) out += (i ? separator : "") + parts[i];
+  return out;
+}
+
+/// A plot command: all lines, then all markers on top, then `items` (more drawing, notitle),
+/// then the legend: one keyentry per curve (so that an entry shows the line and its marker
+/// together) and `keys`.
+std::string PlotCommand(const std::vector<Curve>& curves, const std::vector<std::string>& items = {},
+                        const std::vector<std::string>& keys = {}) {
+  std::vector<std::string> parts;
+  for (const Curve& c : curves)
+    parts.push_back(fmt::format("{} using {} with lines lw {:.3g} lc rgb '{}' dt {} notitle", c.block, c.columns,
+                                c.width, c.style.color, c.style.dash));
+  for (const Curve& c : curves)
+    if (!c.marks.empty())
+      parts.push_back(fmt::format("{} using {} with points pt {} ps 1.6 lw 1.5 lc rgb '{}' notitle", c.marks,
+                                  c.columns, c.style.point, c.style.color));
+  parts.insert(parts.end(), items.begin(), items.end());
+  for (const Curve& c : curves)
+    parts.push_back(fmt::format("keyentry with linespoints lw {:.3g} lc rgb '{}' dt {} pt {} ps 1.6 title {}",
+                                c.width, c.style.color, c.style.dash, c.style.point, Quoted(c.title)));
+  parts.insert(parts.end(), keys.begin(), keys.end());
+  // gnuplot sizes a legend column by the longest entry at an average character width that
+  // proportional fonts undercut by about a quarter: without this a row of three controllers
+  // wraps, with a fixed cut short entries overlap.
+  std::size_t longest = 0;
+  for (const std::string& part : parts) {
+    const std::size_t title = part.rfind(" title \"");
+    if (title == std::string::npos) continue;
+    std::size_t chars = 0;  // UTF-8 code points
+    for (std::size_t i = title + 8; i + 1 < part.size(); ++i)
+      chars += (static_cast<unsigned char>(part[i]) & 0xC0) != 0x80;
+    longest = std::max(longest, chars);
+  }
+  return fmt::format("set key width {}\n", -static_cast<int>(longest / 4)) + "plot " +
+         Join(parts, ", \\\n     ") + "\n";
+}
+
 /// Settings shared by every panel: the legend in a row above the panel, where it cannot cover
-/// data and leaves the panel the full width. Fixed side margins (in characters) make stacked
-/// panels share their x axis.
+/// data and leaves the panel the full width; labels are the user's text (noenhanced: "x_1" is
+/// not a subscript). Fixed side margins (in characters) make stacked panels share their x axis.
 std::string PanelSetup(const std::string& xrange) {
   return "set grid lw 1 lc rgb '#cccccc'\n"
-         "set key outside top center horizontal Left reverse samplen 2 width 0\n"
-         "set lmargin 9\n"
+         "set key outside top center horizontal Left reverse samplen 3\n"
+         "set lmargin 11\n"
          "set rmargin 3\n"
-         "set xlabel \"time t [s]\"\n"
          "set xrange " + xrange + "\n";
 }
 
-/// A line spec with a legend entry.
-std::string Line(const std::string& block, int column, const char* color, int dash, double width,
-                 const std::string& title) {
-  return fmt::format("{} using 1:{} with lines lw {:.3g} lc rgb '{}' dt {} title {}", block, column, width, color,
-                     dash, Quoted(title));
+/// The time axis is labelled under the bottom panel of a stack only.
+std::string TimeLabel(bool bottom) { return bottom ? "set xlabel \"time t [s]\" noenhanced\n" : "unset xlabel\n"; }
+
+std::string YLabel(const std::string& text) { return "set ylabel " + Quoted(text) + " noenhanced\n"; }
+
+/// "set multiplot" with the figure's title unless titles are off.
+std::string Multiplot(int panels, const std::string& title, const PlotOptions& options) {
+  std::string s = fmt::format("set multiplot layout {},1", panels);
+  if (options.title) s += " title " + Quoted(title);
+  return s + "\n";
 }
 
 /// Line widths of overlaid runs: earlier runs wider, so a run that coincides with a later one
 /// (SDRE and IRL-SDRE on the paper's example) still shows as a rim around it.
 double OverlayWidth(std::size_t run, std::size_t runs) {
   return 2.0 + 1.5 * static_cast<double>(std::min<std::size_t>(runs - 1 - run, 3));
-}
-
-std::string Join(const std::vector<std::string>& parts, const std::string& separator) {
-  std::string out;
-  for (std::size_t i = 0; i < parts.size(); ++i) out += (i ? separator : "") + parts[i];
-  return out;
 }
 
 /// What the cut y axis of a diverged run hides.
@@ -273,27 +399,70 @@ std::string EscapeNote(const RunData& d) {
                     : fmt::format("(axis cut; ||x|| reaches {:.2g})", largest);
 }
 
-/// The two stacked panels of one run.
-std::string RunFigure(const Model& model, const RunData& d) {
-  const std::vector<std::string> names = model.StateNames();
+std::string LimitText(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : (v > 0 ? "inf" : "-inf"); }
+
+/// The panel of the inputs u(t) applied to the plant, with the model's finite actuator limits as
+/// thin dashed lines in the input's colour. A limit sets the y range when it lies within one data
+/// span of the inputs (so a saturating run shows the limit, a far one does not flatten u); the
+/// legend gives the limits' values either way.
+std::string InputPanel(const Model& model, const RunData& d) {
+  const int m = model.num_inputs;
+  const std::vector<std::string> labels = model.InputLabels();
+  std::string s = YLabel(m == 1 ? labels[0] : std::string("input u"));
+  Range y = d.own().inputs;
+  std::vector<std::string> extra;
+  if (model.HasInputLimits()) {
+    const double span = y.empty() ? 0.0 : std::max(y.hi - y.lo, std::max(1.0, std::max(std::abs(y.lo), std::abs(y.hi))));
+    for (int i = 0; i < m; ++i) {
+      const double lo = model.u_min.size() ? model.u_min(i) : -kInf;
+      const double hi = model.u_max.size() ? model.u_max(i) : kInf;
+      if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
+      const Style style = StyleOf(static_cast<std::size_t>(i));
+      for (const double v : {lo, hi}) {
+        if (!std::isfinite(v)) continue;
+        s += fmt::format("set arrow from graph 0, first {0:.10g} to graph 1, first {0:.10g} nohead lw 1 dt 2 lc rgb '{1}' front\n",
+                         v, style.color);
+        if (y.empty() || (v >= y.lo - span && v <= y.hi + span)) y.Add(v);
+      }
+      extra.push_back(fmt::format("keyentry with lines lw 1 dt 2 lc rgb '{}' title {}", style.color,
+                                  Quoted((m == 1 ? std::string("limits") : labels[i] + " limits") + " [" +
+                                         LimitText(lo) + ", " + LimitText(hi) + "]")));
+    }
+  }
+  s += "set yrange " + y.Padded() + "\n";
+  std::vector<Curve> curves;
+  for (int i = 0; i < m; ++i)
+    curves.push_back({d.block, d.marks, fmt::format("1:{}", InputColumn(model, i)), StyleOf(static_cast<std::size_t>(i)),
+                      2.0, labels[i]});
+  return s + PlotCommand(curves, {}, extra) + "unset arrow\n";
+}
+
+/// The three stacked panels of one run: states, gains, inputs.
+std::string RunFigure(const Model& model, const RunData& d, const PlotOptions& options) {
+  const std::vector<std::string> labels = model.StateLabels();
   const int n = model.num_states, m = model.num_inputs;
   std::string title = d.run->controller + ": " + Status(d);
   if (d.diverged) title += "\n" + EscapeNote(d);
-  std::string s = fmt::format("set multiplot layout 2,1 title {}\n", Quoted(title));
-  s += PanelSetup(d.t.Exact());
-  std::vector<std::string> lines;
-  for (int i = 0; i < n; ++i) lines.push_back(Line(d.block, StateColumn(i), Color(i), 1, 2.0, names[i]));
+  std::string s = Multiplot(3, title, options) + PanelSetup(d.t.Exact()) + TimeLabel(false);
+  std::vector<Curve> curves;
+  for (int i = 0; i < n; ++i)
+    curves.push_back({d.block, d.marks, fmt::format("1:{}", StateColumn(i)), StyleOf(static_cast<std::size_t>(i)), 2.0,
+                      labels[i]});
   Range states;
   for (const Range& r : d.own().state) states.Add(r);
-  s += "set ylabel \"state\"\nset yrange " + states.Padded() + "\n";
-  s += "plot " + Join(lines, ", \\\n     ") + "\n";
-  lines.clear();
+  s += YLabel("state") + "set yrange " + states.Padded() + "\n" + PlotCommand(curves);
+  // K_ij multiplies x_j: it has x_j's colour and dash; with several inputs the marker tells the row.
+  curves.clear();
   for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j)
-      lines.push_back(Line(d.block, GainColumn(model, i, j), Color(j), DashType(i), 2.0, GainName(model, i, j)));
-  s += "set ylabel \"gain K\"\nset yrange " + d.own().gains.Padded() + "\n";
+    for (int j = 0; j < n; ++j) {
+      Style style = StyleOf(static_cast<std::size_t>(j));
+      if (m > 1) style.point = StyleOf(static_cast<std::size_t>(i)).point;
+      curves.push_back({d.block, d.marks, fmt::format("1:{}", GainColumn(model, i, j)), style, 2.0, GainName(model, i, j)});
+    }
+  s += YLabel("gain K") + "set yrange " + d.own().gains.Padded() + "\n";
   if (d.own().gains.empty()) s += "set label 1 \"no finite gains\" at graph 0.5, graph 0.5 center\n";
-  s += "plot " + Join(lines, ", \\\n     ") + "\n";
+  s += PlotCommand(curves) + "unset label 1\n";
+  s += TimeLabel(true) + InputPanel(model, d);
   return s + "unset multiplot\n";
 }
 
@@ -334,39 +503,89 @@ std::string Xrange(const std::vector<RunData>& runs) {
   return t.Exact();
 }
 
-/// One panel per state, each with the state of every run.
-std::string StatesFigure(const Model& model, const std::vector<RunData>& runs) {
-  const std::vector<std::string> names = model.StateNames();
-  std::string note;
-  const std::string marks = EscapeMarks(runs, &note);
-  std::string s = fmt::format("set multiplot layout {},1 title {}\n", model.num_states, Quoted("states" + note));
-  s += PanelSetup(Xrange(runs)) + marks;
-  for (int i = 0; i < model.num_states; ++i) {
-    const Range y = OverlayRange(runs, [i](const DataRanges& r) { return r.state[static_cast<std::size_t>(i)]; });
-    s += "set ylabel " + Quoted("state " + names[i]) + "\nset yrange " + y.Padded() + "\n";
-    std::vector<std::string> lines;
-    for (std::size_t r = 0; r < runs.size(); ++r)
-      lines.push_back(Line(runs[r].block, StateColumn(i), Color(r), 1, OverlayWidth(r, runs.size()),
-                           runs[r].run->controller + ": " + names[i]));
-    s += "plot " + Join(lines, ", \\\n     ") + "\n";
-  }
-  return s + "unset multiplot\n";
+/// Run r's curve of the given columns in an overlay: the run's style, wherever it is drawn.
+Curve OverlayCurve(const std::vector<RunData>& runs, std::size_t r, const std::string& columns) {
+  return {runs[r].block, runs[r].marks, columns, StyleOf(r), OverlayWidth(r, runs.size()), runs[r].run->controller};
 }
 
-std::string CostFigure(const Model& model, const std::vector<RunData>& runs) {
+/// ||x|| on a log axis: at most kNormDecades below its largest drawn value (below that the
+/// numbers are rounding of a state that has converged).
+constexpr double kNormDecades = 15.0;
+
+/// One panel per state, each with the state of every run, and a last one with ||x(t)||.
+std::string StatesFigure(const Model& model, const std::vector<RunData>& runs, const PlotOptions& options) {
+  const std::vector<std::string> labels = model.StateLabels();
+  const int n = model.num_states;
   std::string note;
   const std::string marks = EscapeMarks(runs, &note);
-  std::string s = "set multiplot layout 1,1 title " + Quoted("accumulated running cost x'Q(x)x + u'R(x)u" + note) + "\n";
-  s += PanelSetup(Xrange(runs)) + marks;
+  std::string s = Multiplot(n + 1, "states" + note, options) + PanelSetup(Xrange(runs)) + marks + TimeLabel(false);
+  for (int i = 0; i < n; ++i) {
+    const Range y = OverlayRange(runs, [i](const DataRanges& r) { return r.state[static_cast<std::size_t>(i)]; });
+    s += YLabel(labels[i]) + "set yrange " + y.Padded() + "\n";
+    std::vector<Curve> curves;
+    for (std::size_t r = 0; r < runs.size(); ++r) curves.push_back(OverlayCurve(runs, r, fmt::format("1:{}", StateColumn(i))));
+    s += PlotCommand(curves);
+  }
+  // The top is cut as the other overlays' are; the bottom, where runs converge, is every run's.
+  Range y = OverlayRange(runs, [](const DataRanges& r) { return r.norms; });
+  s += TimeLabel(true) + YLabel("||x|| (log scale)") + "set logscale y\nset format y \"1e%T\"\n";
+  if (y.empty()) {
+    s += "set yrange [0.1:10]\nset label 1 \"no positive finite ||x||\" at graph 0.5, graph 0.5 center\n";
+  } else {
+    double least = y.lo;
+    for (const RunData& d : runs) least = std::min(least, d.all.norms.lo);
+    const double lo = std::max(least, y.hi * std::pow(10.0, -kNormDecades));
+    s += fmt::format("set yrange [{:.10g}:{:.10g}]\n", lo / 2.0, y.hi * 2.0);
+  }
+  std::vector<Curve> curves;
+  for (std::size_t r = 0; r < runs.size(); ++r) curves.push_back(OverlayCurve(runs, r, fmt::format("1:{}", NormColumn(model))));
+  return s + PlotCommand(curves) + "unset multiplot\n";
+}
+
+std::string CostFigure(const Model& model, const std::vector<RunData>& runs, const PlotOptions& options) {
+  std::string note;
+  const std::string marks = EscapeMarks(runs, &note);
+  std::string s = Multiplot(1, "accumulated running cost x'Q(x)x + u'R(x)u" + note, options);
+  s += PanelSetup(Xrange(runs)) + marks + TimeLabel(true);
   Range y = OverlayRange(runs, [](const DataRanges& r) { return r.costs; });
   y.Add(0.0);
-  s += "set ylabel \"accumulated cost\"\nset yrange " + y.Padded() + "\n";
-  std::vector<std::string> lines;
-  for (std::size_t r = 0; r < runs.size(); ++r)
-    lines.push_back(
-        Line(runs[r].block, CostColumn(model), Color(r), 1, OverlayWidth(r, runs.size()), runs[r].run->controller));
-  return s + "plot " + Join(lines, ", \\\n     ") + "\nunset multiplot\n";
+  s += YLabel("accumulated cost") + "set yrange " + y.Padded() + "\n";
+  std::vector<Curve> curves;
+  for (std::size_t r = 0; r < runs.size(); ++r) curves.push_back(OverlayCurve(runs, r, fmt::format("1:{}", CostColumn(model))));
+  return s + PlotCommand(curves) + "unset multiplot\n";
 }
+
+/// x2 against x1 (two states only), every run in its overlay style, the start of each marked by
+/// a black ring. The ranges are cut as the overlays' are.
+std::string PhaseFigure(const Model& model, const std::vector<RunData>& runs, const PlotOptions& options) {
+  const std::vector<std::string> labels = model.StateLabels();
+  std::vector<std::string> notes;
+  for (const RunData& d : runs)
+    if (d.escaped) notes.push_back(d.run->controller + (d.diverged ? " diverges and" : "") + " leaves the plot");
+  std::string s = Multiplot(1, "phase portrait" + (notes.empty() ? std::string() : "\n" + Join(notes, ", ")), options);
+  const Range x = OverlayRange(runs, [](const DataRanges& r) { return r.state[0]; });
+  const Range y = OverlayRange(runs, [](const DataRanges& r) { return r.state[1]; });
+  s += "set grid lw 1 lc rgb '#cccccc'\n"
+       "set key outside top center horizontal Left reverse samplen 3\n"
+       "set lmargin 11\nset rmargin 3\n";
+  s += "set xlabel " + Quoted(labels[0]) + " noenhanced\n" + YLabel(labels[1]);
+  s += "set xrange " + x.Padded() + "\nset yrange " + y.Padded() + "\n";
+  std::vector<Curve> curves;
+  std::vector<std::string> starts;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    curves.push_back(OverlayCurve(runs, r, fmt::format("{}:{}", StateColumn(0), StateColumn(1))));
+    starts.push_back(fmt::format("{} every ::0::0 using {}:{} with points pt 6 ps 3 lw 2 lc rgb 'black' notitle",
+                                 runs[r].block, StateColumn(0), StateColumn(1)));
+  }
+  return s + PlotCommand(curves, starts, {"keyentry with points pt 6 ps 3 lw 2 lc rgb 'black' title \"start\""}) +
+         "unset multiplot\n";
+}
+
+/// The PDF is the PNG at 192 pixels per inch (a 2x screen's): the default 1200 px width is
+/// 6.25 in, within the text width of a letter or A4 page, so it goes into a document unscaled.
+/// pngcairo renders a point as 4/3 pixel and a line width of 1 as 1 pixel, pdfcairo a line width
+/// of 1 as 0.5 pt: the PDF's fonts are half the PNG's points and its lines 3/4 of its widths.
+constexpr double kPdfPixelsPerInch = 192.0;
 
 std::string Terminal(const std::string& extension, int width, int height, double scale) {
   const int font = static_cast<int>(std::lround(14.0 * scale));
@@ -378,18 +597,16 @@ std::string Terminal(const std::string& extension, int width, int height, double
         "  set terminal png size {0},{1} noenhanced linewidth {3:.3g} background rgb 'white'\n"
         "}}\n",
         width, height, font, scale);
+  if (extension == "pdf")
+    return fmt::format(
+        "set terminal pdfcairo size {:.4g}in,{:.4g}in noenhanced font \"sans,{:.3g}\" linewidth {:.3g} "
+        "background rgb 'white'\n",
+        width / kPdfPixelsPerInch, height / kPdfPixelsPerInch, font * 96.0 / kPdfPixelsPerInch,
+        scale * 144.0 / kPdfPixelsPerInch);
   return fmt::format(
       "set terminal svg size {},{} fixed noenhanced font \"sans,{}\" linewidth {:.3g} background rgb 'white'\n",
       width, height, font, scale);
 }
-
-struct Figure {
-  std::string stem;
-  int panels = 1;  ///< stacked panels
-  std::string data;  ///< data blocks
-  std::string body;  ///< drawing commands, repeated per format
-  int height_px = 0;  ///< > 0: this height instead of the one the panels give
-};
 
 void WriteText(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -405,18 +622,14 @@ void RemoveQuietly(const fs::path& path) {
 }
 
 /// Draws one figure in every format: one gnuplot run on a script in dir, outputs under temporary
-/// names, renamed when gnuplot succeeded.
-std::string Draw(const fs::path& dir, const Figure& figure, const PlotOptions& options, std::vector<fs::path>* files) {
-  // One panel needs room for a title and a legend too: 3/5 rather than 1/2 of two panels.
-  const int height = figure.height_px > 0     ? figure.height_px
-                     : figure.panels == 1 ? options.height_px * 3 / 5
-                                          : figure.panels * options.height_px / 2;
+/// names, renamed when gnuplot succeeded. Returns why it failed, or nothing.
+std::string Draw(const fs::path& dir, const detail::GnuplotFigure& figure, const std::vector<std::string>& extensions,
+                 const PlotOptions& options, std::vector<fs::path>* files) {
+  const int height = std::max(100, figure.height_px);
   const double scale = options.width_px / 700.0;
   std::vector<std::pair<fs::path, fs::path>> outputs;  // (temporary, final)
   std::string script = "# drawn by sdre::WriteFigures\nreset session\n" + figure.data;
-  for (const char* extension : {"png", "svg"}) {
-    if ((extension == std::string("png") && !options.png) || (extension == std::string("svg") && !options.svg))
-      continue;
+  for (const std::string& extension : extensions) {
     const fs::path final_path = dir / (figure.stem + "." + extension);
     const fs::path tmp = final_path.string() + ".tmp";
     outputs.emplace_back(tmp, final_path);
@@ -447,9 +660,26 @@ std::string Draw(const fs::path& dir, const Figure& figure, const PlotOptions& o
   return {};
 }
 
+/// Whether `gnuplot` has the terminal `name` (its GPVAL_TERMINALS, a list of words); false when
+/// gnuplot cannot say.
+bool HasTerminal(const std::string& gnuplot, const std::string& name) {
+  const CommandOutput terminals = RunCommand(ShellQuoted(gnuplot) + " -e " + ShellQuoted("print GPVAL_TERMINALS"));
+  if (terminals.exit_code != 0) return false;
+  std::string word;
+  for (const char c : terminals.text + " ") {
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      if (word == name) return true;
+      word.clear();
+    } else {
+      word += c;
+    }
+  }
+  return false;
+}
+
 /// File stems: the controller names, with "_2", "_3", ... for repeats and the overlays' names.
 std::vector<std::string> Stems(const std::vector<Run>& runs) {
-  std::set<std::string> used = {"states", "cost"};
+  std::set<std::string> used = {"states", "cost", "phase"};
   std::vector<std::string> stems;
   for (const Run& r : runs) {
     const bool safe = !r.controller.empty() && r.controller != "." && r.controller != ".." &&
@@ -474,8 +704,8 @@ PlotResult DrawGnuplotFigures(const fs::path& dir, const std::vector<GnuplotFigu
     throw std::invalid_argument(fmt::format("figures: the size {}x{} is below 100 pixels", options.width_px,
                                             options.height_px));
   PlotResult result;
-  if (!options.png && !options.svg) {
-    result.warning = "no figure format selected (options.png and options.svg are false): figures skipped";
+  if (!options.png && !options.svg && !options.pdf) {
+    result.warning = "no figure format selected (options.png, svg and pdf are false): figures skipped";
     return result;
   }
   const CommandOutput version = RunCommand(ShellQuoted(options.gnuplot) + " --version");
@@ -484,12 +714,27 @@ PlotResult DrawGnuplotFigures(const fs::path& dir, const std::vector<GnuplotFigu
                                  options.gnuplot, dir.string());
     return result;
   }
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw WriteError("cannot create the output directory " + dir.string() + ": " + ec.message());
+  std::vector<std::string> extensions;
+  if (options.png) extensions.push_back("png");
+  if (options.svg) extensions.push_back("svg");
+  std::string skipped;  // a format gnuplot cannot write: said, not a failure
+  if (options.pdf) {
+    if (HasTerminal(options.gnuplot, "pdfcairo")) {
+      extensions.push_back("pdf");
+    } else {
+      skipped = "gnuplot lists no pdfcairo terminal: PDF figures skipped";
+    }
+  }
+  if (extensions.empty()) {
+    result.warning = skipped;
+    return result;
+  }
   for (const GnuplotFigure& g : figures)
     if (g.stem.empty() || g.stem.find_first_of("/\\") != std::string::npos || g.stem == "." || g.stem == "..")
       throw std::invalid_argument("figures: '" + g.stem + "' cannot name a file");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw WriteError("cannot create the output directory " + dir.string() + ": " + ec.message());
   // One gnuplot per figure, as many at once as there are cores (a sweep draws two per
   // controller); the files and warnings are collected in the figures' order.
   std::vector<std::string> why(figures.size());
@@ -498,9 +743,8 @@ PlotResult DrawGnuplotFigures(const fs::path& dir, const std::vector<GnuplotFigu
   std::atomic<std::size_t> next{0};
   const auto work = [&] {
     for (std::size_t k; (k = next.fetch_add(1)) < figures.size();) {
-      const GnuplotFigure& g = figures[k];
       try {
-        why[k] = Draw(dir, Figure{g.stem, 1, g.data, g.body, std::max(100, g.height_px)}, options, &files[k]);
+        why[k] = Draw(dir, figures[k], extensions, options, &files[k]);
       } catch (...) {
         errors[k] = std::current_exception();
       }
@@ -518,12 +762,46 @@ PlotResult DrawGnuplotFigures(const fs::path& dir, const std::vector<GnuplotFigu
     if (!why[k].empty()) failed.push_back(std::move(why[k]));
   }
   result.drawn = failed.empty();
+  std::vector<std::string> warnings;
   if (!failed.empty())
-    result.warning = failed.front() + (failed.size() > 1 ? fmt::format(" (and {} more figures)", failed.size() - 1) : "");
+    warnings.push_back(failed.front() +
+                       (failed.size() > 1 ? fmt::format(" (and {} more figures)", failed.size() - 1) : ""));
+  if (!skipped.empty()) warnings.push_back(skipped);
+  result.warning = Join(warnings, "; ");
   return result;
 }
 
 std::string GnuplotString(const std::string& text) { return Quoted(text); }
+
+std::vector<GnuplotFigure> RunFigures(const Model& model, const std::vector<Run>& runs, const PlotOptions& options) {
+  if (options.width_px < 100 || options.height_px < 100)
+    throw std::invalid_argument(fmt::format("WriteFigures: options.width_px = {} and height_px = {} must be >= 100",
+                                            options.width_px, options.height_px));
+  model.Validate();
+  const std::vector<std::string> stems = Stems(runs);
+  std::vector<RunData> data;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    data.push_back(Prepare(model, runs[r], r));
+    data.back().stem = stems[r];
+  }
+  // One panel needs room for a title and a legend too: 3/5 rather than 1/2 of two panels.
+  const auto height = [&](int panels) {
+    return panels == 1 ? options.height_px * 3 / 5 : panels * options.height_px / 2;
+  };
+  std::vector<GnuplotFigure> figures;
+  std::string all_blocks;
+  for (std::size_t r = 0; r < data.size(); ++r) {
+    const std::string blocks = DataBlocks(model, data[r], r, data.size());
+    all_blocks += blocks;
+    figures.push_back({data[r].stem, height(3), blocks, RunFigure(model, data[r], options)});
+  }
+  if (!data.empty()) {
+    figures.push_back({"states", height(model.num_states + 1), all_blocks, StatesFigure(model, data, options)});
+    figures.push_back({"cost", height(1), all_blocks, CostFigure(model, data, options)});
+    if (model.num_states == 2) figures.push_back({"phase", options.width_px, all_blocks, PhaseFigure(model, data, options)});
+  }
+  return figures;
+}
 
 }  // namespace detail
 
@@ -563,32 +841,7 @@ std::vector<double> AccumulatedCost(const Model& model, const Run& run) {
 
 PlotResult WriteFigures(const fs::path& dir, const Model& model, const std::vector<Run>& runs,
                         const PlotOptions& options) {
-  if (options.width_px < 100 || options.height_px < 100)
-    throw std::invalid_argument(fmt::format("WriteFigures: options.width_px = {} and height_px = {} must be >= 100",
-                                            options.width_px, options.height_px));
-  model.Validate();
-  const std::vector<std::string> stems = Stems(runs);
-  std::vector<RunData> data;
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    data.push_back(Prepare(model, runs[r], r));
-    data.back().stem = stems[r];
-  }
-
-  const auto height = [&](int panels) {
-    return panels == 1 ? options.height_px * 3 / 5 : panels * options.height_px / 2;
-  };
-  std::vector<detail::GnuplotFigure> figures;
-  std::string all_blocks;
-  for (const RunData& d : data) {
-    const std::string block = DataBlock(model, d);
-    all_blocks += block;
-    figures.push_back({d.stem, height(2), block, RunFigure(model, d)});
-  }
-  if (!data.empty()) {
-    figures.push_back({"states", height(model.num_states), all_blocks, StatesFigure(model, data)});
-    figures.push_back({"cost", height(1), all_blocks, CostFigure(model, data)});
-  }
-  return detail::DrawGnuplotFigures(dir, figures, options);
+  return detail::DrawGnuplotFigures(dir, detail::RunFigures(model, runs, options), options);
 }
 
 /// The rows a figure draws. A figure is about 1000 pixels wide, and gnuplot spends about 10 us

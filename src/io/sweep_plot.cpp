@@ -126,7 +126,8 @@ detail::GnuplotFigure MapFigure(const SweepResult& r, const SweepPlan& plan, std
   }
   f.data += "EOD\n";
   const std::size_t regulated = count[0];
-  f.body += "set title " +
+  if (options.title)
+    f.body += "set title " +
             detail::GnuplotString(fmt::format("{}: {}, region of attraction{}\n{} of {} points regulated ({:.1f} %)",
                                               scenario, r.controllers[c], SliceTitle(plan, r, pts, i, j), regulated,
                                               pts.size(), pts.empty() ? 0.0 : 100.0 * regulated / pts.size())) +
@@ -174,7 +175,8 @@ detail::GnuplotFigure CostMapFigure(const SweepResult& r, const SweepPlan& plan,
     f.data += '\n';
   }
   f.data += "EOD\n";
-  f.body += "set title " +
+  if (options.title)
+    f.body += "set title " +
             detail::GnuplotString(fmt::format("{}: {}, cost J from each initial point{}\nregulated points only (blank: not regulated)",
                                               scenario, r.controllers[c], SliceTitle(plan, r, pts, i, j))) +
             "\n";
@@ -239,7 +241,8 @@ detail::GnuplotFigure LineFigure(const SweepResult& r, const SweepPlan& plan, st
                                                                              r.controllers[c], failed, converging)
                                                                : fmt::format("{}: not regulated ({})", r.controllers[c], failed)));
   }
-  f.body += "set title " + detail::GnuplotString(fmt::format("{}: cost against {}{}", scenario, plan.axes[i].name,
+  if (options.title)
+    f.body += "set title " + detail::GnuplotString(fmt::format("{}: cost against {}{}", scenario, plan.axes[i].name,
                                                             SliceTitle(plan, r, pts, i, i))) + "\n";
   f.body += "set xlabel " + detail::GnuplotString(Label(plan.axes[i])) + "\nset ylabel \"cost J\"\n";
   f.body += "set xrange " + Range(plan.axes[i], false) + fmt::format("\nset yrange [{:.10g}:{:.10g}]\n", bottom, top);

@@ -15,6 +15,8 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -27,6 +29,10 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 bool GnuplotAvailable() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
+/// Asked of gnuplot independently of the code under test (which asks through GPVAL_TERMINALS too).
+bool GnuplotHasPdfcairo() {
+  return GnuplotAvailable() && std::system("gnuplot -e 'set terminal pdfcairo' >/dev/null 2>&1") == 0;
+}
 
 /// A fresh, empty directory, removed with the object.
 class TempDir {
@@ -96,17 +102,20 @@ TEST(PlotTest, PaperRunsAreOneRegulatedAndOneDiverged) {
   EXPECT_EQ(runs()[1].status, RunStatus::kDiverged);
 }
 
-TEST(PlotTest, WritesEveryFigureInBothFormats) {
+TEST(PlotTest, WritesEveryFigureInEveryFormat) {
   if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot is not installed";
   TempDir tmp;
   const fs::path dir = tmp.path() / "figures";  // created by WriteFigures
   const PlotResult result = WriteFigures(dir, model(), runs());
   EXPECT_TRUE(result.drawn);
-  EXPECT_TRUE(result.warning.empty()) << result.warning;
+  const bool pdf = GnuplotHasPdfcairo();
+  EXPECT_EQ(result.warning.empty(), pdf) << result.warning;
 
+  std::vector<std::string> extensions = {".png", ".svg"};
+  if (pdf) extensions.push_back(".pdf");
   std::set<std::string> expected;
-  for (const char* stem : {"sdre", "uncontrolled", "states", "cost"})
-    for (const char* ext : {".png", ".svg"}) expected.insert(std::string(stem) + ext);
+  for (const char* stem : {"sdre", "uncontrolled", "states", "cost", "phase"})
+    for (const std::string& ext : extensions) expected.insert(stem + ext);
   std::set<std::string> reported;
   for (const fs::path& f : result.files) {
     EXPECT_EQ(f.parent_path(), dir);
@@ -115,18 +124,25 @@ TEST(PlotTest, WritesEveryFigureInBothFormats) {
   EXPECT_EQ(reported, expected);
   EXPECT_EQ(Listing(dir), expected) << "temporary files or scripts left behind";
 
-  for (const char* stem : {"sdre", "uncontrolled", "states", "cost"}) {
+  for (const char* stem : {"sdre", "uncontrolled", "states", "cost", "phase"}) {
     const std::string png = ReadAll(dir / (std::string(stem) + ".png"));
     ASSERT_GT(png.size(), 5000u) << stem;
     EXPECT_EQ(png.substr(0, 8), kPngSignature) << stem;
     const std::string svg = ReadAll(dir / (std::string(stem) + ".svg"));
     EXPECT_THAT(svg, HasSubstr("<svg")) << stem;
     EXPECT_THAT(svg, HasSubstr("</svg>")) << stem;  // complete
+    if (pdf) {
+      const std::string doc = ReadAll(dir / (std::string(stem) + ".pdf"));
+      EXPECT_EQ(doc.substr(0, 5), "%PDF-") << stem;
+      EXPECT_THAT(doc.substr(doc.size() - 32), HasSubstr("%%EOF")) << stem;  // complete
+    }
   }
-  // Default sizes: two panels at 700 x 800, the one-panel cost figure 3/5 as high.
-  EXPECT_EQ(PngSize(ReadAll(dir / "sdre.png")), (std::array<std::uint32_t, 2>{700, 800}));
-  EXPECT_EQ(PngSize(ReadAll(dir / "states.png")), (std::array<std::uint32_t, 2>{700, 800}));
-  EXPECT_EQ(PngSize(ReadAll(dir / "cost.png")), (std::array<std::uint32_t, 2>{700, 480}));
+  // Default sizes: k stacked panels k/2 of 1000 px high at 1200 wide (three per controller, the
+  // two states and ||x|| in the overlay), the one-panel cost figure 3/5, the phase portrait square.
+  EXPECT_EQ(PngSize(ReadAll(dir / "sdre.png")), (std::array<std::uint32_t, 2>{1200, 1500}));
+  EXPECT_EQ(PngSize(ReadAll(dir / "states.png")), (std::array<std::uint32_t, 2>{1200, 1500}));
+  EXPECT_EQ(PngSize(ReadAll(dir / "cost.png")), (std::array<std::uint32_t, 2>{1200, 600}));
+  EXPECT_EQ(PngSize(ReadAll(dir / "phase.png")), (std::array<std::uint32_t, 2>{1200, 1200}));
 }
 
 TEST(PlotTest, FiguresCarryLabelsLegendsAndStatus) {
@@ -134,19 +150,24 @@ TEST(PlotTest, FiguresCarryLabelsLegendsAndStatus) {
   TempDir tmp;
   PlotOptions options;
   options.png = false;
+  options.pdf = false;
   const PlotResult result = WriteFigures(tmp.path(), model(), runs(), options);
   ASSERT_TRUE(result.drawn);
-  EXPECT_EQ(result.files.size(), 4u);  // svg only
+  EXPECT_TRUE(result.warning.empty()) << result.warning;
+  EXPECT_EQ(result.files.size(), 5u);  // svg only
 
   const std::string sdre = ReadAll(tmp.path() / "sdre.svg");
-  for (const char* text : {"time t [s]", "state", "gain K", ">x1<", ">x2<", ">K1<", ">K2<", "sdre: regulated"})
+  for (const char* text : {"time t [s]", "state", "gain K", ">x1<", ">x2<", ">K1<", ">K2<", ">u<", "sdre: regulated"})
     EXPECT_THAT(sdre, HasSubstr(text));
   const std::string uncontrolled = ReadAll(tmp.path() / "uncontrolled.svg");
   EXPECT_THAT(uncontrolled, HasSubstr("uncontrolled: diverged at t = 1.07"));
   EXPECT_THAT(uncontrolled, HasSubstr("axis cut"));
   const std::string states = ReadAll(tmp.path() / "states.svg");
-  for (const char* text : {"sdre: x1", "sdre: x2", "uncontrolled: x1", "uncontrolled: x2", "time t [s]"})
+  for (const char* text : {">sdre<", ">uncontrolled<", ">x1<", ">x2<", "||x|| (log scale)", "time t [s]"})
     EXPECT_THAT(states, HasSubstr(text));
+  const std::string phase = ReadAll(tmp.path() / "phase.svg");
+  for (const char* text : {"phase portrait", ">sdre<", ">uncontrolled<", ">start<", ">x1<", ">x2<"})
+    EXPECT_THAT(phase, HasSubstr(text));
   const std::string cost = ReadAll(tmp.path() / "cost.svg");
   EXPECT_THAT(cost, HasSubstr("accumulated cost"));
   EXPECT_THAT(cost, HasSubstr(">sdre<"));
@@ -209,10 +230,12 @@ TEST(PlotTest, RepeatedControllerNamesGetDistinctFiles) {
   TempDir tmp;
   PlotOptions options;
   options.svg = false;
+  options.pdf = false;
   const std::vector<sdre::Run> twice = {runs()[0], runs()[0]};
   const PlotResult result = WriteFigures(tmp.path(), model(), twice, options);
   ASSERT_TRUE(result.drawn);
-  EXPECT_EQ(Listing(tmp.path()), (std::set<std::string>{"sdre.png", "sdre_2.png", "states.png", "cost.png"}));
+  EXPECT_EQ(Listing(tmp.path()),
+            (std::set<std::string>{"sdre.png", "sdre_2.png", "states.png", "cost.png", "phase.png"}));
 }
 
 TEST(PlotTest, RejectsCallerMistakes) {
@@ -320,6 +343,301 @@ TEST(PlotRowsTest, LongRunsKeepEveryStatesExtremesAndTheEnds) {
     short_run.x.push_back(run.x[k]);
   }
   EXPECT_EQ(detail::PlotRows(short_run).size(), 4000u);
+}
+
+}  // namespace
+}  // namespace sdre
+
+// ---- The figures' scripts (detail::RunFigures) ------------------------------------------------
+
+namespace sdre {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+const detail::GnuplotFigure* Find(const std::vector<detail::GnuplotFigure>& figures, const std::string& stem) {
+  for (const auto& f : figures)
+    if (f.stem == stem) return &f;
+  return nullptr;
+}
+
+std::size_t Count(const std::string& text, const std::string& what) {
+  std::size_t count = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++count;
+  return count;
+}
+
+/// A data block of a script as rows of numbers (NaN for "NaN"), and the names of its columns
+/// from its first comment line.
+struct Block {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+};
+Block ParseBlock(const std::string& data, const std::string& name) {
+  Block block;
+  const std::size_t start = data.find(name + " << EOD\n");
+  EXPECT_NE(start, std::string::npos) << name;
+  if (start == std::string::npos) return block;
+  std::istringstream in(data.substr(start));
+  std::string line;
+  std::getline(in, line);  // the heredoc's first line
+  while (std::getline(in, line) && line != "EOD") {
+    std::istringstream fields(line);
+    std::string field;
+    if (line.rfind("# t ", 0) == 0) {
+      while (fields >> field) block.columns.push_back(field);
+      block.columns.erase(block.columns.begin());  // "#"
+      continue;
+    }
+    if (line[0] == '#') continue;
+    std::vector<double> row;
+    while (fields >> field) row.push_back(field == "NaN" ? std::nan("") : std::stod(field));
+    block.rows.push_back(row);
+  }
+  return block;
+}
+
+std::size_t ColumnOf(const Block& b, const std::string& name) {
+  const auto it = std::find(b.columns.begin(), b.columns.end(), name);
+  EXPECT_NE(it, b.columns.end()) << name;
+  return static_cast<std::size_t>(it - b.columns.begin());
+}
+
+/// A paper-model run (Q = I, R = 1) through the given states, at t = 0, 1, 2, ...
+sdre::Run RunThrough(const std::vector<Eigen::Vector2d>& xs, const std::string& name = "hand") {
+  sdre::Run run;
+  run.controller = name;
+  run.status = RunStatus::kRegulated;
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    run.t.push_back(static_cast<double>(k));
+    run.x.push_back(xs[k]);
+    run.u.push_back(Eigen::VectorXd::Constant(1, -0.5 * static_cast<double>(k)));
+    run.K.push_back(Eigen::MatrixXd::Constant(1, 2, 1.0));
+  }
+  return run;
+}
+
+TEST(PlotScriptTest, EveryControllerFigureHasStatesGainsAndInputs) {
+  const auto figures = detail::RunFigures(model(), runs(), {});
+  std::vector<std::string> stems;
+  for (const auto& f : figures) stems.push_back(f.stem);
+  EXPECT_EQ(stems, (std::vector<std::string>{"sdre", "uncontrolled", "states", "cost", "phase"}));
+  for (const char* stem : {"sdre", "uncontrolled"}) {
+    const std::string& body = Find(figures, stem)->body;
+    EXPECT_THAT(body, HasSubstr("set multiplot layout 3,1")) << stem;
+    EXPECT_EQ(Count(body, "\nplot "), 3u) << stem;
+    // In order: states, gains, inputs.
+    const std::size_t state = body.find("set ylabel \"state\""), gain = body.find("set ylabel \"gain K\""),
+                      input = body.find("set ylabel \"u\"");
+    EXPECT_LT(state, gain) << stem;
+    EXPECT_LT(gain, input) << stem;
+    EXPECT_NE(input, std::string::npos) << stem;
+  }
+  // The overlay of the states: one panel per state and one of ||x|| on a log axis, last.
+  const std::string& states = Find(figures, "states")->body;
+  EXPECT_THAT(states, HasSubstr("set multiplot layout 3,1"));
+  EXPECT_EQ(Count(states, "\nplot "), 3u);
+  EXPECT_GT(states.find("set logscale y"), states.rfind("set ylabel \"x2\""));
+}
+
+// The inputs drawn are Run::u at the drawn rows, in the column the third panel plots.
+TEST(PlotScriptTest, InputPanelDrawsTheAppliedInput) {
+  const sdre::Run& run = runs()[0];
+  const auto figures = detail::RunFigures(model(), runs(), {});
+  const detail::GnuplotFigure& figure = *Find(figures, "sdre");
+  const Block block = ParseBlock(figure.data, "$run0");
+  const std::size_t t = ColumnOf(block, "t"), u = ColumnOf(block, "u");
+  const std::vector<std::size_t> rows = detail::PlotRows(run);
+  ASSERT_EQ(block.rows.size(), rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    // Written with 10 significant digits.
+    EXPECT_NEAR(block.rows[k][t], run.t[rows[k]], 1e-9 * std::max(1.0, run.t[rows[k]])) << k;
+    EXPECT_NEAR(block.rows[k][u], run.u[rows[k]](0), 1e-9 * std::max(1.0, std::abs(run.u[rows[k]](0)))) << k;
+  }
+  const std::string panel = figure.body.substr(figure.body.find("set ylabel \"u\""));
+  EXPECT_THAT(panel, HasSubstr("$run0 using 1:" + std::to_string(u + 1) + " with lines"));  // gnuplot counts from 1
+}
+
+TEST(PlotScriptTest, FiniteInputLimitsAreThinDashedLines) {
+  const auto without = detail::RunFigures(model(), runs(), {});
+  EXPECT_THAT(Find(without, "sdre")->body, Not(HasSubstr("\nset arrow")));
+  Model limited = model();
+  limited.u_min = Eigen::VectorXd::Constant(1, -2.5);
+  limited.u_max = Eigen::VectorXd::Constant(1, std::numeric_limits<double>::infinity());
+  ASSERT_TRUE(limited.HasInputLimits());
+  const std::string body = Find(detail::RunFigures(limited, runs(), {}), "sdre")->body;
+  EXPECT_EQ(Count(body, "\nset arrow"), 1u) << "the infinite limit is not drawn";
+  EXPECT_THAT(body, HasSubstr("set arrow from graph 0, first -2.5 to graph 1, first -2.5 nohead lw 1 dt 2"));
+  EXPECT_THAT(body, HasSubstr("title \"limits [-2.5, inf]\""));
+  // The SDRE input reaches about -3.7 on the paper's example: the limit lies within the range.
+  const std::string input = body.substr(body.find("set ylabel \"u\""));
+  const std::size_t at = input.find("set yrange [");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_LT(std::stod(input.substr(at + 12)), -2.5);
+}
+
+TEST(PlotScriptTest, NoPhasePortraitUnlessTwoStates) {
+  Model one;
+  one.name = "one";
+  one.num_states = 1;
+  one.num_inputs = 1;
+  one.A = MatrixFunction::Constant(Eigen::MatrixXd::Constant(1, 1, 1.0));
+  one.B = MatrixFunction::Constant(Eigen::MatrixXd::Constant(1, 1, 1.0));
+  one.Q = MatrixFunction::Constant(Eigen::MatrixXd::Constant(1, 1, 1.0));
+  one.R = MatrixFunction::Constant(Eigen::MatrixXd::Constant(1, 1, 1.0));
+  sdre::Run run;
+  run.controller = "sdre";
+  for (int k = 0; k < 3; ++k) {
+    run.t.push_back(k);
+    run.x.push_back(Eigen::VectorXd::Constant(1, 1.0 / (1 + k)));
+    run.u.push_back(Eigen::VectorXd::Constant(1, -1.0));
+    run.K.push_back(Eigen::MatrixXd::Constant(1, 1, 2.0));
+  }
+  const auto figures = detail::RunFigures(one, {run}, {});
+  EXPECT_EQ(Find(figures, "phase"), nullptr);
+  EXPECT_NE(Find(figures, "states"), nullptr);
+  EXPECT_NE(Find(detail::RunFigures(model(), runs(), {}), "phase"), nullptr);
+  // A controller named like the figure does not overwrite it.
+  sdre::Run named = runs()[0];
+  named.controller = "phase";
+  EXPECT_NE(Find(detail::RunFigures(model(), {named}, {}), "phase_2"), nullptr);
+}
+
+// ||x|| is drawn on a log axis: zeros and non-finite states are left out, the rest is the norm.
+TEST(PlotScriptTest, NormPanelLeavesOutZerosAndNonFiniteStates) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const sdre::Run run = RunThrough({{3.0, 4.0}, {0.0, 0.0}, {inf, 0.0}, {1e-3, 0.0}, {-0.6, 0.8}});
+  const auto figures = detail::RunFigures(model(), {run}, {});
+  const Block block = ParseBlock(Find(figures, "states")->data, "$run0");
+  const std::size_t norm = ColumnOf(block, "norm");
+  ASSERT_EQ(block.rows.size(), 5u);
+  EXPECT_DOUBLE_EQ(block.rows[0][norm], 5.0);
+  EXPECT_TRUE(std::isnan(block.rows[1][norm]));
+  EXPECT_TRUE(std::isnan(block.rows[2][norm]));
+  EXPECT_DOUBLE_EQ(block.rows[3][norm], 1e-3);
+  EXPECT_DOUBLE_EQ(block.rows[4][norm], 1.0);
+  // The log axis is positive and holds every drawn value.
+  const std::string& body = Find(figures, "states")->body;
+  const std::string panel = body.substr(body.find("set logscale y"));
+  const std::size_t at = panel.find("set yrange [");
+  ASSERT_NE(at, std::string::npos);
+  const double lo = std::stod(panel.substr(at + 12));
+  const double hi = std::stod(panel.substr(panel.find(':', at) + 1));
+  EXPECT_GT(lo, 0.0);
+  EXPECT_LT(lo, 1e-3);
+  EXPECT_GT(hi, 5.0);
+  EXPECT_THAT(panel, HasSubstr("$run0 using 1:" + std::to_string(norm + 1) + " with lines"));
+}
+
+TEST(PlotScriptTest, TitlesCanBeLeftOut) {
+  PlotOptions options;
+  for (const auto& f : detail::RunFigures(model(), runs(), options))
+    EXPECT_THAT(f.body, testing::ContainsRegex("multiplot layout [0-9]+,1 title \"")) << f.stem;
+  options.title = false;
+  for (const auto& f : detail::RunFigures(model(), runs(), options)) {
+    EXPECT_THAT(f.body, Not(testing::ContainsRegex("multiplot layout [0-9]+,1 title"))) << f.stem;
+    EXPECT_THAT(f.body, Not(HasSubstr("set title"))) << f.stem;
+    EXPECT_THAT(f.body, Not(HasSubstr("regulated"))) << f.stem;  // the status is in the title only
+  }
+}
+
+/// The legend entries (keyentry lines) of a figure, by title.
+std::map<std::string, std::string> LegendStyles(const std::string& body) {
+  std::map<std::string, std::string> styles;
+  std::istringstream in(body);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t key = line.find("keyentry with linespoints");
+    if (key == std::string::npos) continue;
+    const std::size_t title = line.find(" title \"", key);
+    const std::size_t end = line.find('"', title + 8);
+    styles[line.substr(title + 8, end - title - 8)] = line.substr(key, title - key);
+  }
+  return styles;
+}
+
+// A controller looks the same in every overlay, and no two look alike without colour: each has
+// its own dash type and marker.
+TEST(PlotScriptTest, EachControllerHasOneStyleInEveryOverlay) {
+  const std::vector<sdre::Run> three = {runs()[0], runs()[1], RunThrough({{3, 1}, {1, 0}}, "third")};
+  const auto figures = detail::RunFigures(model(), three, {});
+  const auto reference = LegendStyles(Find(figures, "cost")->body);
+  ASSERT_EQ(reference.size(), 3u);
+  for (const char* stem : {"states", "phase"}) {
+    const auto styles = LegendStyles(Find(figures, stem)->body);
+    for (const auto& [name, style] : reference) EXPECT_EQ(styles.at(name), style) << stem << ": " << name;
+  }
+  std::set<std::string> dashes, points;
+  for (const auto& [name, style] : reference) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(style, m, std::regex(" dt ([0-9]+) pt ([0-9]+)"))) << style;
+    dashes.insert(m[1]);
+    points.insert(m[2]);
+  }
+  EXPECT_EQ(dashes.size(), 3u);
+  EXPECT_EQ(points.size(), 3u);
+}
+
+// Labels are the user's text: UTF-8, underscores, carets, braces, quotes, backslashes and
+// backquotes (which gnuplot would run as a command inside double quotes) come out as written.
+TEST(PlotTest, LabelsArePrintedLiterally) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot is not installed";
+  TempDir tmp;
+  Model labelled = model();
+  labelled.state_labels = {"θ_1 [rad]", "say \"hi\" `echo INJECTED` x^2"};
+  labelled.input_labels = {"F_{max} \\ [N]"};
+  PlotOptions options;
+  options.png = false;
+  options.pdf = false;
+  const PlotResult result = WriteFigures(tmp.path(), labelled, runs(), options);
+  ASSERT_TRUE(result.drawn) << result.warning;
+  const std::string sdre = ReadAll(tmp.path() / "sdre.svg");
+  EXPECT_THAT(sdre, HasSubstr(">θ_1 [rad]<"));
+  EXPECT_THAT(sdre, HasSubstr("say \"hi\" `echo INJECTED` x^2"));
+  EXPECT_THAT(sdre, HasSubstr(">F_{max} \\ [N]<"));
+  EXPECT_THAT(sdre, Not(HasSubstr(">INJECTED")));
+  const std::string phase = ReadAll(tmp.path() / "phase.svg");
+  EXPECT_THAT(phase, HasSubstr(">θ_1 [rad]<"));
+  EXPECT_THAT(phase, HasSubstr("say \"hi\" `echo INJECTED` x^2"));
+  EXPECT_THAT(ReadAll(tmp.path() / "states.svg"), HasSubstr(">θ_1 [rad]<"));
+}
+
+TEST(PlotTest, PdfFiguresWhenGnuplotHasPdfcairo) {
+  if (!GnuplotHasPdfcairo()) GTEST_SKIP() << "gnuplot has no pdfcairo terminal";
+  TempDir tmp;
+  PlotOptions options;
+  options.png = false;
+  options.svg = false;
+  const PlotResult result = WriteFigures(tmp.path(), model(), runs(), options);
+  ASSERT_TRUE(result.drawn) << result.warning;
+  EXPECT_TRUE(result.warning.empty()) << result.warning;
+  EXPECT_EQ(Listing(tmp.path()), (std::set<std::string>{"sdre.pdf", "uncontrolled.pdf", "states.pdf", "cost.pdf",
+                                                        "phase.pdf"}));
+  for (const fs::path& f : result.files) EXPECT_EQ(ReadAll(f).substr(0, 5), "%PDF-") << f;
+}
+
+// Without pdfcairo the PNGs and SVGs are drawn, the PDFs skipped with one line, not a failure.
+TEST(PlotTest, WithoutPdfcairoPdfIsSkippedWithAWarning) {
+  if (!GnuplotAvailable()) GTEST_SKIP() << "gnuplot is not installed";
+  TempDir tmp;
+  // The real gnuplot, except that its terminals are listed without pdfcairo.
+  const fs::path fake = tmp.path() / "gnuplot_without_pdf";
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "if [ \"$1\" = -e ]; then echo ' png pngcairo svg'; exit 0; fi\n"
+                         "exec gnuplot \"$@\"\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  const fs::path dir = tmp.path() / "figures";
+  PlotOptions options;
+  options.gnuplot = fake.string();
+  options.svg = false;
+  const PlotResult result = WriteFigures(dir, model(), runs(), options);
+  EXPECT_TRUE(result.drawn);
+  EXPECT_THAT(result.warning, HasSubstr("pdfcairo"));
+  EXPECT_THAT(result.warning, HasSubstr("PDF figures skipped"));
+  EXPECT_EQ(result.warning.find('\n'), std::string::npos);
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{"sdre.png", "uncontrolled.png", "states.png", "cost.png", "phase.png"}));
 }
 
 }  // namespace

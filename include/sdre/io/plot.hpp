@@ -1,9 +1,10 @@
 #pragma once
 /// @file
 /// Figures of a set of runs drawn by gnuplot, like the paper's Figures 1 to 3 (Section V): per
-/// controller the states x(t) over the gains K(x(t)), plus an overlay of all states and the
-/// accumulated running cost. gnuplot is an optional run-time tool: without it no figures are
-/// drawn and the result says so; the numbers themselves are in the report (report.hpp).
+/// controller the states x(t), the gains K(x(t)) and the inputs u(t), plus overlays of all
+/// controllers (the states and ||x(t)||, the accumulated running cost, and for two states the
+/// phase portrait). gnuplot is an optional run-time tool: without it no figures are drawn and the
+/// result says so; the numbers themselves are in the report (report.hpp).
 
 #include <sdre/model/model.hpp>
 #include <sdre/sim/simulate.hpp>
@@ -19,18 +20,25 @@ struct PlotOptions {
   std::string gnuplot = "gnuplot";  ///< program to run (looked up on PATH unless it contains a '/')
   bool png = true;                  ///< write .png (terminal pngcairo, or png when cairo is missing)
   bool svg = true;                  ///< write .svg
+  bool pdf = true;                  ///< write .pdf (terminal pdfcairo; skipped when gnuplot has none)
+  bool title = true;                ///< titles on the figures (false: none, for a paper's caption)
   /// Size of a two-panel figure in pixels. A figure of one panel (cost.*) is 3/5 height_px high,
-  /// one of n >= 2 panels (states.* for n states) n/2 height_px. Fonts and lines scale with
-  /// width_px, so the text stays readable when the figure is scaled to a paper column.
-  int width_px = 700;
-  int height_px = 800;
+  /// one of k >= 2 stacked panels k/2 height_px (a controller's figure 3/2, states.* (n + 1)/2 for
+  /// n states), the phase portrait width_px. Fonts and lines scale with width_px, so a size changes
+  /// the resolution, not the layout. The default 1200 px (was 700) is the resolution a figure
+  /// needs when it is shown at a page's text width (about 6.5 in: 185 px per inch, where 700 px
+  /// gave a visibly pixelated 108) or at 600 px on a 2x screen; the PDF is this size at 192 px
+  /// per inch, 6.25 in wide. A two-panel height of 1000 px gives a panel of 1200 x 500, about the
+  /// paper's aspect for a time plot.
+  int width_px = 1200;
+  int height_px = 1000;
 };
 
 /// What WriteFigures() did.
 struct PlotResult {
   bool drawn = false;                        ///< false when gnuplot is not available or failed on a figure
   std::vector<std::filesystem::path> files;  ///< figures written, in the order written
-  std::string warning;                       ///< one line when figures were skipped
+  std::string warning;                       ///< one line when figures or a format were skipped
 };
 
 /// The accumulated running cost of a run at its output points (paper, Section II-B):
@@ -41,20 +49,31 @@ struct PlotResult {
 /// does not match the states (Model::Evaluate).
 std::vector<double> AccumulatedCost(const Model& model, const Run& run);
 
-/// Writes into dir (created if missing), for each format enabled in options:
-///  - "<controller>.png/.svg" ("<controller>_2" for a repeated name): two stacked panels, the states x1..xn and the gain entries
-///    (K1..Kn for one input, K1_1, K1_2, ... for several) over time; the title gives the
-///    controller and its status ("diverged at t = 1.073" for a blow-up);
-///  - "states.png/.svg": one panel per state, each overlaying that state of all controllers
-///    ("sdre: x1", "irl_sdre: x1", ...);
-///  - "cost.png/.svg": AccumulatedCost() of every controller over time.
+/// Writes into dir (created if missing), for each format enabled in options (.png, .svg, .pdf):
+///  - "<controller>.*" ("<controller>_2" for a repeated name): three stacked panels over time,
+///    the states x1..xn, the gain entries (K1..Kn for one input, K1_1, K1_2, ... for several; K_ij
+///    in x_j's style) and the inputs u1..um applied to the plant (Run::u), with the model's finite
+///    actuator limits (Model::u_min, u_max) as thin dashed lines; the title gives the controller
+///    and its status ("diverged at t = 1.073" for a blow-up);
+///  - "states.*": one panel per state, each overlaying that state of all controllers, and a last
+///    panel with ||x(t)|| (Euclidean) of all controllers on a log axis (values that are not
+///    positive and finite left out; at most 15 decades below the largest);
+///  - "cost.*": AccumulatedCost() of every controller over time;
+///  - "phase.*", for a model of two states only: x2 against x1 of every controller, each start
+///    marked by a ring.
+/// Axes and legends use Model::StateLabels() and InputLabels(), printed literally (no gnuplot
+/// markup, quotes and backquotes escaped). Every curve has a colour, a dash type and point
+/// markers at 8 evenly spaced times; in the overlays a controller has the same style in every
+/// figure (the r-th run of the list the r-th style), with its markers shifted so that coincident
+/// runs show both. options.title = false leaves every title out.
 /// A run that blows up is drawn until its curves leave the panel: a diverged run's own y range is
 /// taken from its part before ||x|| first exceeds 10 max(1, ||x0||), and the overlays' from the
 /// runs that never exceed that bound (when there are any); titles say which runs were cut.
 /// Non-finite values are left out. Each figure is written under a temporary name
 /// and renamed, so a file is either complete or absent.
 /// When `options.gnuplot --version` does not run, returns drawn = false with a warning and
-/// writes nothing.
+/// writes nothing. When gnuplot has no pdfcairo terminal, the PDFs are skipped with a warning
+/// and drawn stays true.
 /// @throws std::invalid_argument on a width or height below 100 pixels, a controller name that
 /// cannot name a file (empty, "..", with a slash) or runs whose sizes do not match the model.
 /// When gnuplot fails on a figure (its exit code and first words in `warning`), that figure is
@@ -82,8 +101,12 @@ struct GnuplotFigure {
 /// figures (sdre/io/sweep.hpp). @throws std::invalid_argument for a stem that cannot name a file.
 PlotResult DrawGnuplotFigures(const std::filesystem::path& dir, const std::vector<GnuplotFigure>& figures,
                               const PlotOptions& options);
-/// `text` as a gnuplot double-quoted string (a title).
+/// `text` as a gnuplot double-quoted string that prints it literally (a title; with a
+/// noenhanced terminal, as DrawGnuplotFigures sets).
 std::string GnuplotString(const std::string& text);
+/// The figures WriteFigures() draws, as scripts (exposed for its tests).
+/// @throws std::invalid_argument as WriteFigures() does.
+std::vector<GnuplotFigure> RunFigures(const Model& model, const std::vector<Run>& runs, const PlotOptions& options);
 }  // namespace detail
 
 }  // namespace sdre
