@@ -47,6 +47,8 @@ if(SDRE_BUILD_IO)
   find_package(muparser 2 REQUIRED)
   # std::thread for the sweep's workers (src/io/sweep.cpp) and the figures' gnuplots.
   find_package(Threads REQUIRED)
+  # SHA-256 of the scenario text in summary.json's provenance (src/io/report.cpp, EVP API).
+  find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 endif()
 # The Python module links the static libraries into a shared object.
 if(SDRE_BUILD_PYTHON)
@@ -93,7 +95,7 @@ add_library(sdre::io ALIAS sdre_io)
 set_target_properties(sdre_io PROPERTIES EXPORT_NAME io)
 target_include_directories(sdre_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(sdre_io PUBLIC sdre_core PRIVATE fmt::fmt nlohmann_json::nlohmann_json
-  tomlplusplus::tomlplusplus muparser::muparser Threads::Threads)
+  tomlplusplus::tomlplusplus muparser::muparser Threads::Threads OpenSSL::Crypto)
 target_compile_options(sdre_io PRIVATE -Wall -Wextra -Wpedantic)
 # sdre::sdre: both layers, the name earlier releases exported.
 add_library(sdre INTERFACE)

@@ -11,6 +11,11 @@
 
 #include "commands.hpp"
 
+// An exception nobody expected is a bug, told apart from every documented outcome (0 ok, 2 bad
+// input, 3 unwritable output, 4 a run that failed under --strict) by the code of sysexits.h's
+// EX_SOFTWARE.
+constexpr int kExitInternalError = 70;
+
 int main(int argc, char** argv) {
   CLI::App app{"sdre: SDRE and IRL-based SDRE control of nonlinear input-affine systems"};
   app.set_version_flag("--version", std::string("sdre ") + sdre::kVersion, "Print the version and exit");
@@ -53,11 +58,11 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     fmt::print(stderr, "sdre: internal error: {} (please report it with the command line and the input)\n",
                sdre::cli::OneLine(e.what()));
-    return 4;
+    return kExitInternalError;
   } catch (...) {
     fmt::print(stderr, "sdre: internal error: an unknown exception (please report it with the command line and the "
                        "input)\n");
-    return 4;
+    return kExitInternalError;
   }
   return 2;
 }

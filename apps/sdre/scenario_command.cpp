@@ -2,12 +2,15 @@
 
 #include "commands.hpp"
 
+#include <sdre/io/output_times.hpp>
 #include <sdre/io/plot.hpp>
 #include <sdre/io/report.hpp>
+#include <sdre/util/did_you_mean.hpp>
 
 #include <fmt/format.h>
 
 #include <cmath>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -53,8 +56,12 @@ std::vector<ControllerSpec> SelectControllers(const std::vector<ControllerSpec>&
       }
     if (found) continue;
     const ControllerEntry* entry = FindController(name);
-    if (entry == nullptr)
-      throw std::invalid_argument("--controller: unknown controller '" + name + "'; known: " + ControllerNameList());
+    if (entry == nullptr) {
+      std::vector<std::string> known;
+      for (const ControllerEntry& e : Controllers()) known.push_back(e.name);
+      throw std::invalid_argument("--controller: unknown controller '" + name + "'; " + DidYouMean(name, known) +
+                                  "known: " + ControllerNameList());
+    }
     out.push_back(entry->defaults);
   }
   return out;
@@ -127,6 +134,38 @@ ControlOptions MergeControl(ControlOptions c, const ScenarioArgs& a) {
   return c;
 }
 
+// --figure-size WxH: whole pixels, each in [100, 10000] (WriteFigures needs 100; a side beyond
+// 10000 is a gigabyte-sized bitmap, not a figure).
+PlotOptions FigureOptions(const ScenarioArgs& a) {
+  PlotOptions plot;
+  plot.title = !a.no_title;
+  if (!a.figure_size) return plot;
+  const std::string& text = *a.figure_size;
+  std::smatch m;
+  static const std::regex kSize("([0-9]{1,6})x([0-9]{1,6})");
+  if (!std::regex_match(text, m, kSize))
+    throw std::invalid_argument("--figure-size: '" + text + "' is not WIDTHxHEIGHT in whole pixels (e.g. 1200x900)");
+  const int w = std::stoi(m[1].str()), h = std::stoi(m[2].str());
+  for (const auto& [what, v] : {std::pair{"width", w}, std::pair{"height", h}})
+    if (v < 100 || v > 10000)
+      throw std::invalid_argument(fmt::format("--figure-size: the {} in '{}' is {} pixels; it must be in [100, 10000]",
+                                              what, text, v));
+  plot.width_px = w;
+  plot.height_px = h;
+  return plot;
+}
+
+// What --strict counts as a failed run: a controller's run that did not end regulated. The
+// uncontrolled baseline is left out: it is the plant without control (it diverges in the paper
+// by design), not a controller that failed.
+std::vector<std::string> FailedRuns(const std::vector<Run>& runs) {
+  std::vector<std::string> failed;
+  for (const Run& r : runs)
+    if (r.controller != UncontrolledSpec::kName && r.status != RunStatus::kRegulated)
+      failed.push_back(r.controller + " (" + std::string(NameOf(r.status)) + ")");
+  return failed;
+}
+
 }  // namespace
 
 void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
@@ -167,6 +206,17 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
   sub->add_option("--irl-iterations", a.irl_iterations, "known_b, model_free: iterations per gain request (fixed count)");
   sub->add_option("--irl-tolerance", a.irl_tolerance,
                   "IRL-SDRE: iterate to this tolerance (known_b, model_free: instead of a fixed count)");
+  sub->add_option("--output-times", a.output_times,
+                  "Report the runs at these times only, a grid FROM:STEP:TO or a list A,B,C (MATLAB's tspan); "
+                  "the integration is the same");
+  sub->add_flag("--strict", a.strict,
+                "Exit with code " + std::to_string(kExitRunFailed) +
+                    " when a controller's run does not end 'regulated' (after printing and writing everything); "
+                    "the uncontrolled baseline does not count");
+  sub->add_option("--figure-size", a.figure_size,
+                  fmt::format("Size of a two-panel figure in pixels, WIDTHxHEIGHT (default {}x{}; each in [100, 10000])",
+                              PlotOptions{}.width_px, PlotOptions{}.height_px));
+  sub->add_flag("--no-title", a.no_title, "Draw the figures without titles (for a caption)");
 }
 
 namespace {
@@ -221,8 +271,19 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
   if (!a.x0.empty()) sc.sim.x0 = ParseVector(a.x0, n);
   sc.sim.control = MergeControl(sc.sim.control, a);
   MergeLearner(sc.controllers, a, n);
+  if (a.output_times) {
+    try {
+      sc.sim.output_times = ParseOutputTimes(*a.output_times);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--output-times: ") + e.what());
+    }
+  }
+  const PlotOptions plot = FigureOptions(a);
   std::string why;
-  if (!sc.sim.IsValid(n, &why)) throw std::invalid_argument(why);
+  if (!sc.sim.IsValid(n, &why)) {
+    if (a.output_times && why.rfind("output_times", 0) == 0) throw std::invalid_argument("--output-times: " + why);
+    throw std::invalid_argument(why);
+  }
   if (sc.sim.control.mode == ControlMode::kTriggered && sc.sim.control.triggers.lyapunov)
     for (const ControllerSpec& spec : sc.controllers)
       if (!FindController(ControllerName(spec))->has_P)
@@ -242,20 +303,33 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
       header.seed = irl->seed;
     }
   if (a.seed) header.seed = *a.seed;
+  header.provenance = MakeProvenance(sc);
 
   const std::vector<Run> runs = RunScenario(sc, a.repeat);
   if (a.json) fmt::print("{}", SummaryJson(header, runs));
   else fmt::print("{}", FormatTable(header, runs));
   if (!a.out.empty()) {
     try {
-      WriteReport(a.out, header, sc.model, runs);
-      const PlotResult plots = WriteFigures(a.out, sc.model, runs);
-      if (!plots.drawn) fmt::print(stderr, "sdre: warning: {}\n", OneLine(plots.warning));
+      const ReportResult written = WriteReport(a.out, header, sc.model, runs, ReportOptions{plot});
+      if (!written.plots.warning.empty()) fmt::print(stderr, "sdre: warning: {}\n", OneLine(written.plots.warning));
+      if (!a.json)
+        fmt::print("wrote {}: summary.json, one CSV per controller, figures{}\n", a.out,
+                   written.removed.empty() ? std::string()
+                                           : fmt::format(" (removed {} file(s) of the earlier run there)",
+                                                         written.removed.size()));
     } catch (const WriteError& e) {
       fmt::print(stderr, "sdre: error: {}\n", OneLine(e.what()));
       return 3;
     }
-    if (!a.json) fmt::print("wrote {}: summary.json, one CSV per controller, figures\n", a.out);
+  }
+  if (a.strict) {
+    const std::vector<std::string> failed = FailedRuns(runs);
+    if (!failed.empty()) {
+      std::string list;
+      for (const std::string& f : failed) list += (list.empty() ? "" : ", ") + f;
+      fmt::print(stderr, "sdre: --strict: not regulated: {}\n", list);
+      return kExitRunFailed;
+    }
   }
   return 0;
 }

@@ -28,7 +28,14 @@ struct ScenarioArgs {
   std::optional<std::string> learner;    // --learner paper|known_b|model_free (irl_sdre)
   std::optional<int> irl_iterations;     // --irl-iterations N
   std::optional<double> irl_tolerance;   // --irl-tolerance X
+  std::optional<std::string> output_times;  // --output-times from:step:to | a,b,c
+  bool strict = false;                   // --strict: exit kExitRunFailed when a controller's run fails
+  std::optional<std::string> figure_size;   // --figure-size WxH (pixels)
+  bool no_title = false;                 // --no-title
 };
+
+/// The exit code of `--strict` when a controller's run did not end `regulated`.
+inline constexpr int kExitRunFailed = 4;
 
 /// Registers the options shared by `run` and `paper` on sub.
 void AddScenarioOptions(CLI::App* sub, ScenarioArgs& args);

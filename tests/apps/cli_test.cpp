@@ -10,6 +10,9 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
+#include <ctime>
+#include <iterator>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -98,9 +101,13 @@ TEST(Cli, VersionIsTheProjectsVersion) {
 
 namespace {
 
+// The JSON without what depends on the moment and on how the scenario was named: the run
+// times, the provenance's date and path (its SHA-256 stays: the built-in text is the file's).
 std::string WithoutTimes(const std::string& json_text) {
   nlohmann::json j = nlohmann::json::parse(json_text);
   for (auto& r : j["results"]) r.erase("time_s");
+  j["provenance"].erase("date");
+  j["provenance"].erase("scenario_path");
   return j.dump();
 }
 
@@ -204,7 +211,8 @@ TEST(CliCare, DoubleEigenvalueOnTheAxisIsNoStabilizingSolution) {
   for (const char* method : {"auto", "schur", "pencil", "closed_form"}) {
     const Outcome r = RunCli("care " + f.string() + " --method " + method);
     EXPECT_EQ(r.code, 1) << method << ": " << r.output;
-    const nlohmann::json j = nlohmann::json::parse(r.output);
+    // closed_form falls back here, and says so on stderr before the JSON.
+    const nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
     EXPECT_EQ(j["status"], "imaginary_axis_eigenvalues") << method;
     EXPECT_TRUE(j["P"].is_null()) << method;
   }
@@ -328,11 +336,202 @@ TEST(CliControl, BadControlFlagsExit2NamingTheFlagAndWriteNothing) {
   }
 }
 
+TEST(CliController, UnknownNameSuggestsTheClosest) {
+  const Outcome r = RunCli("paper --controller sdr --json");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--controller: unknown controller 'sdr'; did you mean 'sdre'? known: sdre, irl_sdre"));
+  const Outcome far = RunCli("paper --controller pid --json");
+  EXPECT_EQ(far.code, 2) << far.output;
+  EXPECT_THAT(far.output, HasSubstr("unknown controller 'pid'; known:"));
+}
+
 TEST(CliCare, MethodsHaveOneSpelling) {
   const Outcome r = RunCli("care /dev/null --method closed-form");
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.output, HasSubstr("--method: unknown CARE method 'closed-form'; known: auto, schur, closed_form"));
+  EXPECT_THAT(r.output, HasSubstr("--method: unknown CARE method 'closed-form'; did you mean 'closed_form'? known: auto, schur, closed_form"));
 }
 
 }  // namespace
 }  // namespace sdre
+
+namespace {
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(ReadText(p)); }
+
+// The SHA-256 of a file by coreutils' sha256sum: an implementation other than sdre's.
+std::string Sha256sum(const fs::path& file) {
+  FILE* pipe = popen(("sha256sum '" + file.string() + "'").c_str(), "r");
+  if (pipe == nullptr) return "popen failed";
+  std::array<char, 256> buf{};
+  std::string out;
+  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) out += buf.data();
+  pclose(pipe);
+  return out.substr(0, out.find(' '));
+}
+
+// The files in a folder by name, hidden ones too.
+std::vector<std::string> Listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST(CliProvenance, SummarySaysWhatTheRunsWereMadeFrom) {
+  // A Q that depends on x, so that "at x0" shows: Q(x0) = diag(1 + x1^2, 1) = diag(5, 1) at x1 = -2.
+  const fs::path dir = FreshDir("prov");
+  const fs::path file = FreshDir("prov_scenario").string() + ".toml";
+  std::ofstream(file) << "name = \"prov\"\n[model]\nstates = [\"x1\", \"x2\"]\ninputs = [\"u\"]\n"
+                         "A = [[\"0\", \"1\"], [\"-1\", \"0\"]]\nB = [[0], [1]]\n[cost]\n"
+                         "Q = [[\"1 + x1^2\", \"0\"], [\"0\", \"1\"]]\nR = [[3]]\n[simulation]\nx0 = [1.0, 0.0]\nt_final = 1.0\n"
+                         "[controllers.sdre]\nresidual_tolerance = 1e-9\n[controllers.irl_sdre]\n";
+  const auto before = std::chrono::system_clock::now();
+  const Outcome r = RunCli("run " + file.string() + " --x0 -2,0.5 --t-final 2 --rel-tol 1e-4 --seed 7 --control sampled "
+                           "--control-period 0.05 --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json p = ReadJson(dir / "summary.json").at("provenance");
+  EXPECT_EQ(p.at("program_version"), sdre::kVersion);
+  EXPECT_EQ(p.at("scenario_path"), file.string());
+  EXPECT_EQ(p.at("scenario_sha256"), Sha256sum(file));
+  EXPECT_THAT(p.at("scenario_sha256").get<std::string>(), ::testing::MatchesRegex("[0-9a-f]{64}"));
+  EXPECT_EQ(p.at("x0"), nlohmann::json({-2.0, 0.5}));
+  EXPECT_EQ(p.at("t_final"), 2.0);
+  EXPECT_EQ(p.at("Q"), nlohmann::json({{5.0, 0.0}, {0.0, 1.0}}));
+  EXPECT_EQ(p.at("R"), nlohmann::json({{3.0}}));
+  EXPECT_EQ(p.at("integrator"), "ode45");
+  EXPECT_EQ(p.at("rel_tol"), 1e-4);
+  EXPECT_EQ(p.at("abs_tol"), 1e-6);
+  EXPECT_EQ(p.at("control").at("mode"), "sampled");
+  EXPECT_EQ(p.at("control").at("options").at("control_period"), 0.05);
+  ASSERT_EQ(p.at("controllers").size(), 2u);
+  EXPECT_EQ(p["controllers"][0].at("name"), "sdre");
+  EXPECT_EQ(p["controllers"][0]["options"]["care"].at("residual_tolerance"), 1e-9);
+  EXPECT_EQ(p["controllers"][1].at("name"), "irl_sdre");
+  EXPECT_EQ(p["controllers"][1]["options"].at("seed"), 7);  // --seed, as run
+  // ISO 8601 in UTC, and now: within the minute around the run.
+  const std::string date = p.at("date");
+  ASSERT_THAT(date, ::testing::MatchesRegex("[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z"));
+  std::tm tm{};
+  ASSERT_NE(strptime(date.c_str(), "%Y-%m-%dT%H:%M:%SZ", &tm), nullptr);
+  const auto at = std::chrono::system_clock::from_time_t(timegm(&tm));
+  EXPECT_LT(std::chrono::abs(at - before), std::chrono::minutes(1)) << date;
+  fs::remove_all(dir);
+  fs::remove(file);
+}
+
+TEST(CliProvenance, BuiltInPaperScenarioIsTheShippedFile) {
+  const Outcome r = RunCli("paper --controller sdre --json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json p = nlohmann::json::parse(r.output).at("provenance");
+  EXPECT_EQ(p.at("scenario_path"), "paper.toml (built in)");
+  EXPECT_EQ(p.at("scenario_sha256"), Sha256sum(fs::path(SDRE_SCENARIO_DIR) / "paper.toml"));
+  EXPECT_EQ(p.at("x0"), nlohmann::json({3.0, 1.0}));  // the paper, Section V
+  EXPECT_EQ(p.at("Q"), nlohmann::json({{1.0, 0.0}, {0.0, 1.0}}));
+  EXPECT_EQ(p.at("R"), nlohmann::json({{1.0}}));
+}
+
+TEST(CliOut, RerunReplacesTheEarlierRunAndKeepsTheUsersFiles) {
+  const fs::path dir = FreshDir("rerun");
+  const Outcome first = RunCli("paper --out " + dir.string());
+  ASSERT_EQ(first.code, 0) << first.output;
+  EXPECT_TRUE(fs::exists(dir / "uncontrolled.csv"));
+  std::ofstream(dir / "notes.txt") << "the user's\n";
+  const Outcome second = RunCli("paper --controller sdre --out " + dir.string());
+  ASSERT_EQ(second.code, 0) << second.output;
+  const nlohmann::json j = ReadJson(dir / "summary.json");
+  ASSERT_EQ(j.at("results").size(), 1u);
+  // The folder holds exactly the second run's files, its manifest and the user's file.
+  std::vector<std::string> expected = j.at("files").get<std::vector<std::string>>();
+  for (const char* f : {"summary.json", ".sdre-manifest", "notes.txt"}) expected.push_back(f);
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(Listing(dir), expected);
+  EXPECT_THAT(j.at("files"), ::testing::Contains("sdre.csv"));
+  for (const std::string& f : Listing(dir)) {
+    EXPECT_EQ(f.rfind("irl_sdre", 0), std::string::npos) << f;
+    EXPECT_EQ(f.rfind("uncontrolled", 0), std::string::npos) << f;
+  }
+  EXPECT_EQ(ReadText(dir / "notes.txt"), "the user's\n");
+  fs::remove_all(dir);
+}
+
+TEST(CliStrict, FailedControllerRunExits4AndTheBaselineDoesNot) {
+  const fs::path dir = FreshDir("strict");
+  // At t = 0.5 SDRE has not brought x from [3, 1] near the origin: not_regulated.
+  const Outcome failed = RunCli("paper --controller sdre --t-final 0.5 --strict --out " + dir.string());
+  EXPECT_EQ(failed.code, 4) << failed.output;
+  EXPECT_THAT(failed.output, HasSubstr("--strict: not regulated: sdre (not_regulated)"));
+  EXPECT_TRUE(fs::exists(dir / "summary.json")) << "--strict still writes the results";
+  EXPECT_EQ(ReadJson(dir / "summary.json")["results"][0]["status"], "not_regulated");
+  // The paper's uncontrolled row diverges by design; the controllers regulate.
+  const Outcome paper = RunCli("paper --strict --out " + dir.string());
+  EXPECT_EQ(paper.code, 0) << paper.output;
+  // Without --strict the same failure is a status, exit 0.
+  EXPECT_EQ(RunCli("paper --controller sdre --t-final 0.5 --out " + dir.string()).code, 0);
+  const Outcome help = RunCli("paper --help");
+  EXPECT_THAT(help.output, HasSubstr("--strict"));
+  fs::remove_all(dir);
+}
+
+TEST(CliFigures, FigureSizeAndOutputTimesRefuseNonsense) {
+  const fs::path dir = FreshDir("figsize");
+  const std::pair<const char*, const char*> cases[] = {
+      {"--figure-size 12x", "--figure-size: '12x' is not WIDTHxHEIGHT"},
+      {"--figure-size 0x100", "--figure-size: the width in '0x100' is 0 pixels"},
+      {"--figure-size 1200x50", "--figure-size: the height in '1200x50' is 50 pixels"},
+      {"--figure-size 1200x900x3", "--figure-size: '1200x900x3' is not WIDTHxHEIGHT"},
+      {"--figure-size 1200X900", "is not WIDTHxHEIGHT"},
+      {"--figure-size 99999x900", "must be in [100, 10000]"},
+      {"--output-times 0:0:1", "--output-times: "},
+      {"--output-times 0:0.1", "--output-times: "},
+      {"--output-times 1:0.1:0", "--output-times: "},
+      {"--output-times 0,0.5,abc", "--output-times: "},
+      {"--output-times 0.5,0.2", "--output-times: "},
+  };
+  for (const auto& [flags, message] : cases) {
+    const Outcome r = RunCli(std::string("paper ") + flags + " --out " + dir.string());
+    EXPECT_EQ(r.code, 2) << flags << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(message)) << flags;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+    EXPECT_FALSE(fs::exists(dir)) << "bad input must write nothing: " << flags;
+  }
+}
+
+// The PNG's size from its IHDR chunk (bytes 16..23: width, height, big-endian).
+std::pair<unsigned, unsigned> PngSize(const fs::path& png) {
+  const std::string bytes = ReadText(png);
+  if (bytes.size() < 24 || bytes.compare(1, 3, "PNG") != 0) return {0, 0};
+  const auto be = [&](std::size_t at) {
+    unsigned v = 0;
+    for (std::size_t i = 0; i < 4; ++i) v = v << 8 | static_cast<unsigned char>(bytes[at + i]);
+    return v;
+  };
+  return {be(16), be(20)};
+}
+
+TEST(CliFigures, FigureSizeSetsThePixels) {
+  const fs::path dir = FreshDir("figsize_ok");
+  const Outcome r = RunCli("paper --controller sdre --figure-size 1000x600 --no-title --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  if (!fs::exists(dir / "sdre.png")) GTEST_SKIP() << "no gnuplot: " << r.output;
+  // Every figure is W wide; the time plots are H times a multiple of 1/10 high (plot.hpp: a
+  // two-panel figure is W x H, one of k panels k/2 H, one panel 3/5 H), the phase portrait square.
+  int pngs = 0;
+  for (const std::string& f : Listing(dir)) {
+    if (fs::path(f).extension() != ".png") continue;
+    ++pngs;
+    const auto [w, h] = PngSize(dir / f);
+    EXPECT_EQ(w, 1000u) << f;
+    if (f.rfind("phase", 0) == 0) EXPECT_EQ(h, 1000u) << f;
+    else EXPECT_EQ(h % 60, 0u) << f << ": " << h;
+    EXPECT_GT(h, 0u) << f;
+  }
+  EXPECT_GE(pngs, 3);
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -1,12 +1,15 @@
 #include <sdre/io/report.hpp>
 
 #include <sdre/io/scenario.hpp>
+#include <sdre/version.hpp>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
+#include <set>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -287,8 +290,12 @@ TEST(WriteReport, WritesSummaryAndOneCsvPerRunWithoutTempFiles) {
     ++files;
     EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
   }
-  EXPECT_EQ(files, 3);
-  EXPECT_EQ(ReadFile(dir / "summary.json"), SummaryJson(h, runs));
+  EXPECT_EQ(files, 4);  // and the manifest, .sdre-manifest
+  // summary.json is SummaryJson() with the list of the other files.
+  nlohmann::json written = nlohmann::json::parse(ReadFile(dir / "summary.json"));
+  EXPECT_EQ(written.at("files"), nlohmann::json({"sdre.csv", "uncontrolled.csv"}));
+  written.erase("files");
+  EXPECT_EQ(written, nlohmann::json::parse(SummaryJson(h, runs)));
   EXPECT_EQ(ReadFile(dir / "sdre.csv"), RunCsv(model, runs[0]));
   EXPECT_EQ(ReadFile(dir / "uncontrolled.csv"), RunCsv(model, runs[1]));
   EXPECT_NO_THROW((void)nlohmann::json::parse(ReadFile(dir / "summary.json")));
@@ -309,6 +316,168 @@ TEST(WriteReport, UnwritablePathThrowsNamingThePath) {
     EXPECT_THAT(e.what(), HasSubstr(dir.string()));
   }
   EXPECT_EQ(ReadFile(file), "not a directory\n");
+}
+
+// The files of a folder, by name (hidden ones too).
+std::set<std::string> Listing(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+TEST(WriteReport, ReplacesAnEarlierReportAndLeavesOtherFilesAlone) {
+  const Model model = PaperModel();
+  sdre::Run a = SyntheticRun(2, 1, 3), b = SyntheticRun(2, 1, 3);
+  a.controller = "first";
+  b.controller = "second";
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "out";
+  const ReportResult one = WriteReport(dir, ReportHeader{}, model, {a, b});
+  EXPECT_EQ(one.files, (std::vector<std::string>{"first.csv", "second.csv", "summary.json"}));
+  EXPECT_TRUE(one.removed.empty());
+  { std::ofstream(dir / "notes.txt") << "mine\n"; }
+  { std::ofstream(tmp.path() / "outside.csv") << "not in the folder\n"; }
+
+  b.controller = "third";
+  const ReportResult two = WriteReport(dir, ReportHeader{}, model, {b});
+  EXPECT_EQ(two.removed, (std::vector<std::string>{"first.csv", "second.csv"}));
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{".sdre-manifest", "notes.txt", "summary.json", "third.csv"}));
+  EXPECT_EQ(ReadFile(dir / "notes.txt"), "mine\n");
+  EXPECT_EQ(ReadFile(dir / ".sdre-manifest"), "summary.json\nthird.csv\n");
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "summary.json"));
+  EXPECT_EQ(j.at("files"), nlohmann::json({"third.csv"}));
+  ASSERT_EQ(j.at("results").size(), 1u);
+  EXPECT_EQ(j["results"][0].at("approach"), "third");
+
+  // What a crash part-way leaves: a staging folder and a manifest naming both runs' files (one
+  // of them already renamed in). The next report finishes the clean-up; a manifest entry that
+  // leads out of the folder is not followed.
+  fs::create_directories(dir / ".sdre-staging");
+  { std::ofstream(dir / ".sdre-staging" / "half.csv") << "t,x1\n0"; }
+  { std::ofstream(dir / "stale.csv") << "an interrupted run's\n"; }
+  { std::ofstream(dir / ".sdre-manifest") << "summary.json\nthird.csv\nstale.csv\n../outside.csv\n"; }
+  fs::remove(dir / "summary.json");
+  a.controller = "fourth";
+  const ReportResult three = WriteReport(dir, ReportHeader{}, model, {a});
+  EXPECT_EQ(three.removed, (std::vector<std::string>{"stale.csv", "third.csv"}));
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{".sdre-manifest", "fourth.csv", "notes.txt", "summary.json"}));
+  EXPECT_TRUE(fs::exists(tmp.path() / "outside.csv"));
+}
+
+TEST(WriteReport, AFailureBeforeTheSwapLeavesTheEarlierReportAsItWas) {
+  const Model model = PaperModel();
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "out";
+  sdre::Run a = SyntheticRun(2, 1, 3);
+  a.controller = "first";
+  WriteReport(dir, ReportHeader{}, model, {a});
+  const std::string summary = ReadFile(dir / "summary.json");
+  sdre::Run bad = SyntheticRun(2, 1, 3);
+  bad.controller = "../escape";  // a name that cannot name a file in the folder
+  EXPECT_THROW(WriteReport(dir, ReportHeader{}, model, {a, bad}, ReportOptions{PlotOptions{}}), std::invalid_argument);
+  // WriteFigures refuses after the CSVs are staged: they never reach the folder.
+  PlotOptions tiny;
+  tiny.width_px = 50;
+  a.controller = "second";
+  EXPECT_THROW(WriteReport(dir, ReportHeader{}, model, {a}, ReportOptions{tiny}), std::invalid_argument);
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{".sdre-manifest", "first.csv", "summary.json"}));
+  EXPECT_EQ(ReadFile(dir / "summary.json"), summary);
+}
+
+TEST(Sha256Hex, MatchesTheFipsExamples) {
+  // FIPS 180-2, Appendix B.1 and B.2, and the digest of no bytes.
+  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+}
+
+TEST(IsoDateUtc, IsIso8601InUtc) {
+  using std::chrono::system_clock;
+  EXPECT_EQ(IsoDateUtc(system_clock::from_time_t(0)), "1970-01-01T00:00:00Z");
+  EXPECT_EQ(IsoDateUtc(system_clock::from_time_t(1700000000)), "2023-11-14T22:13:20Z");  // date -u -d @1700000000
+}
+
+TEST(Provenance, SaysWhatTheRunsWereMadeFrom) {
+  // A Q that depends on the state, so "at x0" is visible: Q(x0) = diag(1 + x1^2, 1).
+  const std::string toml = R"(name = "prov"
+[model]
+states = ["x1", "x2"]
+inputs = ["u"]
+A = [["0", "1"], ["-1", "0"]]
+B = [[0], [1]]
+[cost]
+Q = [["1 + x1^2", "0"], ["0", "1"]]
+R = [[2]]
+[simulation]
+x0 = [2.0, -1.0]
+t_final = 3.0
+control = "sampled"
+control_period = 0.05
+[controllers.sdre]
+residual_tolerance = 1e-9
+[controllers.irl_sdre]
+seed = 17
+)";
+  const Scenario sc = ParseScenario(toml, "prov.toml");
+  const Provenance p = MakeProvenance(sc, std::chrono::system_clock::from_time_t(86400));
+  ReportHeader h;
+  h.provenance = p;
+  const nlohmann::json j = nlohmann::json::parse(SummaryJson(h, {})).at("provenance");
+  EXPECT_EQ(j.at("program_version"), kVersion);
+  EXPECT_EQ(j.at("scenario_path"), "prov.toml");
+  EXPECT_EQ(j.at("scenario_sha256"), Sha256Hex(toml));
+  EXPECT_EQ(j.at("x0"), nlohmann::json({2.0, -1.0}));
+  EXPECT_EQ(j.at("t_final"), 3.0);
+  EXPECT_EQ(j.at("Q"), nlohmann::json({{5.0, 0.0}, {0.0, 1.0}}));
+  EXPECT_EQ(j.at("R"), nlohmann::json({{2.0}}));
+  EXPECT_EQ(j.at("integrator"), "ode45");
+  EXPECT_EQ(j.at("rel_tol"), 1e-3);  // MATLAB's defaults
+  EXPECT_EQ(j.at("abs_tol"), 1e-6);
+  EXPECT_EQ(j.at("control").at("mode"), "sampled");
+  EXPECT_EQ(j.at("control").at("options").at("control_period"), 0.05);
+  EXPECT_EQ(j.at("control").at("options").at("hold"), "input");
+  ASSERT_EQ(j.at("controllers").size(), 2u);
+  EXPECT_EQ(j["controllers"][0].at("name"), "sdre");
+  EXPECT_EQ(j["controllers"][0].at("options").at("care").at("residual_tolerance"), 1e-9);
+  EXPECT_EQ(j["controllers"][0].at("options").at("warm_start"), "none");
+  EXPECT_EQ(j["controllers"][1].at("name"), "irl_sdre");
+  EXPECT_EQ(j["controllers"][1].at("options").at("seed"), 17);
+  EXPECT_EQ(j["controllers"][1].at("options").at("irl").at("window"), 0.1);
+  EXPECT_EQ(j.at("date"), "1970-01-02T00:00:00Z");
+  EXPECT_TRUE(j.at("input_limits").is_null());
+  EXPECT_TRUE(j.at("output_times").is_null());
+  // Without provenance (a report made in code) the key is there and null.
+  EXPECT_TRUE(nlohmann::json::parse(SummaryJson(ReportHeader{}, {})).at("provenance").is_null());
+}
+
+TEST(SummaryJson, SaturationTimesPerRun) {
+  sdre::Run limited = SyntheticRun(2, 2, 3), free = SyntheticRun(2, 2, 3);
+  limited.controller = "limited";
+  limited.stats.input_saturation_time = {0.25, 1.5};
+  limited.stats.saturation_time = 1.625;
+  free.controller = "free";
+  const nlohmann::json j = nlohmann::json::parse(SummaryJson(ReportHeader{}, {limited, free}));
+  EXPECT_EQ(j["results"][0].at("input_saturation_time"), nlohmann::json({0.25, 1.5}));
+  EXPECT_EQ(j["results"][0].at("saturation_time"), 1.625);
+  EXPECT_EQ(j["results"][1].at("input_saturation_time"), nlohmann::json::array());
+  EXPECT_EQ(j["results"][1].at("saturation_time"), 0.0);
+}
+
+TEST(FormatTable, SaturationColumnOnlyWithLimits) {
+  sdre::Run r = SyntheticRun(2, 1, 3);
+  EXPECT_THAT(FormatTable(ReportHeader{}, {r}), ::testing::Not(HasSubstr("sat[s]")));
+  r.stats.input_saturation_time = {0.75};
+  r.stats.saturation_time = 0.75;
+  const std::string table = FormatTable(ReportHeader{}, {r});
+  ASSERT_THAT(table, HasSubstr("sat[s]"));
+  // The value sits under its header.
+  std::vector<std::string> lines = Lines(table);
+  const auto header = std::find_if(lines.begin(), lines.end(), [](const std::string& l) { return l.rfind("approach", 0) == 0; });
+  ASSERT_NE(header, lines.end());
+  const std::string& row = *(header + 1);
+  const std::size_t end = header->find("sat[s]") + std::string("sat[s]").size();
+  EXPECT_EQ(row.substr(end - 4, 4), "0.75") << table;
 }
 
 }  // namespace

@@ -3,7 +3,8 @@
 /// The controllers sdre knows, in one place: name, summary, scenario-table keys, defaults, reader
 /// and factory. The scenario reader, the command line and the Python module all go through it, so
 /// adding a controller means writing its own header and source (a spec with kName, kSummary,
-/// kHasP, Keys(), Read(), IsValid() and a MakeController overload) and adding it to ControllerSpec.
+/// kHasP, Keys(), Read(), IsValid(), a MakeController overload and a SpecOptions overload in
+/// spec_options.hpp) and adding it to ControllerSpec.
 
 #include <sdre/control/controller.hpp>
 #include <sdre/control/irl_sdre.hpp>
