@@ -1,5 +1,6 @@
 // sdre care FILE.json: one CARE solve, as JSON.
 #include <sdre/linalg/care.hpp>
+#include <sdre/util/did_you_mean.hpp>
 
 #include <fmt/format.h>
 
@@ -38,7 +39,10 @@ int Solve(const CareArgs& args);
 
 CareMethod ParseMethod(const std::string& s) {
   if (const auto m = EnumFromName<CareMethod>(s)) return *m;
-  throw std::invalid_argument("--method: unknown CARE method '" + s + "'; known: " + EnumNameList<CareMethod>());
+  std::vector<std::string> known;
+  for (const auto& entry : EnumNames<CareMethod>::kNames) known.emplace_back(entry.second);
+  throw std::invalid_argument("--method: unknown CARE method '" + s + "'; " + DidYouMean(s, known) +
+                              "known: " + EnumNameList<CareMethod>());
 }
 
 }  // namespace
@@ -125,7 +129,15 @@ int Solve(const CareArgs& args) {
   out["K"] = r.K.size() ? MatrixToJson(r.K) : nlohmann::json(nullptr);
   out["residual"] = r.P.size() ? nlohmann::json(r.residual) : nlohmann::json(nullptr);
   out["closed_loop_abscissa"] = r.P.size() ? nlohmann::json(r.closed_loop_abscissa) : nlohmann::json(nullptr);
-  out["method"] = ToString(r.method);
+  out["method"] = ToString(r.method);  // the one that produced the result
+  out["method_requested"] = ToString(options.method);
+  // A method that cannot serve this problem falls back (closed_form beyond n = 2, newton without
+  // convergence): said on stderr and in the JSON, never silently.
+  const std::string note = CareMethodNote(options.method, r, B.rows(), B.cols());
+  if (!note.empty()) {
+    out["note"] = note;
+    fmt::print(stderr, "sdre care: note: {}\n", OneLine(note));
+  }
   out["time_ns"] = median;
   if (!r.ok()) {  // a P that is not the answer is not printed as if it were one
     out["P"] = nullptr;

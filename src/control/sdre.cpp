@@ -1,6 +1,9 @@
 #include <sdre/control/sdre.hpp>
+#include <sdre/util/did_you_mean.hpp>
 
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "detail/checks.hpp"
 
@@ -14,8 +17,9 @@ SdreSpec SdreSpec::Read(const SettingsTable& t, int) {
     const auto method = EnumFromName<CareMethod>(m);
     // Newton-Kleinman needs a start: in a controller that is the previous point's P.
     if (!method || *method == CareMethod::kNewton)
-      t.Fail("care_method", "unknown CARE method \"" + m +
-                                "\"; known: \"auto\", \"schur\", \"closed_form\", \"pencil\" (Newton-Kleinman is "
+      t.Fail("care_method", "unknown CARE method \"" + m + "\"; " +
+                                (method ? std::string() : DidYouMean(m, {"auto", "schur", "closed_form", "pencil"})) +
+                                "known: \"auto\", \"schur\", \"closed_form\", \"pencil\" (Newton-Kleinman is "
                                 "warm_start = true)");
     s.care.method = *method;
   }
@@ -29,6 +33,15 @@ SdreSpec SdreSpec::Read(const SettingsTable& t, int) {
 bool SdreSpec::IsValid(int, std::string* why) const { return care.IsValid(why); }
 
 namespace {
+
+// The CARE names its data (A, B), (Q, A); here they are the SDC matrices at the state the
+// message ends with: "care: (A(x), B(x)) is not stabilizable: ... at x = [...]".
+std::string AtState(std::string message) {
+  for (const auto& [plain, at_x] : {std::pair<std::string, std::string>{"(A, B)", "(A(x), B(x))"},
+                                    std::pair<std::string, std::string>{"(Q, A)", "(Q(x), A(x))"}})
+    if (const auto at = message.find(plain); at != std::string::npos) message.replace(at, plain.size(), at_x);
+  return message;
+}
 
 class SdreController final : public Controller {
  public:
@@ -56,7 +69,7 @@ class SdreController final : public Controller {
     const CareResult& care = *solved;
     ++solves_;
     if (!care.ok()) {
-      out.Fail(care.status, care.message, x);
+      out.Fail(care.status, AtState(care.message), x);
       return;
     }
     out.K = care.K;

@@ -102,7 +102,35 @@ struct Diagnosis {
   bool found = false;
   CareStatus status = CareStatus::kSolved;
   std::string message;
+  /// Set when nothing is proven but a mode with Re >= 0 is nearly uncontrollable (see
+  /// kNearlyUncontrollable): the words that explain a failure without changing its status.
+  std::string hint;
 };
+
+// Within this relative distance, Diagnose() calls a mode with Re >= 0 uncontrollable: its coupling
+// to the inputs, ||y B|| / (||y|| ||B||) for its left eigenvector y, is then within 1e-10 of none,
+// and a stabilizing P, if any, would be of order 1 / delta^2 >= 1e20 times the problem's scale
+// along it (the scalar case: 2 a p - b^2 p^2 / r + q = 0 gives p ~ 2 a r / b^2), beyond what a
+// double can resolve next to the well-controlled modes.
+constexpr double kUncontrollable = 1e-10;
+
+// Up to this relative distance a mode with Re >= 0 is *nearly* uncontrollable, and a failed solve
+// says so (with the distance) without changing its status: a stabilizing P exists, but of order
+// 1 / delta^2 along the mode, so at delta = 1e-6 its size is 1e12 times the well-controlled
+// modes' and the basis [U11; U21] of the stable subspace approaches rcond(U11) ~ min_rcond
+// (1e-13). Measured on two reproducers whose pair loses stabilizability at a state (A = diag(1,
+// -1), B = [d; 1], n = 2; the cart-pole at theta = pi/2 - d, n = 4): solved at delta = 5e-7 and
+// 1e-6, ill_conditioned from delta = 3e-7 down to 1e-9. The same 1e-6 is the lean 2 x 1 path's
+// "nearly uncontrollable" (sin of the angle between b and Ab). The distance is constructive: B
+// changed by -y'(y B) / ||y||^2, of relative size delta, makes the mode exactly uncontrollable.
+constexpr double kNearlyUncontrollable = 1e-6;
+
+std::string ShowNumber(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v;
+  return os.str();
+}
 
 std::string ShowMode(Cplx s) {
   std::ostringstream os;
@@ -121,7 +149,7 @@ std::string ShowMode(Cplx s) {
 // span the eigenspace. O(n^3) in all (the SVD for every mode made n = 200 take minutes). A
 // diagnosis is given only where proven; otherwise the method's own message stands.
 Diagnosis DiagnoseUncached(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
-  constexpr double tol = 1e-10;
+  constexpr double tol = kUncontrollable;
   constexpr double eps = std::numeric_limits<double>::epsilon();
   const Eigen::Index n = A.rows();
   if (n == 0 || !A.allFinite()) return {};
@@ -160,28 +188,67 @@ Diagnosis DiagnoseUncached(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
     double value;
   };
   std::vector<Known> known;
-  auto pbh = [&](const MatrixXd& M, const MatrixXd& C, double c_norm, Cplx s) {
+  // The measure at s, or a lower bound on it above tol from a known value nearby; *upper (if not
+  // null) gets an upper bound, for the hint (the same Weyl argument the other way).
+  auto pbh = [&](const MatrixXd& M, const MatrixXd& C, double c_norm, Cplx s, double* upper = nullptr) {
+    if (upper != nullptr) *upper = 0.0;
     if (!(c_norm > 0.0)) return 0.0;
     const double unit = std::sqrt(2.0) * a_scale;  // PbhMeasure's scale
     for (const Known& k : known)
-      if (k.M == &M && k.value - std::abs(s - k.s) / unit > tol) return k.value - std::abs(s - k.s) / unit;
+      if (k.M == &M && k.value - std::abs(s - k.s) / unit > tol) {
+        if (upper != nullptr) *upper = k.value + std::abs(s - k.s) / unit;
+        return k.value - std::abs(s - k.s) / unit;
+      }
     const double value = PbhMeasure(M, C * (a_scale / c_norm), s, unit);
     known.push_back({&M, s, value});
+    if (upper != nullptr) *upper = value;
     return value;
   };
+  // The smallest distance to uncontrollability among the modes with Re >= 0 that are not proven
+  // uncontrollable, for the hint.
+  double nearest = std::numeric_limits<double>::infinity();
+  Cplx nearest_mode;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Cplx s = lambda(i);
     if (s.real() < -radius(i)) continue;
-    bool uncontrollable = !(b_norm > 0.0);
+    // proof: a value <= tol proves the mode uncontrollable; delta: a relative distance to
+    // uncontrollability the mode is known to be within (an upper bound), for the hint.
+    const double inf = std::numeric_limits<double>::infinity();
+    double proof = b_norm > 0.0 ? inf : 0.0, delta = proof;
     const Eigen::RowVectorXcd y = W.row(i);
     const double yn = y.norm();
-    if (!uncontrollable && std::isfinite(yn) && yn > 0.0)
-      uncontrollable = (y * Bc).norm() <= tol * yn * b_norm && (y * Ac - s * y).norm() <= std::sqrt(tol) * yn * a_scale;
-    if (!uncontrollable && (multiple(i) || !std::isfinite(yn))) uncontrollable = pbh(A, B, b_norm, s) <= tol;
-    if (uncontrollable)
+    if (proof > 0.0 && std::isfinite(yn) && yn > 0.0) {
+      const double coupling = (y * Bc).norm() / (yn * b_norm);
+      const double accuracy = (y * Ac - s * y).norm() / (yn * a_scale);  // y's own residual
+      if (accuracy <= std::sqrt(tol)) {
+        proof = coupling;
+        // A and B changed by these relative amounts make the mode exactly uncontrollable.
+        delta = std::max(coupling, accuracy);
+      }
+    }
+    if (proof > tol && (multiple(i) || !std::isfinite(yn))) {
+      double upper = inf;
+      proof = std::min(proof, pbh(A, B, b_norm, s, &upper));
+      delta = std::min(delta, upper);
+    }
+    if (proof <= tol) {
+      const std::string within = !(b_norm > 0.0) ? " (B = 0)"
+                                 : proof > 0.0   ? " (to within " + ShowNumber(proof) + " relative)"
+                                                 : "";
       return {true, CareStatus::kNotStabilizable,
-              "care: (A, B) is not stabilizable: the mode " + ShowMode(s) + " with Re >= 0 is uncontrollable"};
+              "care: (A, B) is not stabilizable: the mode " + ShowMode(s) + " with Re >= 0 is uncontrollable" + within,
+              {}};
+    }
+    if (delta <= kNearlyUncontrollable && delta < nearest) {
+      nearest = delta;
+      nearest_mode = s;
+    }
   }
+  Diagnosis out;
+  if (nearest <= kNearlyUncontrollable)
+    out.hint = "care: (A, B) is nearly not stabilizable: the mode " + ShowMode(nearest_mode) +
+               " with Re >= 0 is uncontrollable to within " + ShowNumber(nearest) +
+               " relative (a stabilizing P grows as the inverse square of that)";
   const MatrixXd At = A.transpose();
   for (Eigen::Index i = 0; i < n; ++i) {
     const Cplx s = lambda(i);
@@ -195,9 +262,10 @@ Diagnosis DiagnoseUncached(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
     if (!unobservable && multiple(i)) unobservable = pbh(At, Q, q_norm, std::conj(s)) <= tol;
     if (unobservable)
       return {true, CareStatus::kNotDetectable,
-              "care: (Q, A) is not detectable: the mode " + ShowMode(s) + " on the imaginary axis is unobservable"};
+              "care: (Q, A) is not detectable: the mode " + ShowMode(s) + " on the imaginary axis is unobservable",
+              {}};
   }
-  return {};
+  return out;
 }
 
 // Diagnose() is asked once per failing method and scale of one SolveCare call (up to six times
@@ -219,6 +287,12 @@ Diagnosis Diagnose(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
   last.Q = Q;
   last.valid = true;
   return last.d;
+}
+
+// A method's failure message ("care: ...") after the diagnosis's hint, when it has one.
+std::string WithHint(const Diagnosis& d, const std::string& message) {
+  if (d.hint.empty()) return message;
+  return d.hint + "; " + (message.rfind("care: ", 0) == 0 ? message.substr(6) : message);
 }
 
 }  // namespace
@@ -270,7 +344,7 @@ CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const
       result.message = d.message;
     } else {
       result.status = st;
-      result.message = std::move(msg);
+      result.message = WithHint(d, msg);
     }
     return result;
   };
@@ -598,8 +672,12 @@ CareResult Dispatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
   }
   CareResult pencil = SolveLadder(&SolvePencilScaled, A, B, Q, R, G(), r_chol, options, accurate);
   if (pencil.ok()) return pencil;
-  schur.message += std::string("; the extended pencil gives no acceptable solution either (") +
-                   ToString(pencil.status) + ")";
+  // A structural reason is the data's, not the method's: the pencil meets the same one.
+  const bool structural =
+      schur.status == CareStatus::kNotStabilizable || schur.status == CareStatus::kNotDetectable;
+  if (!(structural && pencil.status == schur.status))
+    schur.message += std::string("; the extended pencil gives no acceptable solution either (") +
+                     ToString(pencil.status) + ")";
   return schur;
 }
 
@@ -685,7 +763,7 @@ void RefuseWithinRounding(CareResult& r, const MatrixXd& A, const MatrixXd& B, c
      << options.axis_rounding_factor << " kappa eps ||H||_F = " << m.radius << ")";
   const Diagnosis d = Diagnose(A, B, Q);
   r.status = d.found ? d.status : CareStatus::kImaginaryAxisEigenvalues;
-  r.message = d.found ? d.message + "; " + os.str().substr(6) : os.str();
+  r.message = d.found ? d.message + "; " + os.str().substr(6) : WithHint(d, os.str());
   r.warning.clear();
 }
 
@@ -856,6 +934,24 @@ CareResult SolveCareNewton(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
   CareOptions fallback = options;
   if (fallback.method == CareMethod::kNewton) fallback.method = CareMethod::kAuto;
   return SolveGeneral(A, B, Q, R, r_chol, fallback);
+}
+
+std::string CareMethodNote(CareMethod requested, const CareResult& result, Eigen::Index n, Eigen::Index m) {
+  if (requested == CareMethod::kAuto || requested == result.method) return {};
+  const std::string used = std::string(": the result is from ") + ToString(result.method);
+  switch (requested) {
+    case CareMethod::kClosedForm:
+      if (n > 2 || (n == 2 && m > 1))
+        return "closed_form applies only to n = 1, or n = 2 with m = 1 (here n = " + std::to_string(n) +
+               ", m = " + std::to_string(m) + ")" + used;
+      return "closed_form's preconditions or accuracy checks do not hold for this problem (eigenvalues near the "
+             "imaginary axis, (A, B) nearly uncontrollable, or R ill-conditioned)" + used;
+    case CareMethod::kNewton:
+      return "newton gave no acceptable solution from its warm start (A - BK not stabilizing, no convergence "
+             "within max_newton_iterations, or R ill-conditioned)" + used;
+    default:
+      return std::string(ToString(requested)) + " was asked for" + used;
+  }
 }
 
 CareSolver::CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& options)

@@ -21,7 +21,11 @@ namespace sdre {
 enum class CareStatus {
   kNotRun,                   ///< no solve has filled the result in
   kSolved,                   ///< P stabilizing, residual below the tolerance
-  kNotStabilizable,          ///< (A, B) has an uncontrollable mode with Re >= 0
+  /// (A, B) has an uncontrollable mode with Re >= 0: its left eigenvector y has ||y B|| <=
+  /// 1e-10 ||y|| ||B|| (the message states the value). A mode coupled more weakly than 1e-6 makes a
+  /// failure's message say "(A, B) is nearly not stabilizable" with the distance, and the status
+  /// stays the method's: a stabilizing P exists there, of order 1 / distance^2 along the mode.
+  kNotStabilizable,
   kNotDetectable,            ///< (Q, A) has an unobservable mode on the imaginary axis
   kImaginaryAxisEigenvalues, ///< the Hamiltonian has eigenvalues on the imaginary axis
   kIllConditioned,           ///< the basis of the stable subspace is singular to working precision
@@ -204,6 +208,12 @@ class CareSolver {
   CareOptions options_;
   CareResult result_;
 };
+
+/// One line saying why the result came from another method than the one asked for (CareResult::
+/// method is the one that produced it), e.g. "closed_form applies only to n = 1, or n = 2 with
+/// m = 1 (here n = 4, m = 1): the result is from schur"; "" when `requested` is kAuto (which
+/// chooses) or is the method that was used. n x m are the sizes of B.
+std::string CareMethodNote(CareMethod requested, const CareResult& result, Eigen::Index n, Eigen::Index m);
 
 /// The relative residual of a candidate P, as reported in CareResult::residual.
 double CareResidual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
