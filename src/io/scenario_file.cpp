@@ -401,7 +401,8 @@ Model ReadModel(Reader& r, const std::string& name, const std::optional<Table>& 
     }
   }
   std::map<std::string, double> set;
-  for (const auto& [k, v] : overrides) {
+  for (const auto& [name, v] : overrides) {
+    const std::string k = name;  // (a structured binding cannot be captured in C++17)
     if (std::none_of(constant_texts.begin(), constant_texts.end(), [&](const NamedExpression& c) { return c.name == k; }))
       r.Fail(nullptr, "[constants]", "has no constant '" + k + "' to set (a sweep axis names one)");
     if (!std::isfinite(v)) r.Fail(nullptr, "[constants]." + k, "the value set is not finite");
