@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(cmake make g++ pkg-config libeigen3-dev libfmt-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libmuparser-dev libssl-dev gnuplot-nox
           libslicot-dev liblapack-dev libblas-dev gfortran python3 python3-numpy python3-mpmath
-          libopenmpi-dev openmpi-bin pybind11-dev python3-dev python3-pytest python3-matplotlib python3-venv "$@")
+          libopenmpi-dev openmpi-bin pybind11-dev python3-dev python3-pytest python3-matplotlib python3-venv ccache "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -12,6 +12,8 @@
 # of a time limit (SECONDS 0: no time limit).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=scripts/ccache_env.sh
+. "$root/scripts/ccache_env.sh"
 targets=(scenario care_json learn_log cli)
 usage="usage: scripts/fuzz.sh TARGET|all SECONDS [libFuzzer args...]; targets: ${targets[*]}"
 if [ $# -lt 2 ]; then

@@ -5,6 +5,8 @@
 # about twice as fast as gcc at -O2 with the same sanitizers, which keeps CI within its time.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=scripts/ccache_env.sh
+. "$root/scripts/ccache_env.sh"
 # clang, its runtime libraries (libclang_rt.fuzzer-x86_64.a is in libclang-rt-14-dev) and lld.
 "$root/scripts/deps.sh" clang libclang-rt-14-dev lld-14
 cd "$root"

@@ -7,6 +7,8 @@
 # in scripts/test-sanitize.sh.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=scripts/ccache_env.sh
+. "$root/scripts/ccache_env.sh"
 "$root/scripts/deps.sh"
 cd "$root"
 cmake --preset tsan >/dev/null

@@ -1,0 +1,12 @@
+# Sourced by the build scripts: compile through ccache when it is installed (scripts/deps.sh installs
+# it), with paths under the checkout rewritten to relative ones (CCACHE_BASEDIR) and the build
+# directory left out of the hash (CCACHE_NOHASHDIR: the -g1 line tables of the sanitizer trees would
+# otherwise put it there), so that a second clone of the same commits, anywhere on the machine, reuses
+# the objects of the first. Read by CMake at the first configure of a build tree only; a tree
+# configured before keeps what it has. SDRE_NO_CCACHE=1 turns it off.
+if [ -z "${SDRE_NO_CCACHE:-}" ] && command -v ccache >/dev/null 2>&1; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}
+  export CMAKE_C_COMPILER_LAUNCHER=${CMAKE_C_COMPILER_LAUNCHER:-ccache}
+  export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root}
+  export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
+fi
