@@ -15,7 +15,8 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 set(SDRE_PYTHON_PACKAGE ${PROJECT_BINARY_DIR}/python/sdre)
 pybind11_add_module(sdre_python MODULE src/module.cpp src/linalg.cpp src/models.cpp src/simulation.cpp src/sweep.cpp src/learn.cpp)
 target_link_libraries(sdre_python PRIVATE sdre_io)
-target_include_directories(sdre_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# src/ for detail/checks.hpp: sdre.Model checks Q and R with the scenario reader's own functions.
+target_include_directories(sdre_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(sdre_python PRIVATE -Wall -Wextra)
 set_target_properties(sdre_python PROPERTIES OUTPUT_NAME _sdre LIBRARY_OUTPUT_DIRECTORY ${SDRE_PYTHON_PACKAGE})
 

@@ -143,6 +143,7 @@ LearnLog ReadLearnLog(std::istream& in, const std::string& file, Eigen::Index n,
     throw std::invalid_argument(fmt::format("{}: the header has {} columns, but K0 ({} x {}) asks for 1 + {} + {} = {} (t, the states, the inputs)",
                                             file, header.size(), m, n, n, m, want));
   std::vector<double> values;
+  std::vector<std::size_t> rows;
   std::size_t row = 1;
   while (std::getline(in, line)) {
     ++row;
@@ -162,6 +163,7 @@ LearnLog ReadLearnLog(std::istream& in, const std::string& file, Eigen::Index n,
         throw std::invalid_argument(fmt::format("{}: row {}, column {} (\"{}\"): not finite", file, row, c + 1, Trim(header[c])));
       values.push_back(v);
     }
+    rows.push_back(row);
     const std::size_t k = values.size() / want - 1;
     if (k > 0 && !(values[k * want] > values[(k - 1) * want]))
       throw std::invalid_argument(fmt::format("{}: row {}: t = {} does not increase (previous row t = {})", file, row,
@@ -178,7 +180,14 @@ LearnLog ReadLearnLog(std::istream& in, const std::string& file, Eigen::Index n,
     for (Eigen::Index i = 0; i < n; ++i) log.X(i, k) = r[1 + i];
     for (Eigen::Index c = 0; c < m; ++c) log.U(c, k) = r[1 + n + c];
   }
+  log.rows = std::move(rows);
   return log;
+}
+
+std::string SamplingWarning(const LearnLog& log, const SamplingCheck& check) {
+  std::vector<std::string> labels;
+  for (const Eigen::Index k : check.first) labels.push_back(std::to_string(log.rows[static_cast<std::size_t>(k)]));
+  return check.Warning(check.irregular == 1 ? "row" : "rows", labels);
 }
 
 IntervalData LogIntervals(const LearnLog& log, const std::string& file, Eigen::Index per, SampleQuadrature quadrature) {
@@ -199,6 +208,202 @@ IntervalData LogIntervals(const LearnLog& log, const std::string& file, Eigen::I
   return d;
 }
 
+namespace {
+
+// The settings of one `sdre learn`: the TOML file first, flags override; checked against each
+// other (sizes from K0) before the log is read.
+struct LearnSettings {
+  Eigen::MatrixXd Q, R, K0;
+  std::optional<Eigen::MatrixXd> B;
+  std::string method = "model_free", quadrature = "trapezoid";
+  SampleQuadrature quad = SampleQuadrature::kTrapezoid;
+  double interval = 0.01;
+  bool known_b() const { return method == "known_b"; }
+};
+
+void ReadConfig(const std::string& file, std::optional<Eigen::MatrixXd> (&M)[4], LearnSettings& s) {
+  toml::table t;
+  try {
+    t = toml::parse_file(file);
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument(file + ": " + std::string(e.description()));
+  }
+  for (const auto& [key, node] : t) {
+    const std::string k(key.str());
+    const std::string where = file + ": " + k;
+    if (k == "Q") M[0] = MatrixFromToml(node, where);
+    else if (k == "R") M[1] = MatrixFromToml(node, where);
+    else if (k == "K0") M[2] = MatrixFromToml(node, where);
+    else if (k == "B") M[3] = MatrixFromToml(node, where);
+    else if (k == "method" || k == "quadrature") {
+      const auto v = node.value<std::string>();
+      if (!v) throw std::invalid_argument(where + ": must be a string");
+      (k == "method" ? s.method : s.quadrature) = *v;
+    } else if (k == "interval") {
+      const auto v = node.value<double>();
+      if (!v) throw std::invalid_argument(where + ": must be a number (seconds)");
+      s.interval = *v;
+    } else {
+      throw std::invalid_argument(where + ": unknown key (known: Q, R, K0, B, method, interval, quadrature)");
+    }
+  }
+}
+
+void CheckWeights(const LearnSettings& s) {
+  const Eigen::Index n = s.K0.cols(), m = s.K0.rows();
+  if (s.Q.rows() != n || s.Q.cols() != n)
+    throw std::invalid_argument(fmt::format("--Q: must be {0} x {0} (K0 has {0} columns), got {1} x {2}", n, s.Q.rows(), s.Q.cols()));
+  if (s.R.rows() != m || s.R.cols() != m)
+    throw std::invalid_argument(fmt::format("--R: must be {0} x {0} (K0 has {0} rows), got {1} x {2}", m, s.R.rows(), s.R.cols()));
+  if (s.B && (s.B->rows() != n || s.B->cols() != m))
+    throw std::invalid_argument(fmt::format("--B: must be {} x {} (the sizes of K0 transposed), got {} x {}", n, m, s.B->rows(), s.B->cols()));
+  const auto symmetric = [](const Eigen::MatrixXd& M) {
+    return (M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, M.cwiseAbs().maxCoeff());
+  };
+  if (!symmetric(s.Q)) throw std::invalid_argument("--Q: must be symmetric");
+  if (!symmetric(s.R)) throw std::invalid_argument("--R: must be symmetric");
+  if (Eigen::LLT<Eigen::MatrixXd>(s.R).info() != Eigen::Success) throw std::invalid_argument("--R: must be positive definite");
+  if (Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s.Q).eigenvalues().minCoeff() < -1e-12 * std::max(1.0, s.Q.norm()))
+    throw std::invalid_argument("--Q: must be positive semi-definite");
+}
+
+LearnSettings Settings(const LearnArgs& a) {
+  LearnSettings s;
+  std::optional<Eigen::MatrixXd> M[4];  // Q, R, K0, B
+  if (!a.config.empty()) ReadConfig(a.config, M, s);
+  if (!a.Q.empty()) M[0] = MatrixFromFlag(a.Q, "--Q");
+  if (!a.R.empty()) M[1] = MatrixFromFlag(a.R, "--R");
+  if (!a.K0.empty()) M[2] = MatrixFromFlag(a.K0, "--K0");
+  if (!a.B.empty()) M[3] = MatrixFromFlag(a.B, "--B");
+  if (!a.method.empty()) s.method = a.method;
+  if (!a.quadrature.empty()) s.quadrature = a.quadrature;
+  if (a.interval != 0.0) s.interval = a.interval;
+  if (s.method != "model_free" && s.method != "known_b")
+    throw std::invalid_argument("--method: unknown method \"" + s.method + "\"; known: model_free, known_b");
+  const auto quad = EnumFromName<SampleQuadrature>(s.quadrature);
+  if (!quad)
+    throw std::invalid_argument("--quadrature: unknown quadrature \"" + s.quadrature + "\"; known: " +
+                                EnumNameList<SampleQuadrature>());
+  s.quad = *quad;
+  if (!(s.interval > 0.0) || !std::isfinite(s.interval))
+    throw std::invalid_argument(fmt::format("--interval: must be > 0 seconds, got {}", s.interval));
+  if (!M[0]) throw std::invalid_argument("--Q: missing (give it as a flag or in --config)");
+  if (!M[1]) throw std::invalid_argument("--R: missing (give it as a flag or in --config)");
+  if (!M[2]) throw std::invalid_argument("--K0: missing (an initial stabilizing gain, m x n)");
+  if (s.known_b() && !M[3]) throw std::invalid_argument("--B: --method known_b needs the input matrix B (n x m)");
+  s.Q = *M[0];
+  s.R = *M[1];
+  s.K0 = *M[2];
+  s.B = M[3];
+  CheckWeights(s);
+  return s;
+}
+
+// What one `sdre learn` found, for printing.
+struct Learned {
+  LearnResult r;
+  std::optional<Check> check;
+  SamplingCheck sampling;
+  std::string sampling_warning;
+  std::vector<std::size_t> irregular_rows;  ///< the file's rows that end the first irregular steps
+  Eigen::Index samples = 0, intervals = 0, per = 0;
+  double ts = 0.0;  ///< the mean sample step, by which --interval is rounded to whole samples
+};
+
+Learned LearnFromLog(const LearnArgs& a, const LearnSettings& s) {
+  const Eigen::Index n = s.K0.cols(), m = s.K0.rows();
+  std::ifstream in(a.log);
+  if (!in) throw std::invalid_argument(a.log + ": cannot be read");
+  const LearnLog log = ReadLearnLog(in, a.log, n, m);
+  Learned out;
+  const Eigen::Index N = out.samples = log.t.size();
+  if (N < 2) throw std::invalid_argument(a.log + ": needs at least 2 samples, got " + std::to_string(N));
+  out.ts = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
+  // Samples per interval as a double first: an --interval of 1e300 s overflowed llround into
+  // intervals of one sample.
+  const double samples = std::max(1.0, std::round(s.interval / out.ts));
+  const Eigen::Index unknowns = VechSize(n) + (s.known_b() ? 0 : n * m);
+  out.intervals = samples > static_cast<double>(N - 1) ? 0 : (N - 1) / static_cast<Eigen::Index>(samples);
+  if (out.intervals < unknowns)
+    throw std::invalid_argument(fmt::format(
+        "{}: {} rows give {} intervals of {:.6g} samples ({:.6g} s), fewer than the {} unknowns of {} for n = {}, "
+        "m = {}; log longer or use a shorter --interval",
+        a.log, N, out.intervals, samples, samples * out.ts, unknowns, s.method, n, m));
+  out.per = static_cast<Eigen::Index>(samples);
+  out.sampling = CheckSampling(log.t);
+  out.sampling_warning = SamplingWarning(log, out.sampling);
+  for (const Eigen::Index k : out.sampling.first) out.irregular_rows.push_back(log.rows[static_cast<std::size_t>(k)]);
+  const IntervalData data = LogIntervals(log, a.log, out.per, s.quad);
+  LearnOptions options;
+  if (a.tolerance >= 0.0) options.tolerance = a.tolerance;
+  if (a.max_iterations > 0) options.max_iterations = a.max_iterations;
+  out.r = s.known_b() ? LearnKnownB(data, *s.B, s.Q, s.R, s.K0, options) : LearnModelFree(data, s.Q, s.R, s.K0, options);
+  if (s.B && out.r.usable()) out.check = ClosedLoopCheck(log, out.per, s.quad, *s.B, s.Q, s.R, out.r.K);
+  return out;
+}
+
+void PrintJson(const LearnSettings& s, const Learned& l) {
+  const LearnResult& r = l.r;
+  const bool ok = r.usable();
+  nlohmann::json out;
+  out["status"] = ToString(r.status);
+  out["method"] = s.method;
+  out["P"] = ok ? MatrixToJson(r.P) : nlohmann::json(nullptr);
+  out["K"] = ok ? MatrixToJson(r.K) : nlohmann::json(nullptr);
+  out["iterations"] = r.iterations;
+  out["rank"] = r.rank;
+  out["unknowns"] = r.unknowns;
+  out["condition"] = std::isfinite(r.condition) ? nlohmann::json(r.condition) : nlohmann::json(nullptr);
+  out["message"] = r.message;
+  out["samples"] = l.samples;
+  out["intervals"] = l.intervals;
+  out["interval"] = static_cast<double>(l.per) * l.ts;
+  out["quadrature"] = s.quadrature;
+  // The rows named are the file's, as in the error messages; first: at most SamplingCheck::kFirst.
+  out["sampling"] = {{"median_step", l.sampling.median_step},
+                     {"max_relative_deviation", l.sampling.max_deviation},
+                     {"bound", l.sampling.bound},
+                     {"irregular_steps", l.sampling.irregular},
+                     {"first_irregular_rows", l.irregular_rows}};
+  out["warnings"] = l.sampling_warning.empty() ? nlohmann::json::array() : nlohmann::json::array({l.sampling_warning});
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& h : r.history) history.push_back({{"k", h.k}, {"change", h.change}, {"condition", h.condition}});
+  out["history"] = history;
+  if (l.check) {
+    const Check& c = *l.check;
+    out["check"] = {{"open_loop_abscissa", c.open_loop_abscissa},
+                    {"closed_loop_abscissa", c.closed_loop_abscissa},
+                    {"care_gain_distance", c.care_ok ? nlohmann::json(c.care_distance) : nlohmann::json(nullptr)}};
+  }
+  fmt::print("{}\n", out.dump(2));
+}
+
+void PrintText(const LearnArgs& a, const LearnSettings& s, const Learned& l) {
+  const LearnResult& r = l.r;
+  fmt::print("sdre learn {}: {} samples, {} intervals of {:.6g} s ({} quadrature), method {}\n", a.log, l.samples,
+             l.intervals, static_cast<double>(l.per) * l.ts, s.quadrature, s.method);
+  if (!l.sampling_warning.empty()) fmt::print("warning: {}\n", l.sampling_warning);
+  fmt::print("status: {} ({})\n", ToString(r.status), r.message);
+  fmt::print("rank {} of {} unknowns, condition {:.3g}, {} iterations\n", r.rank, r.unknowns, r.condition, r.iterations);
+  if (r.usable()) {
+    fmt::print("P =\n{}K =\n{}", ShowMatrix(r.P), ShowMatrix(r.K));
+    if (r.status == LearnStatus::kStalled) {
+      const double condition = r.history.empty() ? r.condition : r.history.back().condition;
+      fmt::print("note: stalled at the data's floor; with condition {:.3g} expect a relative error of order {:.1g}\n",
+                 condition, 1e-15 * condition);
+    }
+  }
+  if (l.check) {
+    fmt::print("closed-loop check (A identified from the same data with the given B): open-loop abscissa {:.6g}, "
+               "closed-loop abscissa of A_id - B K {:.6g}",
+               l.check->open_loop_abscissa, l.check->closed_loop_abscissa);
+    if (l.check->care_ok) fmt::print(", ||K - K_care(A_id)|| / ||K_care|| = {:.3g}", l.check->care_distance);
+    fmt::print("\n");
+  }
+}
+
+}  // namespace
+
 Command RegisterLearn(CLI::App& app) {
   auto a = std::make_shared<LearnArgs>();
   CLI::App* sub = app.add_subcommand(
@@ -217,145 +422,16 @@ Command RegisterLearn(CLI::App& app) {
   sub->add_option("--max-iterations", a->max_iterations, "iteration cap (default 50)");
   sub->add_flag("--json", a->json, "print the result as JSON");
   return [a]() {
-    // The settings: the TOML file first, flags override.
-    std::optional<Eigen::MatrixXd> Q, R, K0, B;
-    std::string method = "model_free", quadrature = "trapezoid";
-    double interval = 0.01;
-    if (!a->config.empty()) {
-      toml::table t;
-      try {
-        t = toml::parse_file(a->config);
-      } catch (const toml::parse_error& e) {
-        throw std::invalid_argument(a->config + ": " + std::string(e.description()));
-      }
-      for (const auto& [key, node] : t) {
-        const std::string k(key.str());
-        const std::string where = a->config + ": " + k;
-        if (k == "Q") Q = MatrixFromToml(node, where);
-        else if (k == "R") R = MatrixFromToml(node, where);
-        else if (k == "K0") K0 = MatrixFromToml(node, where);
-        else if (k == "B") B = MatrixFromToml(node, where);
-        else if (k == "method" || k == "quadrature") {
-          const auto v = node.value<std::string>();
-          if (!v) throw std::invalid_argument(where + ": must be a string");
-          (k == "method" ? method : quadrature) = *v;
-        } else if (k == "interval") {
-          const auto v = node.value<double>();
-          if (!v) throw std::invalid_argument(where + ": must be a number (seconds)");
-          interval = *v;
-        } else {
-          throw std::invalid_argument(where + ": unknown key (known: Q, R, K0, B, method, interval, quadrature)");
-        }
-      }
-    }
-    if (!a->Q.empty()) Q = MatrixFromFlag(a->Q, "--Q");
-    if (!a->R.empty()) R = MatrixFromFlag(a->R, "--R");
-    if (!a->K0.empty()) K0 = MatrixFromFlag(a->K0, "--K0");
-    if (!a->B.empty()) B = MatrixFromFlag(a->B, "--B");
-    if (!a->method.empty()) method = a->method;
-    if (!a->quadrature.empty()) quadrature = a->quadrature;
-    if (a->interval != 0.0) interval = a->interval;
-    if (method != "model_free" && method != "known_b")
-      throw std::invalid_argument("--method: unknown method \"" + method + "\"; known: model_free, known_b");
-    const auto quad = EnumFromName<SampleQuadrature>(quadrature);
-    if (!quad)
-      throw std::invalid_argument("--quadrature: unknown quadrature \"" + quadrature + "\"; known: " +
-                                  EnumNameList<SampleQuadrature>());
-    if (!(interval > 0.0) || !std::isfinite(interval))
-      throw std::invalid_argument(fmt::format("--interval: must be > 0 seconds, got {}", interval));
-    if (!Q) throw std::invalid_argument("--Q: missing (give it as a flag or in --config)");
-    if (!R) throw std::invalid_argument("--R: missing (give it as a flag or in --config)");
-    if (!K0) throw std::invalid_argument("--K0: missing (an initial stabilizing gain, m x n)");
-    const bool known_b = method == "known_b";
-    if (known_b && !B) throw std::invalid_argument("--B: --method known_b needs the input matrix B (n x m)");
-    const Eigen::Index n = K0->cols(), m = K0->rows();
-    if (Q->rows() != n || Q->cols() != n)
-      throw std::invalid_argument(fmt::format("--Q: must be {0} x {0} (K0 has {0} columns), got {1} x {2}", n, Q->rows(), Q->cols()));
-    if (R->rows() != m || R->cols() != m)
-      throw std::invalid_argument(fmt::format("--R: must be {0} x {0} (K0 has {0} rows), got {1} x {2}", m, R->rows(), R->cols()));
-    if (B && (B->rows() != n || B->cols() != m))
-      throw std::invalid_argument(fmt::format("--B: must be {} x {} (the sizes of K0 transposed), got {} x {}", n, m, B->rows(), B->cols()));
-    const auto symmetric = [](const Eigen::MatrixXd& M) {
-      return (M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, M.cwiseAbs().maxCoeff());
-    };
-    if (!symmetric(*Q)) throw std::invalid_argument("--Q: must be symmetric");
-    if (!symmetric(*R)) throw std::invalid_argument("--R: must be symmetric");
-    if (Eigen::LLT<Eigen::MatrixXd>(*R).info() != Eigen::Success) throw std::invalid_argument("--R: must be positive definite");
-    if (Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(*Q).eigenvalues().minCoeff() < -1e-12 * std::max(1.0, Q->norm()))
-      throw std::invalid_argument("--Q: must be positive semi-definite");
-
-    std::ifstream in(a->log);
-    if (!in) throw std::invalid_argument(a->log + ": cannot be read");
-    const LearnLog log = ReadLearnLog(in, a->log, n, m);
-    const Eigen::Index N = log.t.size();
-    if (N < 2) throw std::invalid_argument(a->log + ": needs at least 2 samples, got " + std::to_string(N));
-    const double ts = (log.t(N - 1) - log.t(0)) / static_cast<double>(N - 1);
-    // Samples per interval as a double first: an --interval of 1e300 s overflowed llround into
-    // intervals of one sample.
-    const double samples = std::max(1.0, std::round(interval / ts));
-    const Eigen::Index unknowns = VechSize(n) + (known_b ? 0 : n * m);
-    const Eigen::Index intervals =
-        samples > static_cast<double>(N - 1) ? 0 : (N - 1) / static_cast<Eigen::Index>(samples);
-    if (intervals < unknowns)
-      throw std::invalid_argument(fmt::format(
-          "{}: {} rows give {} intervals of {:.6g} samples ({:.6g} s), fewer than the {} unknowns of {} for n = {}, "
-          "m = {}; log longer or use a shorter --interval",
-          a->log, N, intervals, samples, samples * ts, unknowns, method, n, m));
-    const Eigen::Index per = static_cast<Eigen::Index>(samples);
-    const IntervalData data = LogIntervals(log, a->log, per, *quad);
-    LearnOptions options;
-    if (a->tolerance >= 0.0) options.tolerance = a->tolerance;
-    if (a->max_iterations > 0) options.max_iterations = a->max_iterations;
-    const LearnResult r = known_b ? LearnKnownB(data, *B, *Q, *R, *K0, options) : LearnModelFree(data, *Q, *R, *K0, options);
-    std::optional<Check> check;
-    if (B && r.usable()) check = ClosedLoopCheck(log, per, *quad, *B, *Q, *R, r.K);
-
-    const bool ok = r.usable();
+    const LearnSettings s = Settings(*a);
+    const Learned l = LearnFromLog(*a, s);
     if (a->json) {
-      nlohmann::json out;
-      out["status"] = ToString(r.status);
-      out["method"] = method;
-      out["P"] = ok ? MatrixToJson(r.P) : nlohmann::json(nullptr);
-      out["K"] = ok ? MatrixToJson(r.K) : nlohmann::json(nullptr);
-      out["iterations"] = r.iterations;
-      out["rank"] = r.rank;
-      out["unknowns"] = r.unknowns;
-      out["condition"] = std::isfinite(r.condition) ? nlohmann::json(r.condition) : nlohmann::json(nullptr);
-      out["message"] = r.message;
-      out["samples"] = N;
-      out["intervals"] = intervals;
-      out["interval"] = per * ts;
-      out["quadrature"] = quadrature;
-      nlohmann::json history = nlohmann::json::array();
-      for (const auto& h : r.history) history.push_back({{"k", h.k}, {"change", h.change}, {"condition", h.condition}});
-      out["history"] = history;
-      if (check) {
-        out["check"] = {{"open_loop_abscissa", check->open_loop_abscissa},
-                        {"closed_loop_abscissa", check->closed_loop_abscissa},
-                        {"care_gain_distance", check->care_ok ? nlohmann::json(check->care_distance) : nlohmann::json(nullptr)}};
-      }
-      fmt::print("{}\n", out.dump(2));
+      PrintJson(s, l);
+      // Irregular sampling is said on stderr too: a script reading only the gain would miss it.
+      if (!l.sampling_warning.empty()) fmt::print(stderr, "sdre learn: warning: {}\n", l.sampling_warning);
     } else {
-      fmt::print("sdre learn {}: {} samples, {} intervals of {:.6g} s ({} quadrature), method {}\n", a->log, N, intervals,
-                 per * ts, quadrature, method);
-      fmt::print("status: {} ({})\n", ToString(r.status), r.message);
-      fmt::print("rank {} of {} unknowns, condition {:.3g}, {} iterations\n", r.rank, r.unknowns, r.condition, r.iterations);
-      if (ok) {
-        fmt::print("P =\n{}K =\n{}", ShowMatrix(r.P), ShowMatrix(r.K));
-        if (r.status == LearnStatus::kStalled)
-          fmt::print("note: stalled at the data's floor; with condition {:.3g} expect a relative error of order {:.1g}\n",
-                     r.history.empty() ? r.condition : r.history.back().condition,
-                     1e-15 * (r.history.empty() ? r.condition : r.history.back().condition));
-      }
-      if (check) {
-        fmt::print("closed-loop check (A identified from the same data with the given B): open-loop abscissa {:.6g}, "
-                   "closed-loop abscissa of A_id - B K {:.6g}",
-                   check->open_loop_abscissa, check->closed_loop_abscissa);
-        if (check->care_ok) fmt::print(", ||K - K_care(A_id)|| / ||K_care|| = {:.3g}", check->care_distance);
-        fmt::print("\n");
-      }
+      PrintText(*a, s, l);
     }
-    return ok ? 0 : 1;
+    return l.r.usable() ? 0 : 1;
   };
 }
 

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <istream>
 #include <string>
+#include <vector>
 
 namespace sdre::cli {
 
@@ -15,6 +16,7 @@ namespace sdre::cli {
 struct LearnLog {
   Eigen::VectorXd t;
   Eigen::MatrixXd X, U;
+  std::vector<std::size_t> rows;  ///< the file's row number of each sample (the header is row 1)
 };
 
 /// Reads a CSV log (a header row t,x1..xn,u1..um, then one sample per row; blank lines skipped)
@@ -26,6 +28,10 @@ LearnLog ReadLearnLog(std::istream& in, const std::string& file, Eigen::Index n,
 /// The log cut into intervals of `per` samples (IntervalsFromSamples), whose integrals are all
 /// finite. @throws std::invalid_argument "FILE: ..." when the samples make no intervals or the
 /// integrals over one overflow (naming the interval and its times).
+/// The log's sampling against its median step (CheckSampling), and the warning naming the file's
+/// rows that end an irregular step ("" when the sampling is regular).
+std::string SamplingWarning(const LearnLog& log, const SamplingCheck& check);
+
 IntervalData LogIntervals(const LearnLog& log, const std::string& file, Eigen::Index per, SampleQuadrature quadrature);
 
 }  // namespace sdre::cli

@@ -25,6 +25,31 @@ Eigen::VectorXd Vector(py::handle obj, const std::string& what);
 /// As Matrix() for a callable's return value, which must be rows x cols (a vector: rows entries).
 void Into(py::handle obj, Eigen::Index rows, Eigen::Index cols, const std::string& what, double* out);
 
+/// While one is alive on a thread (sdre.simulate makes one around Simulate), a Model's Python
+/// callable that fails there (raises, returns the wrong shape or dtype, or a NaN or infinite
+/// entry) writes NaN into its result and the failure is recorded here, instead of raising
+/// through the C++ loop: the run then ends with the status the tool gives an expression model
+/// whose value is not finite, and keeps its trajectory. Outside one (Model.evaluate) a failure
+/// raises. Thread-local, not global: runs on other threads keep their own.
+class CallableFailures {
+ public:
+  CallableFailures();
+  ~CallableFailures();
+  CallableFailures(const CallableFailures&) = delete;
+  CallableFailures& operator=(const CallableFailures&) = delete;
+  /// The scope of this thread, or nullptr.
+  static CallableFailures* Current();
+  void Record(std::string what);
+  /// The first failure's text ("sdre.Model: A(x) raised ZeroDivisionError: ... at x = [...]").
+  const std::string& first() const { return first_; }
+  long count() const { return count_; }
+
+ private:
+  CallableFailures* outer_;
+  std::string first_;
+  long count_ = 0;
+};
+
 /// Copies into a new NumPy array.
 py::array Array(const Eigen::MatrixXd& m);
 py::array Array(const Eigen::VectorXd& v);

@@ -11,6 +11,23 @@ namespace {
 
 using namespace pybind11::literals;
 
+// A learner's result with what `sdre learn` says about the log beside it: the sampling check and
+// its warning (the samples named by their index in t, as the tool names the file's rows).
+struct PyLearnResult : LearnResult {
+  SamplingCheck sampling;
+  std::vector<std::string> warnings;
+};
+
+PyLearnResult WithSampling(LearnResult r, const SamplingCheck& c) {
+  PyLearnResult out;
+  static_cast<LearnResult&>(out) = std::move(r);
+  out.sampling = c;
+  std::vector<std::string> labels;
+  for (const Eigen::Index k : c.first) labels.push_back(std::to_string(k));
+  if (!c.regular()) out.warnings.push_back(c.Warning(c.irregular == 1 ? "t index" : "t indices", labels));
+  return out;
+}
+
 constexpr const char* kLearnDoc = R"(Data-driven LQR from samples of one experiment: P and K = R^-1 B'P learned by
 off-policy policy iteration (Jiang & Jiang 2012), as `sdre learn` does from a CSV log.
 
@@ -21,29 +38,43 @@ to whole samples (mean sample step). quadrature: "trapezoid" or "rectangle". tol
 max_iterations: as the tool's flags.
 
 Returns a LearnResult: status (sdre.LearnStatus; usable when converged, completed or stalled), P,
-K, iterations, rank, unknowns, condition, message, history [(k, change, condition)].)";
+K, iterations, rank, unknowns, condition, message, history [(k, change, condition)], sampling
+(the steps of t against their median: median_step, max_relative_deviation, bound,
+irregular_steps, first_irregular (indices k of t[k] ending such a step)) and warnings (irregular
+sampling: a step off the median by more than 1e-3 of it, as `sdre learn` warns).)";
 
 }  // namespace
 
 void BindLearn(py::module_& m) {
-  py::class_<LearnResult>(m, "LearnResult", "The result of sdre.learn.")
-      .def_property_readonly("status", [](const LearnResult& r) { return Enum("LearnStatus", ToString(r.status)); })
+  py::class_<PyLearnResult>(m, "LearnResult", "The result of sdre.learn.")
+      .def_property_readonly("status", [](const PyLearnResult& r) { return Enum("LearnStatus", ToString(r.status)); })
       .def_property_readonly("usable", &LearnResult::usable)
-      .def_property_readonly("P", [](const LearnResult& r) { return r.P.size() ? py::object(Array(r.P)) : py::object(py::none()); })
-      .def_property_readonly("K", [](const LearnResult& r) { return r.K.size() ? py::object(Array(r.K)) : py::object(py::none()); })
+      .def_property_readonly("P", [](const PyLearnResult& r) { return r.P.size() ? py::object(Array(r.P)) : py::object(py::none()); })
+      .def_property_readonly("K", [](const PyLearnResult& r) { return r.K.size() ? py::object(Array(r.K)) : py::object(py::none()); })
       .def_readonly("iterations", &LearnResult::iterations)
       .def_readonly("rank", &LearnResult::rank)
       .def_readonly("unknowns", &LearnResult::unknowns)
       .def_readonly("condition", &LearnResult::condition)
       .def_readonly("message", &LearnResult::message)
-      .def_property_readonly("history", [](const LearnResult& r) {
+      .def_property_readonly("history", [](const PyLearnResult& r) {
         py::list h;
         for (const LearnIteration& i : r.history) h.append(py::make_tuple(i.k, i.change, i.condition));
         return h;
       })
-      .def("__repr__", [](const LearnResult& r) {
+      .def_readonly("warnings", &PyLearnResult::warnings)
+      .def_property_readonly("sampling", [](const PyLearnResult& r) {
+        py::dict d;
+        d["median_step"] = r.sampling.median_step;
+        d["max_relative_deviation"] = r.sampling.max_deviation;
+        d["bound"] = r.sampling.bound;
+        d["irregular_steps"] = r.sampling.irregular;
+        d["first_irregular"] = r.sampling.first;
+        return d;
+      })
+      .def("__repr__", [](const PyLearnResult& r) {
         return std::string("LearnResult(status=") + ToString(r.status) + ", iterations=" + std::to_string(r.iterations) +
-               (r.message.empty() ? "" : ", message=\"" + r.message + "\"") + ")";
+               (r.message.empty() ? "" : ", message=\"" + r.message + "\"") +
+               (r.warnings.empty() ? "" : ", warnings=" + std::to_string(r.warnings.size())) + ")";
       });
 
   m.def("learn", [](py::object t, py::object x, py::object u, py::object Q, py::object R, py::object K0, py::object B,
@@ -79,7 +110,9 @@ void BindLearn(py::module_& m) {
         py::gil_scoped_release release;
         try {
           const IntervalData data = IntervalsFromSamples(tv, X, U, static_cast<Eigen::Index>(samples), *quad);
-          return B.is_none() ? LearnModelFree(data, q, r, k0, options) : LearnKnownB(data, b, q, r, k0, options);
+          const SamplingCheck sampling = CheckSampling(tv);
+          return WithSampling(B.is_none() ? LearnModelFree(data, q, r, k0, options) : LearnKnownB(data, b, q, r, k0, options),
+                              sampling);
         } catch (const std::invalid_argument& e) {
           py::gil_scoped_acquire gil;
           throw py::value_error(f + ": " + e.what());

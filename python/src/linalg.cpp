@@ -14,9 +14,13 @@ using namespace pybind11::literals;
 
 // A CARE result with the closed-loop eigenvalues; unpacks like python-control's care (X, L, G)
 // or, as LqrResult, its lqr (K, S, E).
+// method_requested and note are those of `sdre care`'s JSON: a method that cannot serve the problem
+// falls back, and the result says so rather than passing another method's P off as the one asked for.
 struct PyCareResult {
   CareResult r;
   std::vector<std::complex<double>> eigenvalues;
+  CareMethod requested = CareMethod::kAuto;
+  std::string note;  ///< CareMethodNote(): why the result is from another method; "" when it is not
 };
 struct PyLqrResult : PyCareResult {};
 
@@ -51,6 +55,20 @@ CareOptions Options(const std::string& method, const py::kwargs& kw, const char*
   return o;
 }
 
+// `sdre care --method M` (apps/sdre/care.cpp): Newton-Kleinman from the Schur solution of the
+// problem with Q doubled (stabilizing and nearby; zero when that fails), every other method by
+// SolveCare. SolveCare itself has no warm start to give Newton and would answer from Schur, so
+// "newton" here and in the tool would be two different computations under one name.
+CareResult SolveAsTheToolDoes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                              const Eigen::MatrixXd& R, const CareOptions& options) {
+  if (options.method != CareMethod::kNewton) return SolveCare(A, B, Q, R, options);
+  CareOptions schur = options;
+  schur.method = CareMethod::kSchur;
+  const CareResult w = SolveCare(A, B, 2.0 * Q, R, schur);
+  const Eigen::MatrixXd warm = w.ok() ? w.P : Eigen::MatrixXd::Zero(A.rows(), A.cols());
+  return SolveCareNewton(A, B, Q, R, warm, options);
+}
+
 template <typename Result>
 Result Solve(py::object A, py::object B, py::object Q, py::object R, const std::string& method, const py::kwargs& kw,
              const char* fn) {
@@ -59,10 +77,11 @@ Result Solve(py::object A, py::object B, py::object Q, py::object R, const std::
                         r = Matrix(R, f + ": R");
   const CareOptions options = Options(method, kw, fn);
   Result out;
+  out.requested = options.method;
   {
     py::gil_scoped_release release;
     try {
-      out.r = SolveCare(a, b, q, r, options);
+      out.r = SolveAsTheToolDoes(a, b, q, r, options);
     } catch (const std::invalid_argument& e) {  // the message `sdre care` prints after the file name
       throw py::value_error(f + ": " + e.what());
     }
@@ -74,6 +93,7 @@ Result Solve(py::object A, py::object B, py::object Q, py::object R, const std::
       });
     }
   }
+  out.note = CareMethodNote(out.requested, out.r, b.rows(), b.cols());
   return out;
 }
 
@@ -90,6 +110,7 @@ void RequireSolved(const PyCareResult& r) {
 std::string Repr(const char* cls, const PyCareResult& r) {
   std::ostringstream s;
   s << cls << "(status=" << ToString(r.r.status) << ", method=" << ToString(r.r.method) << ", residual=" << r.r.residual;
+  if (!r.note.empty()) s << ", note=\"" << r.note << "\"";
   if (!r.r.ok()) s << ", message=\"" << r.r.message << "\"";
   if (!r.r.warning.empty()) s << ", warning=\"" << r.r.warning << "\"";
   s << ")";
@@ -108,7 +129,10 @@ extended pencil for an ill-conditioned R), "schur", "closed_form", "newton", "pe
 keyword options are those of sdre::CareOptions (residual_tolerance, balance, scale, ...).
 
 Returns a CareResult: status (sdre.CareStatus, "solved" on success), P, K, eigenvalues (of
-A - B K, sorted by real part), residual (relative), rcond, method, message, warning. A failure is a
+A - B K, sorted by real part), residual (relative), rcond, method (the one that produced P),
+method_requested, note (why they differ: closed_form beyond n = 2, newton without convergence;
+"" when they do not), message, warning: the fields of `sdre care`'s JSON. "newton" starts, as
+the tool does, from the Schur solution of the problem with Q doubled. A failure is a
 status, not an exception; unpacking follows python-control's care: X, L, G = sdre.care(...)
 (X = P, L = eigenvalues, G = K), and raises sdre.CareError when there is no solution.
 Raises ValueError for bad input (shapes, non-finite entries, Q or R not symmetric, R not
@@ -141,6 +165,10 @@ void BindLinalg(py::module_& m) {
       .def_property_readonly("closed_loop_abscissa", [](const PyCareResult& r) { return r.r.closed_loop_abscissa; })
       .def_property_readonly("refinement_steps", [](const PyCareResult& r) { return r.r.refinement_steps; })
       .def_property_readonly("method", [](const PyCareResult& r) { return Enum("CareMethod", ToString(r.r.method)); })
+      .def_property_readonly("method_requested", [](const PyCareResult& r) { return Enum("CareMethod", ToString(r.requested)); },
+                             "the method asked for (method is the one that produced the result)")
+      .def_property_readonly("note", [](const PyCareResult& r) { return r.note; },
+                             "why the result is from another method than the one asked for; \"\" when it is not")
       .def_property_readonly("message", [](const PyCareResult& r) { return r.r.message; })
       .def_property_readonly("warning", [](const PyCareResult& r) { return r.r.warning; })
       .def("__bool__", [](const PyCareResult& r) { return r.r.ok(); })

@@ -4,10 +4,13 @@
 #include <sdre/io/scenario.hpp>
 #include <sdre/model/model.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "bind.hpp"
+#include "detail/checks.hpp"
 
 namespace sdre::python {
 namespace {
@@ -31,6 +34,34 @@ py::array XArray(const Eigen::Ref<const Eigen::VectorXd>& x) {
   return std::move(a);
 }
 
+namespace {
+thread_local CallableFailures* current_failures = nullptr;
+}  // namespace
+
+// call(x) into out (rows x cols, column-major). A failure inside a CallableFailures scope is
+// recorded and leaves NaN (a non-finite value, as an expression model's NaN would be), so the
+// library decides the run's status; outside one it raises.
+void CallInto(const Held& f, const std::string& call, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Index rows,
+              Eigen::Index cols, double* out) {
+  py::gil_scoped_acquire gil;
+  CallableFailures* scope = CallableFailures::Current();
+  if (scope == nullptr) {
+    Into((*f)(XArray(x)), rows, cols, call, out);
+    return;
+  }
+  std::string failure;
+  try {
+    Into((*f)(XArray(x)), rows, cols, call, out);
+    return;
+  } catch (py::error_already_set& e) {  // the callable raised (its traceback is not one line)
+    failure = call + " raised " + std::string(py::str(e.type().attr("__name__"))) + ": " + std::string(py::str(e.value()));
+  } catch (const std::exception& e) {  // Into: a wrong shape, or a non-finite entry
+    failure = e.what();
+  }
+  scope->Record(failure + " at x = " + detail::ShowVector(x));
+  std::fill(out, out + rows * cols, std::numeric_limits<double>::quiet_NaN());
+}
+
 // A matrix function from a constant array-like or a callable A(x) -> array.
 MatrixFunction MatrixFrom(py::object obj, const std::string& name, Eigen::Index rows, Eigen::Index cols) {
   const std::string what = "sdre.Model: " + name;
@@ -39,13 +70,11 @@ MatrixFunction MatrixFrom(py::object obj, const std::string& name, Eigen::Index 
     const std::string call = what + "(x)";
     return MatrixFunction::FromInto([f, call](double, const Eigen::Ref<const Eigen::VectorXd>& x,
                                               Eigen::Ref<Eigen::MatrixXd> out) {
-      py::gil_scoped_acquire gil;
-      const py::object r = (*f)(XArray(x));
       if (out.outerStride() == out.rows()) {
-        Into(r, out.rows(), out.cols(), call, out.data());
+        CallInto(f, call, x, out.rows(), out.cols(), out.data());
       } else {
         Eigen::MatrixXd tmp(out.rows(), out.cols());
-        Into(r, out.rows(), out.cols(), call, tmp.data());
+        CallInto(f, call, x, out.rows(), out.cols(), tmp.data());
         out = tmp;
       }
     });
@@ -65,12 +94,26 @@ VectorFunction VectorFrom(py::object obj, const std::string& name, Eigen::Index 
   (void)rows;
   return VectorFunction::FromInto([f, call](double, const Eigen::Ref<const Eigen::VectorXd>& x,
                                             Eigen::Ref<Eigen::VectorXd> out) {
-    py::gil_scoped_acquire gil;
-    const py::object r = (*f)(XArray(x));
     Eigen::VectorXd tmp(out.size());
-    Into(r, out.size(), 1, call, tmp.data());
+    CallInto(f, call, x, out.size(), 1, tmp.data());
     out = tmp;
   });
+}
+
+// The scenario reader's checks of Q and R (src/io/scenario_file.cpp, CheckAtInitialState), in its
+// words, for the constants given to sdre.Model; a callable's are checked at x0 by sdre.simulate
+// (CheckAtInitialState below), where the reader checks a file's.
+void CheckConstantWeights(const Model& model) {
+  try {
+    if (model.Q.is_constant()) detail::CheckSymmetric("Q", model.Q.constant_value());
+    if (model.R.is_constant()) {
+      const Eigen::MatrixXd& R = model.R.constant_value();
+      detail::CheckSymmetric("R", R);
+      if (R.llt().info() != Eigen::Success) throw std::invalid_argument("R must be positive definite, got " + detail::Show(R));
+    }
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(std::string("sdre.Model: ") + e.what());
+  }
 }
 
 // n from an int or a list of names.
@@ -147,6 +190,13 @@ exception (a ValueError naming the function and the shapes).)";
 
 }  // namespace
 
+CallableFailures::CallableFailures() : outer_(current_failures) { current_failures = this; }
+CallableFailures::~CallableFailures() { current_failures = outer_; }
+CallableFailures* CallableFailures::Current() { return current_failures; }
+void CallableFailures::Record(std::string what) {
+  if (count_++ == 0) first_ = std::move(what);
+}
+
 void BindModels(py::module_& m) {
   py::class_<Model>(m, "Model", kModelDoc)
       .def(py::init([](py::object states, py::object inputs, py::object A, py::object B, py::object Q, py::object R,
@@ -164,6 +214,7 @@ void BindModels(py::module_& m) {
              if (!f.is_none()) model.f = VectorFrom(f, "f", n);
              if (!g.is_none()) model.g = MatrixFrom(g, "g", n, k);
              SetExtras(model, u_min, u_max, state_labels, input_labels, "sdre.Model");
+             CheckConstantWeights(model);
              return model;
            }),
            "states"_a, "inputs"_a, "A"_a, "B"_a, "Q"_a, "R"_a, py::kw_only(), "f"_a = py::none(), "g"_a = py::none(),

@@ -2,6 +2,7 @@
 #include <sdre/control/registry.hpp>
 #include <sdre/control/settings.hpp>
 #include <sdre/io/scenario.hpp>
+#include <sdre/model/model.hpp>
 #include <sdre/sim/simulate.hpp>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <utility>
 
 #include "bind.hpp"
+#include "detail/checks.hpp"
 
 namespace sdre::python {
 namespace {
@@ -141,6 +143,28 @@ read-only NumPy views of the run's storage; cost (the stage-wise cost), cost_tra
 trapz), cost_status, stats and diagnostics as dicts, warnings. The GIL is released while the
 compiled model runs; a Python-callable model takes it for each evaluation.)";
 
+// What the scenario reader checks at x0 before a file's run (src/io/scenario_file.cpp,
+// CheckAtInitialState), in its words, for a Model given to sdre.simulate: the SDC matrices
+// finite, Q(x0) and R(x0) symmetric, R(x0) positive definite. A callable that fails here raises
+// (its own exception), as the reader refuses the file: x0 is input, not a point of the run.
+void CheckAtInitialState(const Model& model, const Eigen::VectorXd& x0, double t0) {
+  ModelEvaluator e(model);
+  const SdcMatrices& s = e.Sdc(t0, x0);
+  const std::string at = " at x0 = " + detail::ShowVector(x0);
+  const std::pair<const char*, const Eigen::MatrixXd*> all[] = {{"A", &s.A}, {"B", &s.B}, {"Q", &s.Q}, {"R", &s.R}};
+  for (const auto& [name, M] : all)
+    if (!M->allFinite())
+      throw py::value_error("sdre.simulate: " + std::string(name) + "(x0) is not finite: " + detail::Show(*M) + at);
+  try {
+    detail::CheckSymmetric("Q(x0)", s.Q);
+    detail::CheckSymmetric("R(x0)", s.R);
+  } catch (const std::invalid_argument& error) {
+    throw py::value_error("sdre.simulate: " + std::string(error.what()) + at);
+  }
+  if (s.R.llt().info() != Eigen::Success)
+    throw py::value_error("sdre.simulate: R(x0) must be positive definite, got " + detail::Show(s.R) + at);
+}
+
 // What sdre.simulate runs: the model, the controller and the options, checked.
 struct Prepared {
   const Scenario* scenario = nullptr;
@@ -214,9 +238,23 @@ Prepared Prepare(py::object system, py::handle controller, const py::kwargs& kw)
   if (!have_x0) throw py::value_error("sdre.simulate: x0 is needed (the initial state, " + std::to_string(n) + " entries)");
   std::string why;
   if (!p.options.IsValid(n, &why)) throw py::value_error("sdre.simulate: " + why);
+  if (p.scenario == nullptr) CheckAtInitialState(*p.model, p.options.x0, p.options.t0);  // the reader checked a file's
   p.spec = Controller(controller, p.scenario, n);
   if (!IsValid(p.spec, n, &why)) throw py::value_error("sdre.simulate: controller " + ControllerName(p.spec) + ": " + why);
   return p;
+}
+
+// A failing callable left NaN where the run needed a value; the run's status is what the library
+// made of that (as for an expression model's NaN), and the callable's own words go with it: in
+// the message when the run failed, else (a trial point the integrator stepped back from, or the
+// tolerance check's second run) as a warning.
+void SayCallableFailures(const CallableFailures& failures, Run& run) {
+  if (failures.count() == 0) return;
+  const std::string text = failures.first() + (failures.count() > 1 ? " (" + std::to_string(failures.count()) +
+                                                                           " failed calls in all)" : "");
+  const bool failed = run.status != RunStatus::kRegulated && run.status != RunStatus::kNotRegulated;
+  if (failed) run.message += (run.message.empty() ? "" : "; ") + text;
+  else run.warnings.push_back("a model callable failed at a point the run did not keep: " + text);
 }
 
 }  // namespace
@@ -283,10 +321,12 @@ void BindSimulation(py::module_& m) {
   m.def("simulate", [](py::object system, py::object controller, const py::kwargs& kw) {
         const Prepared p = Prepare(system, controller, kw);
         Run run;
+        CallableFailures failures;
         {
           py::gil_scoped_release release;
           run = Simulate(*p.model, p.spec, p.options);
         }
+        SayCallableFailures(failures, run);
         return run;
       },
       "system"_a, "controller"_a = "sdre", kSimulateDoc);

@@ -152,3 +152,44 @@ def test_place_puts_the_poles_where_asked():
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(A2 - B2 @ c.K)), [-1 - 2j, -1 + 2j], rtol=1e-12)
     bad = sdre.place([[1.0, 0.0], [0.0, 2.0]], [[1.0], [0.0]], [-1.0, -2.0])
     assert bad.status == sdre.PlaceStatus.NOT_CONTROLLABLE and bad.K is None and bad.message
+
+
+def _write(tmp_path, name, A, B, Q, R):
+    f = tmp_path / name
+    f.write_text(json.dumps({k: np.asarray(v, dtype=float).tolist() for k, v in zip("ABQR", (A, B, Q, R))}))
+    return f
+
+
+def test_method_requested_and_note_say_what_the_tool_says(tmp_path, cli):
+    # Issue 23, item 5: method="newton" ran the Schur method without a word where `sdre care`
+    # runs Newton-Kleinman or says in "note" why it did not. The tool's JSON is the reference:
+    # method, method_requested, note, status and P, to the bit, for each request.
+    rng = np.random.default_rng(23)
+    A4, B4 = rng.standard_normal((4, 4)), rng.standard_normal((4, 1))
+    B2i = rng.standard_normal((3, 2))
+    cases = [
+        ("paper_closed_form", A2, B2, np.eye(2), [[1.0]], "closed_form"),  # served: no note
+        ("four_closed_form", A4, B4, np.eye(4), [[1.0]], "closed_form"),   # n = 4: falls back
+        ("four_newton", A4, B4, np.eye(4), [[1.0]], "newton"),             # Newton from the warm start
+        # R with rcond 1e-6: Newton-Kleinman works with B R^-1 B' and is not used; the note says so
+        ("ill_r_newton", rng.standard_normal((3, 3)), B2i, np.eye(3), np.diag([1.0, 1e-6]), "newton"),
+        ("four_schur", A4, B4, np.eye(4), [[1.0]], "schur"),
+    ]
+    notes = 0
+    for name, A, B, Q, R, method in cases:
+        tool = cli.json("care", _write(tmp_path, name + ".json", A, B, Q, R), "--method", method)
+        mine = sdre.care(A, B, Q, R, method=method)
+        assert str(mine.status) == tool["status"] == "solved", name
+        assert str(mine.method) == tool["method"], name
+        assert str(mine.method_requested) == tool["method_requested"] == method, name
+        assert mine.note == tool.get("note", ""), name
+        np.testing.assert_array_equal(mine.P, np.array(tool["P"]), err_msg=name)
+        notes += bool(mine.note)
+        if mine.note:
+            assert str(mine.method) != method and f"the result is from {mine.method}" in mine.note
+            assert "note=" in repr(mine)
+        else:
+            assert str(mine.method) == method
+    assert notes == 2  # closed_form at n = 4 and newton with an ill-conditioned R
+    assert sdre.care(A4, B4, np.eye(4), [[1.0]], method="newton").method == sdre.CareMethod.NEWTON
+    assert sdre.lqr(A4, B4, np.eye(4), [[1.0]], method="closed_form").note.startswith("closed_form applies only")

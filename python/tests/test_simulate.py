@@ -1,5 +1,8 @@
 """sdre.simulate, models from callables and expressions, scenarios: the paper's Table I through
 Python equals `sdre paper --json`; a callable model equals the same model as expressions."""
+import json
+import math
+
 import numpy as np
 import pytest
 
@@ -150,3 +153,90 @@ def test_sweep_equals_the_tool(source_dir, cli, tmp_path):
     assert sdre.sweep(str(paper), {"x1": (1, 2, 2)}, controllers=["sdre"]).rows["status"].tolist() == ["regulated"] * 2
     with pytest.raises(ValueError, match="x9"):
         sdre.sweep(str(paper), {"x9": (0, 1, 2)})
+
+
+# Issue 23, item 5: a failing callable is the run status the tool gives the same failure, and
+# sdre.Model checks Q and R as the scenario reader does. The reference is `sdre run` on a
+# scenario file whose expressions fail where the callables do (x1 < 1, reached at t ~ 0.3 s).
+PAPER_TOML = """name = "fails"
+[model]
+states = ["x1", "x2"]
+inputs = ["u"]
+A = [["1 - x1^2 + (x1 < 1 ? {bad} : 0)", "1"], ["1 + x1*x2", "-1"]]
+B = [[1], [1]]
+[cost]
+Q = {Q}
+R = {R}
+[simulation]
+x0 = [3.0, 1.0]
+t_final = 10.0
+[controllers.sdre]
+"""
+
+
+def failing_A(kind):
+    def A(x):
+        a = [[1.0 - x[0] ** 2, 1.0], [1.0 + x[0] * x[1], -1.0]]
+        if x[0] < 1:
+            if kind == "raise":
+                raise ArithmeticError(f"no model below x1 = 1 (x1 = {x[0]:.3f})")
+            a[0][0] += math.nan if kind == "nan" else math.inf
+        return a
+    return A
+
+
+def tool_run(cli, tmp_path, bad="0", Q="[[1, 0], [0, 1]]", R="[[1]]", check=True):
+    f = tmp_path / "fails.toml"
+    f.write_text(PAPER_TOML.format(bad=bad, Q=Q, R=R))
+    return cli("run", f, "--json", check=check)
+
+
+@pytest.mark.parametrize("kind", ["nan", "inf", "raise"])
+def test_a_failing_callable_is_the_tools_run_status(cli, tmp_path, kind):
+    # sqrt(-1) is NaN in muParser and 1/0 is inf: the expression fails at the states where the
+    # callable does. An exception has no expression counterpart; it gets a NaN's status.
+    tool = json.loads(tool_run(cli, tmp_path, bad="1/0" if kind == "inf" else "sqrt(-1)").stdout)["results"][0]
+    assert tool["status"] == "controller_failed"
+    model = sdre.Model(["x1", "x2"], ["u"], A=failing_A(kind), B=[[1.0], [1.0]], Q=np.eye(2), R=[[1.0]])
+    run = sdre.simulate(model, "sdre", x0=[3.0, 1.0], t_final=10.0)  # returns: no exception
+    assert str(run.status) == tool["status"] and run.cause == tool["cause"]
+    assert len(run.t) == tool["output_points"] and run.t_end == pytest.approx(tool["t_end"], rel=1e-9)
+    np.testing.assert_allclose(run.x_end, tool["x_end"], rtol=1e-9)
+    assert run.message.startswith(tool["message"].split(" at x = ")[0])
+    assert run.message.count("sdre.Model: A(x)") == 1 and "\n" not in run.message
+    if kind == "raise":
+        assert "sdre.Model: A(x) raised ArithmeticError: no model below x1 = 1 (x1 = 0." in run.message
+    else:
+        assert f"sdre.Model: A(x) has a non-finite entry {kind} at (0, 0) at x = [0." in run.message
+    assert run.x.shape == (len(run.t), 2) and run.x[0].tolist() == [3.0, 1.0]  # the run so far is kept
+    # Outside a simulation, a failing callable still raises (Model.evaluate is a direct call).
+    with pytest.raises((ArithmeticError, ValueError)):
+        model.evaluate([0.5, 0.0])
+
+
+def test_a_callable_failing_at_x0_is_bad_input_as_in_a_file():
+    # The reader refuses a scenario whose matrices are not finite at x0 (exit 2); so does simulate.
+    model = sdre.Model(["x1", "x2"], ["u"], A=failing_A("raise"), B=[[1.0], [1.0]], Q=np.eye(2), R=[[1.0]])
+    with pytest.raises(ArithmeticError, match="no model below x1 = 1"):
+        sdre.simulate(model, "sdre", x0=[0.5, 1.0])
+
+
+@pytest.mark.parametrize("Q, R, key", [("[[1, 2], [0, 1]]", "[[1]]", "Q"), ("[[1, 0], [0, 1]]", "[[-1]]", "R")])
+def test_q_and_r_are_checked_as_the_reader_checks_them(cli, tmp_path, Q, R, key):
+    # The reader's message ends "Q(x0) must be symmetric, got Q(x0) = ... at x0 = [3, 1]".
+    p = tool_run(cli, tmp_path, Q=Q, R=R, check=False)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1
+    reader = p.stderr.strip().split(f"cost.{key}: ", 1)[1] if f"cost.{key}: " in p.stderr else p.stderr.strip()
+    reason = reader[reader.index(f"{key}(x0) must be"):]
+    q, r = np.array(json.loads(Q), dtype=float), np.array(json.loads(R), dtype=float)
+    A = failing_A("nan")
+    # constants: refused by sdre.Model itself, in the reader's words without "(x0)"
+    constant = reason.split(" at x0 = ")[0].replace(f"{key}(x0)", key)
+    with pytest.raises(ValueError) as e:
+        sdre.Model(2, 1, A, [[1.0], [1.0]], q, r)
+    assert str(e.value) == "sdre.Model: " + constant
+    # callables: refused by sdre.simulate at x0, in exactly the reader's words
+    model = sdre.Model(2, 1, A, [[1.0], [1.0]], lambda x: q, lambda x: r)
+    with pytest.raises(ValueError) as e:
+        sdre.simulate(model, "sdre", x0=[3.0, 1.0])
+    assert str(e.value) == "sdre.simulate: " + reason

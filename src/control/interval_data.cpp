@@ -2,6 +2,7 @@
 #include <sdre/control/random.hpp>
 #include <sdre/ode/ode45.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -215,6 +216,43 @@ IntervalData IntervalsFromSamples(const Eigen::VectorXd& t, const Eigen::MatrixX
     }
   }
   return d;
+}
+
+SamplingCheck CheckSampling(const Eigen::VectorXd& t, double bound) {
+  if (t.size() < 2) throw std::invalid_argument("samples: need at least 2 samples, got " + std::to_string(t.size()));
+  if (!(bound > 0.0)) throw std::invalid_argument("sampling bound must be > 0, got " + detail::FormatG(bound));
+  SamplingCheck c;
+  c.bound = bound;
+  c.steps = t.size() - 1;
+  std::vector<double> dt(static_cast<std::size_t>(c.steps));
+  for (Eigen::Index k = 0; k < c.steps; ++k) dt[static_cast<std::size_t>(k)] = t(k + 1) - t(k);
+  std::vector<double> sorted = dt;
+  const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+  std::nth_element(sorted.begin(), mid, sorted.end());
+  c.median_step = *mid;
+  if (sorted.size() % 2 == 0) c.median_step = 0.5 * (c.median_step + *std::max_element(sorted.begin(), mid));
+  for (Eigen::Index k = 0; k < c.steps; ++k) {
+    const double deviation = std::abs(dt[static_cast<std::size_t>(k)] - c.median_step) / c.median_step;
+    c.max_deviation = std::max(c.max_deviation, deviation);
+    if (!(deviation <= bound)) {
+      ++c.irregular;
+      if (c.first.size() < SamplingCheck::kFirst) c.first.push_back(k + 1);
+    }
+  }
+  return c;
+}
+
+std::string SamplingCheck::Warning(const std::string& label, const std::vector<std::string>& labels) const {
+  if (regular()) return {};
+  std::string list;
+  for (const std::string& l : labels) list += (list.empty() ? "" : ", ") + l;
+  if (static_cast<std::size_t>(irregular) > labels.size()) list += ", ...";
+  return "irregular sampling: " + std::to_string(irregular) + " of " + std::to_string(steps) +
+         " time steps differ from the median step " + detail::FormatG(median_step) + " s by more than " +
+         detail::FormatG(100.0 * bound) + " % of it (" + label + " " + list + "; largest deviation " +
+         detail::FormatG(100.0 * max_deviation, 3) +
+         " %): a dropped row or a jittery clock; the learners take the input as held from each row to the next, "
+         "so the learned gain may be off (docs/learning.md, irregular sampling)";
 }
 
 }  // namespace sdre

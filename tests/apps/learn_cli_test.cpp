@@ -206,6 +206,67 @@ TEST(Learn, WithoutExplorationExitsOneNamingTheRank) {
   fs::remove_all(dir);
 }
 
+// Issue 23, item 6: a log with one row in seven dropped was accepted without a word (and gave K
+// 3 % off). The rows expected in the warning are counted here from the file as written.
+TEST(Learn, IrregularSamplingIsAWarningNamingTheRows) {
+  const System s = RandomSystem(2, 1, 11);
+  const fs::path dir = test::FreshDir("learn_irregular");
+  fs::create_directories(dir);
+  WriteLog(dir / "full.csv", s, 1000.0, 4.0, 1.0, 20.0, 40, 3);
+  std::ifstream full(dir / "full.csv");
+  std::ofstream dropped(dir / "dropped.csv");
+  std::string line;
+  std::getline(full, line);
+  dropped << line << "\n";
+  std::vector<int> gap_rows;  // the file rows of dropped.csv that follow a left-out sample
+  int sample = 0, row = 1;
+  bool after_gap = false;
+  while (std::getline(full, line)) {
+    if (sample++ % 7 == 6) {
+      after_gap = true;
+      continue;
+    }
+    dropped << line << "\n";
+    ++row;
+    if (after_gap) gap_rows.push_back(row);
+    after_gap = false;
+  }
+  dropped.close();
+  ASSERT_EQ(gap_rows.size(), 571u);  // 4001 samples, k = 6, 13, ..., 3996 left out
+  const MatrixXd Q = MatrixXd::Identity(2, 2), R = MatrixXd::Identity(1, 1);
+  const std::string flags = " --Q '[[1,0],[0,1]]' --R '[[1]]' --K0 '" + JsonMatrix(s.K0) + "'";
+  std::string rows = "rows ";
+  for (int i = 0; i < 5; ++i) rows += std::to_string(gap_rows[static_cast<std::size_t>(i)]) + ", ";
+  const std::string expect = "warning: irregular sampling: 571 of " + std::to_string(4001 - 571 - 1) +
+                             " time steps differ from the median step 0.001 s by more than 0.1 % of it (" + rows +
+                             "...; largest deviation 100 %)";
+  const test::Outcome text = RunCli("learn " + (dir / "dropped.csv").string() + flags);
+  EXPECT_EQ(text.code, 0) << text.output;  // a warning, not an error: the gain is still learned
+  EXPECT_THAT(text.output, HasSubstr("\n" + expect)) << text.output;
+  // --json: in "warnings" and "sampling", and on stderr (first: stdout is flushed at exit)
+  const test::Outcome json = RunCli("learn " + (dir / "dropped.csv").string() + flags + " --json");
+  ASSERT_EQ(json.code, 0) << json.output;
+  const std::string tag = "sdre learn: warning: ";
+  ASSERT_EQ(json.output.rfind(tag, 0), 0u) << json.output;
+  const std::size_t eol = json.output.find('\n');
+  const nlohmann::json j = nlohmann::json::parse(json.output.substr(eol + 1));
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_EQ(j["warnings"][0].get<std::string>(), json.output.substr(tag.size(), eol - tag.size()));
+  EXPECT_THAT(j["warnings"][0].get<std::string>(), HasSubstr(expect.substr(std::string("warning: ").size())));
+  EXPECT_EQ(j["sampling"]["irregular_steps"], 571);
+  EXPECT_EQ(j["sampling"]["first_irregular_rows"],
+            nlohmann::json(std::vector<int>(gap_rows.begin(), gap_rows.begin() + 5)));
+  EXPECT_DOUBLE_EQ(j["sampling"]["max_relative_deviation"].get<double>(), 1.0);
+  // the full log: regular, no warning anywhere
+  const test::Outcome regular = RunCli("learn " + (dir / "full.csv").string() + flags + " --json");
+  ASSERT_EQ(regular.code, 0) << regular.output;
+  const nlohmann::json r = nlohmann::json::parse(regular.output);
+  EXPECT_TRUE(r["warnings"].empty());
+  EXPECT_EQ(r["sampling"]["irregular_steps"], 0);
+  EXPECT_LT(r["sampling"]["max_relative_deviation"].get<double>(), 1e-9);
+  fs::remove_all(dir);
+}
+
 TEST(Learn, BadInputExitsTwoNamingFileRowOrFlag) {
   const fs::path dir = test::FreshDir("learn_bad");
   fs::create_directories(dir);
@@ -220,6 +281,8 @@ TEST(Learn, BadInputExitsTwoNamingFileRowOrFlag) {
   };
   const std::vector<Case> cases = {
       {write("nonmono.csv", "t,x1,x2,u\n0,1,0,0\n0.002,1,0,0\n0.001,1,0,0\n") + good, "row 4: t = 0.001 does not increase"},
+      // a repeated time stays an error (a zero step), not an irregular-sampling warning
+      {write("repeat.csv", "t,x1,x2,u\n0,1,0,0\n0.001,1,0,0\n\n0.001,1,0,0\n") + good, "row 5: t = 0.001 does not increase"},
       {write("missing.csv", "t,x1,x2,u\n0,1,0\n") + good, "row 2 has 3 columns"},
       {write("text.csv", "t,x1,x2,u\n0,1,abc,0\n") + good, "row 2, column 3 (\"x2\"): not a number"},
       {write("nan.csv", "t,x1,x2,u\n0,1,nan,0\n") + good, "row 2, column 3 (\"x2\"): not finite"},

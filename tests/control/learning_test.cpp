@@ -12,7 +12,9 @@
 #include "support/test_support.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace sdre {
 namespace {
@@ -209,6 +211,73 @@ TEST(EngineExample, OneSecondOfDataStallsAtThePublishedRunsLevel) {
   EXPECT_LT(err, 1e-4);
   std::cout << "engine l = 100: relerr(P) = " << err << ", rank-test cond = " << r.condition
             << ", last iteration cond = " << r.history.back().condition << "\n";
+}
+
+// CheckSampling (issue 23, item 6: `sdre learn` accepted a log with one row in seven dropped
+// without a word). The references are computed here from the times alone.
+std::vector<Eigen::Index> StepsOffBy(const VectorXd& t, double h, double bound) {
+  std::vector<Eigen::Index> out;
+  for (Eigen::Index k = 0; k + 1 < t.size(); ++k)
+    if (std::abs(t(k + 1) - t(k) - h) > bound * h) out.push_back(k + 1);
+  return out;
+}
+
+TEST(CheckSampling, ARegularGridIsRegularToRounding) {
+  const Eigen::Index N = 40001;
+  const VectorXd t = VectorXd::LinSpaced(N, 0.0, 4.0);  // 10 kHz for 4 s, as the learner tests log
+  const SamplingCheck c = CheckSampling(t);
+  EXPECT_TRUE(c.regular());
+  EXPECT_EQ(c.steps, N - 1);
+  EXPECT_NEAR(c.median_step, 1e-4, 1e-15);
+  EXPECT_LT(c.max_deviation, 1e-9);
+  EXPECT_EQ(c.Warning("rows", {}), "");
+}
+
+TEST(CheckSampling, DroppedRowsAreNamedAndCounted) {
+  // 1 kHz, every 7th sample left out: each gap is a step of 2 ms against a median of 1 ms.
+  std::vector<double> kept;
+  for (int k = 0; k <= 2000; ++k)
+    if (k % 7 != 6) kept.push_back(1e-3 * k);
+  const VectorXd t = Eigen::Map<const VectorXd>(kept.data(), static_cast<Eigen::Index>(kept.size()));
+  const std::vector<Eigen::Index> want = StepsOffBy(t, 1e-3, 1e-3);
+  ASSERT_EQ(want.size(), 285u);  // 2001 samples, 285 of them (k = 6, 13, ..., 1994) dropped
+  const SamplingCheck c = CheckSampling(t);
+  EXPECT_EQ(c.irregular, static_cast<Eigen::Index>(want.size()));
+  EXPECT_NEAR(c.median_step, 1e-3, 1e-15);
+  EXPECT_NEAR(c.max_deviation, 1.0, 1e-9);  // a step of twice the median
+  ASSERT_EQ(c.first.size(), SamplingCheck::kFirst);
+  for (std::size_t i = 0; i < c.first.size(); ++i) EXPECT_EQ(c.first[i], want[i]);
+  const std::string w = c.Warning("rows", {"8", "14", "20", "26", "32"});
+  EXPECT_THAT(w, testing::StartsWith("irregular sampling: 285 of " + std::to_string(t.size() - 1) +
+                                         " time steps differ from the median step 0.001 s by more than 0.1 % of it "
+                                         "(rows 8, 14, 20, 26, 32, ...; largest deviation 100 %)"));
+  EXPECT_EQ(std::count(w.begin(), w.end(), '\n'), 0);
+}
+
+TEST(CheckSampling, JitterWithinTheBoundIsRegularBeyondItIsNot) {
+  // t_k = k h + d_k: a step deviates by d_k+1 - d_k, at most 2 max|d| (relative to h).
+  std::mt19937_64 gen(23);
+  const double h = 1e-3;
+  for (const double amplitude : {0.4e-3, 5e-3}) {
+    std::uniform_real_distribution<double> d(-amplitude * h, amplitude * h);
+    VectorXd t(3001);
+    for (Eigen::Index k = 0; k < t.size(); ++k) t(k) = static_cast<double>(k) * h + (k > 0 ? d(gen) : 0.0);
+    const SamplingCheck c = CheckSampling(t);
+    // The median of the steps is h to within the jitter's own size; count against it as computed here.
+    std::vector<double> steps(static_cast<std::size_t>(t.size() - 1));
+    for (Eigen::Index k = 0; k + 1 < t.size(); ++k) steps[static_cast<std::size_t>(k)] = t(k + 1) - t(k);
+    std::sort(steps.begin(), steps.end());
+    const double median = steps[steps.size() / 2 - 1] * 0.5 + steps[steps.size() / 2] * 0.5;  // 3000 steps: even
+    EXPECT_DOUBLE_EQ(c.median_step, median);
+    EXPECT_EQ(c.irregular, static_cast<Eigen::Index>(StepsOffBy(t, median, 1e-3).size())) << amplitude;
+    if (amplitude < 0.5e-3) EXPECT_TRUE(c.regular()) << c.max_deviation;
+    else EXPECT_GT(c.irregular, 1000) << c.irregular;
+  }
+}
+
+TEST(CheckSampling, BadArgumentsThrow) {
+  EXPECT_THROW(CheckSampling(VectorXd::Zero(1)), std::invalid_argument);
+  EXPECT_THROW(CheckSampling(VectorXd::LinSpaced(5, 0.0, 1.0), 0.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace sdre {
 
@@ -110,5 +111,35 @@ struct EnumNames<SampleQuadrature> {
 ///   < 1, or fewer than 2 samples.
 IntervalData IntervalsFromSamples(const Eigen::VectorXd& t, const Eigen::MatrixXd& X, const Eigen::MatrixXd& U,
                                   Eigen::Index per_interval, SampleQuadrature quadrature);
+
+/// The default bound of CheckSampling(): a step is irregular when |dt - median dt| > 1e-3 median dt.
+/// A log stamped by a clock of 1/1000 of the sample period (microseconds at 1 kHz) is regular by
+/// it; a dropped row (a step of 2 median dt) or jitter of 0.1 % of the period are not
+/// (docs/learning.md, "Noise, irregular sampling and the choice of method").
+inline constexpr double kSamplingJitterBound = 1e-3;
+
+/// How regular the sampling of a log is. The learners take the input as held from each sample
+/// to the next; a dropped row hides the input change at the missing instant, which no quadrature
+/// can see (K 3 % off at one row in seven dropped), so irregular steps are reported, not fixed.
+struct SamplingCheck {
+  double median_step = 0.0;           ///< median of dt_k = t[k+1] - t[k]
+  double max_deviation = 0.0;         ///< max over k of |dt_k - median| / median
+  double bound = kSamplingJitterBound;  ///< the relative bound the steps were held to
+  Eigen::Index steps = 0;             ///< N - 1
+  Eigen::Index irregular = 0;         ///< steps with |dt_k - median| > bound * median
+  /// Up to kFirst of them, as the index k + 1 of the sample that ends the step (0-based).
+  std::vector<Eigen::Index> first;
+  static constexpr std::size_t kFirst = 5;
+  bool regular() const { return irregular == 0; }
+  /// One line: "irregular sampling: C of S time steps differ from the median step H s by more
+  /// than B (LABEL a, b, ...; largest deviation D): ...". `labels` names the samples in `first`
+  /// as the caller counts them (a file's row numbers, array indices); `label` is their noun.
+  /// "" when regular().
+  std::string Warning(const std::string& label, const std::vector<std::string>& labels) const;
+};
+
+/// The steps of t (N >= 2, strictly increasing, as IntervalsFromSamples needs) against their
+/// median. @throws std::invalid_argument when t has fewer than 2 entries or `bound` is not > 0.
+SamplingCheck CheckSampling(const Eigen::VectorXd& t, double bound = kSamplingJitterBound);
 
 }  // namespace sdre
