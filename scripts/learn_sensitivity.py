@@ -32,12 +32,12 @@ def lqr_gain(toml):
     raise SystemExit(f"{toml}: no LQR gain comment (not written by make_learn_log.py?)")
 
 
-def one(sdre, work, log_args, method):
+def one(sdre, work, log_args, method, learn_args=()):
     """(relative K error or None when the learner failed, number of irregular-sampling warnings)."""
     csv = work / "log.csv"
     subprocess.run([sys.executable, str(HERE / "make_learn_log.py"), *log_args, "--out", str(csv)], check=True)
-    p = subprocess.run([sdre, "learn", str(csv), "--config", str(work / "log.toml"), "--method", method, "--json"],
-                       capture_output=True, text=True)
+    p = subprocess.run([sdre, "learn", str(csv), "--config", str(work / "log.toml"), "--method", method, "--json",
+                        *learn_args], capture_output=True, text=True)
     if p.returncode == 2:
         raise SystemExit(f"sdre learn refused the log: {p.stderr.strip()}")
     out = json.loads(p.stdout)
@@ -46,24 +46,33 @@ def one(sdre, work, log_args, method):
     return err, len(out.get("warnings", []))
 
 
-def table(sdre, work, title, option, values, seeds, base):
+def table(sdre, work, title, option, values, seeds, base, learn_option=None):
+    """One row per value of `option` (a make_learn_log.py option, or with learn_option set, an
+    `sdre learn` option at the fixed log options `base`)."""
     print(f"\n{title}\n")
-    print(f"| {option} | model_free median | model_free max | known_b median | known_b max | failed | warned |")
-    print("|---|---|---|---|---|---|---|")
+    print(f"| {learn_option or option} | model_free median | model_free max | model_free failed "
+          "| known_b median | known_b max | known_b failed | warned |")
+    print("|---|---|---|---|---|---|---|---|")
     for v in values:
-        cells, failed, warned = [], 0, 0
+        cells, warned = [], 0
         for method in ("model_free", "known_b"):
-            errs = []
+            errs, failed = [], 0
             for seed in seeds:
-                args = [*base, f"--{option}", str(v), "--imperfection-seed", str(seed)]
-                err, warnings = one(sdre, work, args, method)
+                log_args = [*base, "--imperfection-seed", str(seed)]
+                learn_args = []
+                if learn_option:
+                    learn_args = [f"--{learn_option}", str(v)]
+                else:
+                    log_args += [f"--{option}", str(v)]
+                err, warnings = one(sdre, work, log_args, method, learn_args)
                 warned += warnings > 0
                 if err is None:
                     failed += 1
                 else:
                     errs.append(err)
-            cells += [f"{statistics.median(errs):.2g}" if errs else "-", f"{max(errs):.2g}" if errs else "-"]
-        print(f"| {v:g} | " + " | ".join(cells) + f" | {failed}/{2 * len(seeds)} | {warned}/{2 * len(seeds)} |")
+            cells += [f"{statistics.median(errs):.2g}" if errs else "-", f"{max(errs):.2g}" if errs else "-",
+                      f"{failed}/{len(seeds)}"]
+        print(f"| {v:g} | " + " | ".join(cells) + f" | {warned}/{2 * len(seeds)} |")
 
 
 def main():
@@ -81,6 +90,9 @@ def main():
         table(a.sdre, work, "Sensor noise (sigma, on the logged and fed-back state)", "noise",
               [0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3], seeds, base)
         table(a.sdre, work, "Dropped rows (one row in EVERY left out; 0: none)", "drop", [0, 100, 20, 7, 3], [1], base)
+        for sigma in (1e-5, 1e-4):
+            table(a.sdre, work, f"The interval at sensor noise sigma = {sigma:g} (`sdre learn --interval`)", "noise",
+                  [0.01, 0.02, 0.05, 0.1, 0.2], seeds, [*base, "--noise", str(sigma)], learn_option="interval")
         table(a.sdre, work, "Clock jitter (sample instants off by U(-F/2, F/2) of the period, stamped exactly)",
               "jitter", [0, 1e-4, 1e-3, 1e-2, 1e-1], seeds, base)
 

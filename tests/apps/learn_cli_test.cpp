@@ -256,7 +256,7 @@ TEST(Learn, IrregularSamplingIsAWarningNamingTheRows) {
   EXPECT_EQ(j["sampling"]["irregular_steps"], 571);
   EXPECT_EQ(j["sampling"]["first_irregular_rows"],
             nlohmann::json(std::vector<int>(gap_rows.begin(), gap_rows.begin() + 5)));
-  EXPECT_DOUBLE_EQ(j["sampling"]["max_relative_deviation"].get<double>(), 1.0);
+  EXPECT_NEAR(j["sampling"]["max_relative_deviation"].get<double>(), 1.0, 1e-9);  // times k / 1000 to 4 s: rounding
   // the full log: regular, no warning anywhere
   const test::Outcome regular = RunCli("learn " + (dir / "full.csv").string() + flags + " --json");
   ASSERT_EQ(regular.code, 0) << regular.output;
