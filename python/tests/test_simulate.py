@@ -164,6 +164,7 @@ states = ["x1", "x2"]
 inputs = ["u"]
 A = [["1 - x1^2 + (x1 < 1 ? {bad} : 0)", "1"], ["1 + x1*x2", "-1"]]
 B = [[1], [1]]
+{f}
 [cost]
 Q = {Q}
 R = {R}
@@ -177,7 +178,7 @@ t_final = 10.0
 def failing_A(kind):
     def A(x):
         a = [[1.0 - x[0] ** 2, 1.0], [1.0 + x[0] * x[1], -1.0]]
-        if x[0] < 1:
+        if x[0] < 1 and kind != "none":
             if kind == "raise":
                 raise ArithmeticError(f"no model below x1 = 1 (x1 = {x[0]:.3f})")
             a[0][0] += math.nan if kind == "nan" else math.inf
@@ -185,33 +186,52 @@ def failing_A(kind):
     return A
 
 
-def tool_run(cli, tmp_path, bad="0", Q="[[1, 0], [0, 1]]", R="[[1]]", check=True):
+# The plant f = A(x) x written out, failing where A does (for a failure in f instead of A).
+F_TOML = 'f = ["(1 - x1^2)*x1 + x2 + (x1 < 1 ? {bad} : 0)", "(1 + x1*x2)*x1 - x2"]'
+
+
+def failing_f(kind):
+    A = failing_A(kind)
+
+    def f(x):
+        a = A(x)
+        return [a[0][0] * x[0] + x[1], a[1][0] * x[0] - x[1]]
+    return f
+
+
+def tool_run(cli, tmp_path, bad="0", Q="[[1, 0], [0, 1]]", R="[[1]]", check=True, where="A"):
     f = tmp_path / "fails.toml"
-    f.write_text(PAPER_TOML.format(bad=bad, Q=Q, R=R))
+    a_bad, f_line = (bad, "") if where == "A" else ("0", F_TOML.format(bad=bad))
+    f.write_text(PAPER_TOML.format(bad=a_bad, Q=Q, R=R, f=f_line))
     return cli("run", f, "--json", check=check)
 
 
+@pytest.mark.parametrize("where, status", [("A", "controller_failed"), ("f", "integration_failed")])
 @pytest.mark.parametrize("kind", ["nan", "inf", "raise"])
-def test_a_failing_callable_is_the_tools_run_status(cli, tmp_path, kind):
+def test_a_failing_callable_is_the_tools_run_status(cli, tmp_path, kind, where, status):
     # sqrt(-1) is NaN in muParser and 1/0 is inf: the expression fails at the states where the
     # callable does. An exception has no expression counterpart; it gets a NaN's status.
-    tool = json.loads(tool_run(cli, tmp_path, bad="1/0" if kind == "inf" else "sqrt(-1)").stdout)["results"][0]
-    assert tool["status"] == "controller_failed"
-    model = sdre.Model(["x1", "x2"], ["u"], A=failing_A(kind), B=[[1.0], [1.0]], Q=np.eye(2), R=[[1.0]])
+    tool = json.loads(tool_run(cli, tmp_path, bad="1/0" if kind == "inf" else "sqrt(-1)", where=where).stdout)
+    tool = tool["results"][0]
+    assert tool["status"] == status
+    A = failing_A(kind) if where == "A" else failing_A("none")
+    f = failing_f(kind) if where == "f" else None
+    model = sdre.Model(["x1", "x2"], ["u"], A=A, B=[[1.0], [1.0]], Q=np.eye(2), R=[[1.0]], f=f)
     run = sdre.simulate(model, "sdre", x0=[3.0, 1.0], t_final=10.0)  # returns: no exception
     assert str(run.status) == tool["status"] and run.cause == tool["cause"]
     assert len(run.t) == tool["output_points"] and run.t_end == pytest.approx(tool["t_end"], rel=1e-9)
     np.testing.assert_allclose(run.x_end, tool["x_end"], rtol=1e-9)
-    assert run.message.startswith(tool["message"].split(" at x = ")[0])
-    assert run.message.count("sdre.Model: A(x)") == 1 and "\n" not in run.message
+    assert run.message.startswith(tool["message"].split(" at x = ")[0].split(" (t = ")[0])
+    assert run.message.count(f"sdre.Model: {where}(x)") == 1 and "\n" not in run.message
     if kind == "raise":
-        assert "sdre.Model: A(x) raised ArithmeticError: no model below x1 = 1 (x1 = 0." in run.message
+        assert f"sdre.Model: {where}(x) raised ArithmeticError: no model below x1 = 1 (x1 = 0." in run.message
     else:
-        assert f"sdre.Model: A(x) has a non-finite entry {kind} at (0, 0) at x = [0." in run.message
+        assert f"sdre.Model: {where}(x) has a non-finite entry {kind} at (0, 0) at x = [0." in run.message
     assert run.x.shape == (len(run.t), 2) and run.x[0].tolist() == [3.0, 1.0]  # the run so far is kept
     # Outside a simulation, a failing callable still raises (Model.evaluate is a direct call).
-    with pytest.raises((ArithmeticError, ValueError)):
-        model.evaluate([0.5, 0.0])
+    if where == "A":
+        with pytest.raises((ArithmeticError, ValueError)):
+            model.evaluate([0.5, 0.0])
 
 
 def test_a_callable_failing_at_x0_is_bad_input_as_in_a_file():
