@@ -185,8 +185,13 @@ constexpr const char* kModelDoc = R"(A nonlinear input-affine system in state-de
 states, inputs: counts or lists of names. A (n x n), B (n x m), Q (n x n), R (m x m): each a
 constant array-like or a callable taking x (a float64 array of n entries) and returning an array of
 that shape. f (n values) and g (n x m): the plant, when it is not A(x) x + B(x) u (for a model
-mismatch). A callable that raises or returns the wrong shape stops the simulation with that
-exception (a ValueError naming the function and the shapes).)";
+mismatch). Q and R are checked as a scenario file's: a constant that is not symmetric (or an R
+not positive definite) raises ValueError here, a callable's is checked at x0 by sdre.simulate.
+A callable that fails at x0 (raises, returns the wrong shape or a non-finite value) raises there,
+as the scenario reader refuses such a file; one that fails later in the run leaves NaN, and the
+run ends with the status `sdre run` gives a non-finite expression (controller_failed with cause
+model.non_finite for A, B, Q, R; integration_failed for f, g), its message ending with the
+callable's failure ("sdre.Model: A(x) raised ValueError: ... at x = [...]").)";
 
 }  // namespace
 

@@ -141,7 +141,9 @@ these times only, strictly increasing within [t0, t_final]; the integration is u
 Returns a Run: status (sdre.RunStatus), cause, message; t (N,), x (N, n), u (N, m), K (N, m, n) as
 read-only NumPy views of the run's storage; cost (the stage-wise cost), cost_trapz (the paper's
 trapz), cost_status, stats and diagnostics as dicts, warnings. The GIL is released while the
-compiled model runs; a Python-callable model takes it for each evaluation.)";
+compiled model runs; a Python-callable model takes it for each evaluation. A Model is checked at
+x0 as a scenario file is (finite, Q and R symmetric, R positive definite: ValueError); a callable
+that fails during the run is a run status, with its failure at the end of the message (sdre.Model).)";
 
 // What the scenario reader checks at x0 before a file's run (src/io/scenario_file.cpp,
 // CheckAtInitialState), in its words, for a Model given to sdre.simulate: the SDC matrices
