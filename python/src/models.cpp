@@ -54,6 +54,8 @@ void CallInto(const Held& f, const std::string& call, const Eigen::Ref<const Eig
     Into((*f)(XArray(x)), rows, cols, call, out);
     return;
   } catch (py::error_already_set& e) {  // the callable raised (its traceback is not one line)
+    // Ctrl-C and sys.exit() are the user's, not the model's: they stop the simulation as before.
+    if (e.matches(PyExc_KeyboardInterrupt) || e.matches(PyExc_SystemExit)) throw;
     failure = call + " raised " + std::string(py::str(e.type().attr("__name__"))) + ": " + std::string(py::str(e.value()));
   } catch (const std::exception& e) {  // Into: a wrong shape, or a non-finite entry
     failure = e.what();

@@ -234,6 +234,15 @@ def test_a_failing_callable_is_the_tools_run_status(cli, tmp_path, kind, where, 
             model.evaluate([0.5, 0.0])
 
 
+def test_an_interrupt_in_a_callable_still_stops_the_simulation():
+    def A(x):
+        if x[0] < 1:
+            raise KeyboardInterrupt
+        return [[1.0 - x[0] ** 2, 1.0], [1.0 + x[0] * x[1], -1.0]]
+    with pytest.raises(KeyboardInterrupt):
+        sdre.simulate(sdre.Model(2, 1, A, [[1.0], [1.0]], np.eye(2), [[1.0]]), "sdre", x0=[3.0, 1.0])
+
+
 def test_a_callable_failing_at_x0_is_bad_input_as_in_a_file():
     # The reader refuses a scenario whose matrices are not finite at x0 (exit 2); so does simulate.
     model = sdre.Model(["x1", "x2"], ["u"], A=failing_A("raise"), B=[[1.0], [1.0]], Q=np.eye(2), R=[[1.0]])
