@@ -1,6 +1,7 @@
 #include "scenario_command.hpp"
 
 #include "commands.hpp"
+#include "figure_options.hpp"
 
 #include <sdre/io/output_times.hpp>
 #include <sdre/io/plot.hpp>
@@ -134,27 +135,6 @@ ControlOptions MergeControl(ControlOptions c, const ScenarioArgs& a) {
   return c;
 }
 
-// --figure-size WxH: whole pixels, each in [100, 10000] (WriteFigures needs 100; a side beyond
-// 10000 is a gigabyte-sized bitmap, not a figure).
-PlotOptions FigureOptions(const ScenarioArgs& a) {
-  PlotOptions plot;
-  plot.title = !a.no_title;
-  if (!a.figure_size) return plot;
-  const std::string& text = *a.figure_size;
-  std::smatch m;
-  static const std::regex kSize("([0-9]{1,6})x([0-9]{1,6})");
-  if (!std::regex_match(text, m, kSize))
-    throw std::invalid_argument("--figure-size: '" + text + "' is not WIDTHxHEIGHT in whole pixels (e.g. 1200x900)");
-  const int w = std::stoi(m[1].str()), h = std::stoi(m[2].str());
-  for (const auto& [what, v] : {std::pair{"width", w}, std::pair{"height", h}})
-    if (v < 100 || v > 10000)
-      throw std::invalid_argument(fmt::format("--figure-size: the {} in '{}' is {} pixels; it must be in [100, 10000]",
-                                              what, text, v));
-  plot.width_px = w;
-  plot.height_px = h;
-  return plot;
-}
-
 // What --strict counts as a failed run: a controller's run that did not end regulated. The
 // uncontrolled baseline is left out: it is the plant without control (it diverges in the paper
 // by design), not a controller that failed.
@@ -213,10 +193,7 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
                 "Exit with code " + std::to_string(kExitRunFailed) +
                     " when a controller's run does not end 'regulated' (after printing and writing everything); "
                     "the uncontrolled baseline does not count");
-  sub->add_option("--figure-size", a.figure_size,
-                  fmt::format("Size of a two-panel figure in pixels, WIDTHxHEIGHT (default {}x{}; each in [100, 10000])",
-                              PlotOptions{}.width_px, PlotOptions{}.height_px));
-  sub->add_flag("--no-title", a.no_title, "Draw the figures without titles (for a caption)");
+  AddFigureOptions(sub, a.figure_size, a.no_title, "Size of a two-panel figure in pixels");
 }
 
 namespace {
@@ -278,7 +255,7 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
       throw std::invalid_argument(std::string("--output-times: ") + e.what());
     }
   }
-  const PlotOptions plot = FigureOptions(a);
+  const PlotOptions plot = FigureOptions(a.figure_size, a.no_title);
   std::string why;
   if (!sc.sim.IsValid(n, &why)) {
     if (a.output_times && why.rfind("output_times", 0) == 0) throw std::invalid_argument("--output-times: " + why);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "figure_options.hpp"
 #include "sweep_ranks.hpp"
 
 namespace sdre::cli {
@@ -42,6 +43,8 @@ struct SweepArgs {
   std::optional<double> t_final, rel_tol, abs_tol;
   bool no_figures = false;
   bool no_table = false;
+  std::optional<std::string> figure_size;  // --figure-size WxH (pixels)
+  bool no_title = false;                   // --no-title
 };
 
 std::string ReadText(const std::string& path) {
@@ -69,6 +72,7 @@ int ExitCode(const std::exception_ptr& e) {
 }
 
 int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
+  const PlotOptions plot = FigureOptions(a.figure_size, a.no_title);  // a bad flag is refused before any run
   const Scenario base_file = LoadScenario(a.file);
   const std::string text = ReadText(a.file);
   Scenario base = base_file;
@@ -186,7 +190,7 @@ int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
     WriteFileAtomically(std::filesystem::path(a.out) / "run.json", SweepRunJson(result, ranks.size()));
     std::string figures;
     if (!a.no_figures) {
-      const PlotResult plots = WriteSweepFigures(a.out, result, plan, SweepNominal(plan, base), base.name);
+      const PlotResult plots = WriteSweepFigures(a.out, result, plan, base, plot);
       for (const auto& f : plots.files)
         if (f.extension() == ".png") figures += ", " + f.filename().string();
       if (!plots.warning.empty()) fmt::print(stderr, "sdre: warning: {}\n", OneLine(plots.warning));
@@ -233,6 +237,9 @@ Command RegisterSweep(CLI::App& app) {
   sub->add_option("--rel-tol", a->rel_tol, "ode45 RelTol of every run, in (0, 1)")->check(CLI::Range(1e-14, 0.999));
   sub->add_option("--abs-tol", a->abs_tol, "ode45 AbsTol of every run (all states)")->check(CLI::PositiveNumber);
   sub->add_flag("--no-figures", a->no_figures, "Write the data files only");
+  AddFigureOptions(sub, a->figure_size, a->no_title,
+                   "Size of the figures in pixels: a region map is WIDTH x WIDTH, a cost map WIDTH x 4/5 WIDTH, the "
+                   "cost line of one axis WIDTH x 3/5 HEIGHT");
   sub->add_flag("--no-table", a->no_table, "Leave the scenario's [sweep] table out: only the flags' axes");
   return [a]() { return RunSweepRanked(*a); };
 }

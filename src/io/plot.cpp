@@ -26,9 +26,8 @@ namespace fs = std::filesystem;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/// A run "escapes" when ||x|| exceeds kViewRatio * max(1, ||x0||). Then its points from there on
-/// do not set y ranges (of its own figure if it diverged, of the overlays always): wide enough to
-/// show the escape starting, narrow enough to keep the early motion readable.
+/// A diverged run is cut where a state exceeds kViewRatio times its scale (CutDiverged()): wide
+/// enough to show the escape starting, narrow enough to keep the early motion readable.
 constexpr double kViewRatio = 10.0;
 /// Colour-blind-safe palette (Okabe and Ito), cycled.
 constexpr std::array<const char*, 7> kColors = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
@@ -36,7 +35,7 @@ constexpr std::array<const char*, 7> kColors = {"#0072B2", "#D55E00", "#009E73",
 
 const char* Color(std::size_t i) { return kColors[i % kColors.size()]; }
 /// gnuplot's dash types solid, dashed, dash-dot, dash-dot-dot, dotted: the dotted one, the
-/// faintest, last (and the dotted lines of EscapeMarks() are thinner and vertical).
+/// faintest, last (and the dotted lines of DivergedMarks() are thinner and vertical).
 constexpr std::array<int, 5> kDashes = {1, 2, 4, 5, 3};
 int DashType(std::size_t i) { return kDashes[i % kDashes.size()]; }
 
@@ -117,14 +116,21 @@ struct Range {
     Add(r.hi);
   }
   bool empty() const { return lo > hi; }
-  /// "[lo:hi]" padded by 5 % (or +-1 around a constant, [-1:1] when empty).
+  /// The drawn axis: the range padded by 5 % of its span; a constant v by 10 % of |v| (1 around
+  /// 0, so that a signal in small units is not flattened by a pad of 1 in them); [-1, 1] when empty.
+  std::pair<double, double> Bounds() const {
+    if (empty()) return {-1.0, 1.0};
+    const double span = hi - lo, size = std::max(std::abs(lo), std::abs(hi));
+    if (span <= 1e-12 * size || size == 0.0) {
+      const double pad = size > 0.0 ? 0.1 * size : 1.0;
+      return {lo - pad, hi + pad};
+    }
+    return {lo - 0.05 * span, hi + 0.05 * span};
+  }
+  /// Bounds() as gnuplot's "[lo:hi]".
   std::string Padded() const {
-    if (empty()) return "[-1:1]";
-    const double span = hi - lo;
-    if (span <= 1e-12 * std::max(1.0, std::max(std::abs(lo), std::abs(hi))))
-      return fmt::format("[{:.10g}:{:.10g}]", lo - std::max(1.0, std::abs(lo) * 0.1),
-                         hi + std::max(1.0, std::abs(hi) * 0.1));
-    return fmt::format("[{:.10g}:{:.10g}]", lo - 0.05 * span, hi + 0.05 * span);
+    const auto [a, b] = Bounds();
+    return fmt::format("[{:.10g}:{:.10g}]", a, b);
   }
   /// "[lo:hi]" exactly (a single point is widened by 1).
   std::string Exact() const {
@@ -133,11 +139,14 @@ struct Range {
   }
 };
 
-/// Ranges of a run's values: per state, over all inputs, over all gain entries, of the
-/// accumulated cost and of ||x|| (positive values only: it is drawn on a log axis).
+/// Ranges of a run's values, each in one unit: per state, per input, per input's row of K (the
+/// row of u_i has u_i's unit over x_j's), of the accumulated cost and of ||x|| (positive values
+/// only: it is drawn on a log axis).
 struct DataRanges {
-  std::vector<Range> state;
-  Range inputs, gains, costs, norms;
+  std::vector<Range> state, input, gain;
+  Range costs, norms;
+  DataRanges(int n, int m) : state(static_cast<std::size_t>(n)), input(static_cast<std::size_t>(m)),
+                             gain(static_cast<std::size_t>(m)) {}
 };
 
 /// One run prepared for plotting.
@@ -146,15 +155,20 @@ struct RunData {
   std::string stem;           ///< file name without extension (the controller, made unique)
   std::string block;          ///< gnuplot data block name, "$run0", ...
   std::string marks;          ///< the block of the rows that carry point markers, "$mark0", ...
+  std::string updates;        ///< the block of the gain update instants, "$upd0", ...; empty: none
   std::vector<double> cost;   ///< AccumulatedCost()
   std::vector<std::size_t> rows;  ///< detail::PlotRows()
+  std::vector<double> update_marks;  ///< detail::UpdateMarks()
   bool diverged = false;
-  bool escaped = false;  ///< ||x|| exceeded kViewRatio * max(1, ||x0||) at some point
+  /// The rows from `cut` on do not set y ranges: a diverged run's from where it leaves the
+  /// plot (CutDiverged()), the run's size otherwise.
+  std::size_t cut = 0;
+  int cut_state = -1;  ///< the state that left (-1: a non-finite state)
+  double cut_bound = kNaN;  ///< the magnitude it passed
   Range t;
-  DataRanges all;   ///< over all points
-  DataRanges view;  ///< over the points before the escape (all points when the run did not escape)
-  /// The ranges of the run's own figure: a diverged run is cut where it escapes.
-  const DataRanges& own() const { return diverged ? view : all; }
+  DataRanges all{0, 0};   ///< over all points
+  DataRanges view{0, 0};  ///< over the rows before `cut`
+  bool cut_short() const { return cut < run->t.size(); }
 };
 
 /// ||x|| as drawn on the log axis: NaN (left out) unless positive and finite.
@@ -165,9 +179,10 @@ double DrawnNorm(const Eigen::VectorXd& x) {
 
 void AddPoint(const Run& run, std::size_t k, double cost, DataRanges* r) {
   for (Eigen::Index i = 0; i < run.x[k].size(); ++i) r->state[static_cast<std::size_t>(i)].Add(run.x[k](i));
-  for (Eigen::Index i = 0; i < run.u[k].size(); ++i) r->inputs.Add(run.u[k](i));
+  for (Eigen::Index i = 0; i < run.u[k].size(); ++i) r->input[static_cast<std::size_t>(i)].Add(run.u[k](i));
   if (!run.K.empty())
-    for (Eigen::Index e = 0; e < run.K[k].size(); ++e) r->gains.Add(run.K[k](e));
+    for (Eigen::Index i = 0; i < run.K[k].rows(); ++i)
+      for (Eigen::Index j = 0; j < run.K[k].cols(); ++j) r->gain[static_cast<std::size_t>(i)].Add(run.K[k](i, j));
   r->costs.Add(cost);
   r->norms.Add(DrawnNorm(run.x[k]));
 }
@@ -215,19 +230,63 @@ RunData Prepare(const Model& model, const Run& run, std::size_t index) {
   d.marks = fmt::format("$mark{}", index);
   d.cost = AccumulatedCost(model, run);
   d.rows = detail::PlotRows(run);
+  d.update_marks = detail::UpdateMarks(run);
+  if (!d.update_marks.empty()) d.updates = fmt::format("$upd{}", index);
   d.diverged = run.status == RunStatus::kDiverged;
-  const double limit = points == 0 ? kInf : kViewRatio * std::max(1.0, run.x.front().norm());
-  d.all.state.resize(static_cast<std::size_t>(n));
-  d.view.state.resize(static_cast<std::size_t>(n));
+  d.cut = points;
+  d.all = DataRanges(n, m);
   for (std::size_t k = 0; k < points; ++k) {
     d.t.Add(run.t[k]);
-    // Once out, a run stays out of the view, even if it comes back numerically; a non-finite
-    // state (norm NaN) counts as out.
-    d.escaped = d.escaped || !(run.x[k].norm() <= limit);
     AddPoint(run, k, d.cost[k], &d.all);
-    if (!d.escaped) AddPoint(run, k, d.cost[k], &d.view);
   }
+  d.view = d.all;
   return d;
+}
+
+/// The magnitude of each state against which a diverged run is cut: the largest |x_i| of the
+/// runs that did not diverge and of every run's start (0: the state decides no cut). Per state,
+/// in its own unit: a norm of x would add millimetres to amperes.
+std::vector<double> StateScales(const std::vector<RunData>& runs, int n) {
+  std::vector<double> scale(static_cast<std::size_t>(n), 0.0);
+  for (const RunData& d : runs) {
+    if (d.run->x.empty()) continue;
+    for (int i = 0; i < n; ++i) {
+      double& s = scale[static_cast<std::size_t>(i)];
+      const double x0 = std::abs(d.run->x.front()(i));
+      if (std::isfinite(x0)) s = std::max(s, x0);
+      const Range& r = d.all.state[static_cast<std::size_t>(i)];
+      if (!d.diverged && !r.empty()) s = std::max(s, std::max(std::abs(r.lo), std::abs(r.hi)));
+    }
+  }
+  return scale;
+}
+
+/// Cuts each diverged run where it leaves the plot: from the first row where a state exceeds
+/// kViewRatio times its scale (StateScales()) or is not finite, its rows no longer set y ranges
+/// (they are still drawn, off the panel, to the run's end). Runs that did not diverge are never
+/// cut: whatever their transient, all of it is in range.
+void CutDiverged(const Model& model, std::vector<RunData>* runs) {
+  const std::vector<double> scale = StateScales(*runs, model.num_states);
+  for (RunData& d : *runs) {
+    if (!d.diverged) continue;
+    const Run& run = *d.run;
+    std::size_t k = 0;
+    for (; k < run.t.size(); ++k) {
+      if (!run.x[k].allFinite()) break;
+      for (int i = 0; i < model.num_states; ++i) {
+        const double s = scale[static_cast<std::size_t>(i)];
+        if (s > 0.0 && std::abs(run.x[k](i)) > kViewRatio * s) {
+          d.cut_state = i;
+          d.cut_bound = kViewRatio * s;
+          break;
+        }
+      }
+      if (d.cut_state >= 0) break;
+    }
+    d.cut = k;
+    d.view = DataRanges(model.num_states, model.num_inputs);
+    for (std::size_t j = 0; j < k; ++j) AddPoint(run, j, d.cost[j], &d.view);
+  }
 }
 
 /// The columns of a run's data blocks: t, x1..xn, u1..um, the gain entries row by row, the
@@ -266,7 +325,7 @@ std::string ColumnHeader(const Model& model) {
   return out + " cost norm\n";
 }
 
-/// The data blocks of a run: every drawn row, and the rows with markers.
+/// The data blocks of a run: every drawn row, the rows with markers, the update instants.
 std::string DataBlocks(const Model& model, const RunData& d, std::size_t index, std::size_t count) {
   const Run& run = *d.run;
   std::string out = d.block + " << EOD\n" + ColumnHeader(model);
@@ -276,6 +335,13 @@ std::string DataBlocks(const Model& model, const RunData& d, std::size_t index, 
   for (const std::size_t k : d.rows) AppendRow(model, d, k, &out);
   out += "EOD\n" + d.marks + " << EOD\n" + ColumnHeader(model);
   for (const std::size_t k : MarkRows(run, d.rows, index, count)) AppendRow(model, d, k, &out);
+  out += "EOD\n";
+  if (d.updates.empty()) return out;
+  out += d.updates + " << EOD\n# t of the gain updates\n";
+  for (const double t : d.update_marks) {
+    AppendValue(&out, t);
+    out += '\n';
+  }
   return out + "EOD\n";
 }
 
@@ -371,7 +437,7 @@ std::string TimeLabel(bool bottom) { return bottom ? "set xlabel \"time t [s]\" 
 std::string YLabel(const std::string& text) { return "set ylabel " + Quoted(text) + " noenhanced\n"; }
 
 /// "set multiplot" with the figure's title unless titles are off.
-std::string Multiplot(int panels, const std::string& title, const PlotOptions& options) {
+std::string Multiplot(std::size_t panels, const std::string& title, const PlotOptions& options) {
   std::string s = fmt::format("set multiplot layout {},1", panels);
   if (options.title) s += " title " + Quoted(title);
   return s + "\n";
@@ -383,115 +449,145 @@ double OverlayWidth(std::size_t run, std::size_t runs) {
   return 2.0 + 1.5 * static_cast<double>(std::min<std::size_t>(runs - 1 - run, 3));
 }
 
-/// What the cut y axis of a diverged run hides.
-std::string EscapeNote(const RunData& d) {
-  double largest = 0.0;
-  bool non_finite = false;
-  for (const Eigen::VectorXd& x : d.run->x) {
-    const double norm = x.norm();
-    if (std::isfinite(norm)) {
-      largest = std::max(largest, norm);
-    } else {
-      non_finite = true;
-    }
-  }
-  return non_finite ? std::string("(axis cut; the state becomes non-finite)")
-                    : fmt::format("(axis cut; ||x|| reaches {:.2g})", largest);
+/// Where the y axes of a diverged run are cut, for its title.
+std::string CutNote(const Model& model, const RunData& d) {
+  if (!d.cut_short()) return {};
+  const double t = d.run->t[d.cut];
+  if (d.cut_state < 0) return fmt::format("(axes cut from t = {:.4g}; the state becomes non-finite)", t);
+  return fmt::format("(axes cut from t = {:.4g}, where {} passes {:.3g})", t,
+                     model.StateLabels()[static_cast<std::size_t>(d.cut_state)], d.cut_bound);
 }
 
 std::string LimitText(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : (v > 0 ? "inf" : "-inf"); }
 
-/// The panel of the inputs u(t) applied to the plant, with the model's finite actuator limits as
-/// thin dashed lines in the input's colour. A limit sets the y range when it lies within one data
-/// span of the inputs (so a saturating run shows the limit, a far one does not flatten u); the
-/// legend gives the limits' values either way.
-std::string InputPanel(const Model& model, const RunData& d) {
-  const int m = model.num_inputs;
-  const std::vector<std::string> labels = model.InputLabels();
-  std::string s = YLabel(m == 1 ? labels[0] : std::string("input u"));
-  Range y = d.own().inputs;
-  std::vector<std::string> extra;
-  if (model.HasInputLimits()) {
-    const double span = y.empty() ? 0.0 : std::max(y.hi - y.lo, std::max(1.0, std::max(std::abs(y.lo), std::abs(y.hi))));
-    for (int i = 0; i < m; ++i) {
-      const double lo = model.u_min.size() ? model.u_min(i) : -kInf;
-      const double hi = model.u_max.size() ? model.u_max(i) : kInf;
-      if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
-      const Style style = StyleOf(static_cast<std::size_t>(i));
-      for (const double v : {lo, hi}) {
-        if (!std::isfinite(v)) continue;
-        s += fmt::format("set arrow from graph 0, first {0:.10g} to graph 1, first {0:.10g} nohead lw 1 dt 2 lc rgb '{1}' front\n",
-                         v, style.color);
-        if (y.empty() || (v >= y.lo - span && v <= y.hi + span)) y.Add(v);
-      }
-      extra.push_back(fmt::format("keyentry with lines lw 1 dt 2 lc rgb '{}' title {}", style.color,
-                                  Quoted((m == 1 ? std::string("limits") : labels[i] + " limits") + " [" +
-                                         LimitText(lo) + ", " + LimitText(hi) + "]")));
-    }
-  }
-  s += "set yrange " + y.Padded() + "\n";
-  std::vector<Curve> curves;
-  for (int i = 0; i < m; ++i)
-    curves.push_back({d.block, d.marks, fmt::format("1:{}", InputColumn(model, i)), StyleOf(static_cast<std::size_t>(i)),
-                      2.0, labels[i]});
-  return s + PlotCommand(curves, {}, extra) + "unset arrow\n";
+/// A panel's y label for the signals `group` (of one unit) among `labels`: the signal's own label
+/// when it is alone, else `what` and the unit.
+std::string GroupLabel(const std::vector<std::string>& labels, const std::vector<int>& group, const std::string& what) {
+  if (group.size() == 1) return labels[static_cast<std::size_t>(group.front())];
+  const std::string unit = detail::LabelUnit(labels[static_cast<std::size_t>(group.front())]);
+  return unit.empty() ? what : what + " [" + unit + "]";
 }
 
-/// The three stacked panels of one run: states, gains, inputs.
-std::string RunFigure(const Model& model, const RunData& d, const PlotOptions& options) {
+/// Ticks at the gain update instants (sampled and triggered runs) along the bottom of a panel
+/// whose y axis is `y`, and their legend entry.
+void UpdateTicks(const RunData& d, std::pair<double, double> y, std::vector<std::string>* items,
+                 std::vector<std::string>* keys) {
+  if (d.updates.empty()) return;
+  items->push_back(fmt::format("{} using 1:({:.10g}):(0):({:.10g}) with vectors nohead lw 1.5 lc rgb '#444444' notitle",
+                               d.updates, y.first, 0.06 * (y.second - y.first)));
+  keys->push_back(fmt::format("keyentry with impulses lw 1.5 lc rgb '#444444' title {}",
+                              Quoted(fmt::format("gain updates ({})", d.run->update_times.size()))));
+}
+
+/// A panel of a run's own figure: the states of one unit.
+std::string StatePanel(const Model& model, const RunData& d, const std::vector<int>& group) {
   const std::vector<std::string> labels = model.StateLabels();
-  const int n = model.num_states, m = model.num_inputs;
-  std::string title = d.run->controller + ": " + Status(d);
-  if (d.diverged) title += "\n" + EscapeNote(d);
-  std::string s = Multiplot(3, title, options) + PanelSetup(d.t.Exact()) + TimeLabel(false);
   std::vector<Curve> curves;
-  for (int i = 0; i < n; ++i)
+  Range y;
+  for (const int i : group) {
     curves.push_back({d.block, d.marks, fmt::format("1:{}", StateColumn(i)), StyleOf(static_cast<std::size_t>(i)), 2.0,
-                      labels[i]});
-  Range states;
-  for (const Range& r : d.own().state) states.Add(r);
-  s += YLabel("state") + "set yrange " + states.Padded() + "\n" + PlotCommand(curves);
-  // K_ij multiplies x_j: it has x_j's colour and dash; with several inputs the marker tells the row.
-  curves.clear();
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) {
-      Style style = StyleOf(static_cast<std::size_t>(j));
-      if (m > 1) style.point = StyleOf(static_cast<std::size_t>(i)).point;
-      curves.push_back({d.block, d.marks, fmt::format("1:{}", GainColumn(model, i, j)), style, 2.0, GainName(model, i, j)});
+                      labels[static_cast<std::size_t>(i)]});
+    y.Add(d.view.state[static_cast<std::size_t>(i)]);
+  }
+  return YLabel(GroupLabel(labels, group, "state")) + "set yrange " + y.Padded() + "\n" + PlotCommand(curves);
+}
+
+/// The gains: all of K for one input (K1..Kn), else the row of input `row` (K_row1..K_rown), in
+/// its own panel: the rows have their inputs' units, and m n curves on one axis cannot be read.
+/// K_ij multiplies x_j: it has x_j's colour and dash.
+std::string GainPanel(const Model& model, const RunData& d, int row) {
+  std::vector<Curve> curves;
+  for (int j = 0; j < model.num_states; ++j)
+    curves.push_back({d.block, d.marks, fmt::format("1:{}", GainColumn(model, row, j)),
+                      StyleOf(static_cast<std::size_t>(j)), 2.0, GainName(model, row, j)});
+  const Range& y = d.view.gain[static_cast<std::size_t>(row)];
+  const std::string label = model.num_inputs == 1
+                                ? std::string("gain K")
+                                : fmt::format("gain K, row {} ({})", row + 1,
+                                              model.InputLabels()[static_cast<std::size_t>(row)]);
+  std::string s = YLabel(label) + "set yrange " + y.Padded() + "\n";
+  if (y.empty()) s += "set label 1 \"no finite gains\" at graph 0.5, graph 0.5 center\n";
+  std::vector<std::string> items, keys;
+  UpdateTicks(d, y.Bounds(), &items, &keys);
+  return s + PlotCommand(curves, items, keys) + "unset label 1\n";
+}
+
+/// The panel of the inputs `group` (of one unit) applied to the plant, with the model's finite
+/// actuator limits as thin dashed lines in the input's colour. A limit within one data span of
+/// the inputs extends the y range (so a saturating run shows its limit, a far one does not
+/// flatten u); a limit outside the final range is not drawn, so no line lands outside its panel,
+/// and the legend gives every limit's value either way.
+std::string InputPanel(const Model& model, const RunData& d, const std::vector<int>& group) {
+  const int m = model.num_inputs;
+  const std::vector<std::string> labels = model.InputLabels();
+  Range data;
+  for (const int i : group) data.Add(d.view.input[static_cast<std::size_t>(i)]);
+  Range y = data;
+  const double span = data.empty() ? 0.0 : std::max(data.hi - data.lo, std::max(std::abs(data.lo), std::abs(data.hi)));
+  const auto limit = [](const Eigen::VectorXd& v, int i, double none) { return v.size() ? v(i) : none; };
+  for (const int i : group)
+    for (const double v : {limit(model.u_min, i, -kInf), limit(model.u_max, i, kInf)})
+      if (std::isfinite(v) && !data.empty() && v >= data.lo - span && v <= data.hi + span) y.Add(v);
+  const auto bounds = y.Bounds();
+  std::string s = YLabel(GroupLabel(labels, group, "input u")) + "set yrange " + y.Padded() + "\n";
+  std::vector<std::string> items, keys;
+  for (const int i : group) {
+    const double lo = limit(model.u_min, i, -kInf), hi = limit(model.u_max, i, kInf);
+    if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
+    const Style style = StyleOf(static_cast<std::size_t>(i));
+    std::vector<std::string> off;
+    for (const double v : {lo, hi}) {
+      if (!std::isfinite(v)) continue;
+      if (v >= bounds.first && v <= bounds.second) {
+        s += fmt::format("set arrow from graph 0, first {0:.10g} to graph 1, first {0:.10g} nohead lw 1 dt 2 lc rgb '{1}' front\n",
+                         v, style.color);
+      } else {
+        off.push_back(LimitText(v));
+      }
     }
-  s += YLabel("gain K") + "set yrange " + d.own().gains.Padded() + "\n";
-  if (d.own().gains.empty()) s += "set label 1 \"no finite gains\" at graph 0.5, graph 0.5 center\n";
-  s += PlotCommand(curves) + "unset label 1\n";
-  s += TimeLabel(true) + InputPanel(model, d);
+    keys.push_back(fmt::format("keyentry with lines lw 1 dt 2 lc rgb '{}' title {}", style.color,
+                               Quoted((m == 1 ? std::string("limits") : labels[static_cast<std::size_t>(i)] + " limits") +
+                                      " [" + LimitText(lo) + ", " + LimitText(hi) + "]" +
+                                      (off.empty() ? "" : " (" + Join(off, ", ") + " off the axis)"))));
+  }
+  UpdateTicks(d, bounds, &items, &keys);
+  std::vector<Curve> curves;
+  for (const int i : group)
+    curves.push_back({d.block, d.marks, fmt::format("1:{}", InputColumn(model, i)), StyleOf(static_cast<std::size_t>(i)),
+                      2.0, labels[static_cast<std::size_t>(i)]});
+  return s + PlotCommand(curves, items, keys) + "unset arrow\n";
+}
+
+/// The stacked panels of one run: the states (a panel per unit), the gains (a panel per input
+/// when m > 1), the inputs (a panel per unit).
+std::string RunFigure(const Model& model, const RunData& d, const PlotOptions& options) {
+  const auto states = detail::UnitGroups(model.StateLabels()), inputs = detail::UnitGroups(model.InputLabels());
+  std::string title = d.run->controller + ": " + Status(d);
+  if (d.cut_short()) title += "\n" + CutNote(model, d);
+  std::string s = Multiplot(detail::RunFigurePanels(model), title, options) + PanelSetup(d.t.Exact()) + TimeLabel(false);
+  for (const auto& group : states) s += StatePanel(model, d, group);
+  for (int row = 0; row < model.num_inputs; ++row) s += GainPanel(model, d, row);
+  for (std::size_t g = 0; g < inputs.size(); ++g) s += TimeLabel(g + 1 == inputs.size()) + InputPanel(model, d, inputs[g]);
   return s + "unset multiplot\n";
 }
 
-/// Y range of an overlay: from the runs that did not escape, if any, else from the views, so
-/// one blow-up does not flatten the others.
+/// Y range of an overlay: every run's, a diverged run's up to its cut.
 template <typename Select>
 Range OverlayRange(const std::vector<RunData>& runs, Select select) {
-  Range kept, views;
-  for (const RunData& d : runs) {
-    views.Add(select(d.view));
-    if (!d.escaped) kept.Add(select(d.all));
-  }
-  return kept.empty() ? views : kept;
+  Range r;
+  for (const RunData& d : runs) r.Add(select(d.view));
+  return r;
 }
 
-/// Dotted vertical lines where diverged runs end, and a note for the title on the runs that
-/// leave the overlay.
-std::string EscapeMarks(const std::vector<RunData>& runs, std::string* note) {
+/// Dotted vertical lines where diverged runs end, and a note for the title on them.
+std::string DivergedMarks(const std::vector<RunData>& runs, std::string* note) {
   std::string s;
   std::vector<std::string> notes;
   for (std::size_t r = 0; r < runs.size(); ++r) {
-    if (!runs[r].escaped || runs[r].t.empty()) continue;
-    if (runs[r].diverged) {
-      s += fmt::format("set arrow from {:.10g}, graph 0 to {:.10g}, graph 1 nohead lw 1.5 dt 3 lc rgb '{}'\n",
-                       runs[r].t.hi, runs[r].t.hi, Color(r));
-      notes.push_back(fmt::format("{} diverged at t = {:.4g} (dotted line)", runs[r].run->controller, runs[r].t.hi));
-    } else {
-      notes.push_back(runs[r].run->controller + " leaves the plot");
-    }
+    if (!runs[r].diverged || runs[r].t.empty()) continue;
+    s += fmt::format("set arrow from {:.10g}, graph 0 to {:.10g}, graph 1 nohead lw 1.5 dt 3 lc rgb '{}'\n",
+                     runs[r].t.hi, runs[r].t.hi, Color(r));
+    notes.push_back(fmt::format("{} diverged at t = {:.4g} (dotted line)", runs[r].run->controller, runs[r].t.hi));
   }
   if (!notes.empty()) *note = "\n" + Join(notes, ", ");
   return s;
@@ -512,23 +608,11 @@ Curve OverlayCurve(const std::vector<RunData>& runs, std::size_t r, const std::s
 /// numbers are rounding of a state that has converged).
 constexpr double kNormDecades = 15.0;
 
-/// One panel per state, each with the state of every run, and a last one with ||x(t)||.
-std::string StatesFigure(const Model& model, const std::vector<RunData>& runs, const PlotOptions& options) {
-  const std::vector<std::string> labels = model.StateLabels();
-  const int n = model.num_states;
-  std::string note;
-  const std::string marks = EscapeMarks(runs, &note);
-  std::string s = Multiplot(n + 1, "states" + note, options) + PanelSetup(Xrange(runs)) + marks + TimeLabel(false);
-  for (int i = 0; i < n; ++i) {
-    const Range y = OverlayRange(runs, [i](const DataRanges& r) { return r.state[static_cast<std::size_t>(i)]; });
-    s += YLabel(labels[i]) + "set yrange " + y.Padded() + "\n";
-    std::vector<Curve> curves;
-    for (std::size_t r = 0; r < runs.size(); ++r) curves.push_back(OverlayCurve(runs, r, fmt::format("1:{}", StateColumn(i))));
-    s += PlotCommand(curves);
-  }
+/// The ||x|| panel of the states' overlay (drawn only when the states share a unit).
+std::string NormPanel(const Model& model, const std::vector<RunData>& runs) {
   // The top is cut as the other overlays' are; the bottom, where runs converge, is every run's.
   Range y = OverlayRange(runs, [](const DataRanges& r) { return r.norms; });
-  s += TimeLabel(true) + YLabel("||x|| (log scale)") + "set logscale y\nset format y \"1e%T\"\n";
+  std::string s = TimeLabel(true) + YLabel("||x|| (log scale)") + "set logscale y\nset format y \"1e%T\"\n";
   if (y.empty()) {
     s += "set yrange [0.1:10]\nset label 1 \"no positive finite ||x||\" at graph 0.5, graph 0.5 center\n";
   } else {
@@ -539,12 +623,34 @@ std::string StatesFigure(const Model& model, const std::vector<RunData>& runs, c
   }
   std::vector<Curve> curves;
   for (std::size_t r = 0; r < runs.size(); ++r) curves.push_back(OverlayCurve(runs, r, fmt::format("1:{}", NormColumn(model))));
-  return s + PlotCommand(curves) + "unset multiplot\n";
+  return s + PlotCommand(curves);
+}
+
+/// One panel per state, each with the state of every run and its own range, and a last one with
+/// ||x(t)|| unless the labels give the states different units (a norm across units is not a size).
+std::string StatesFigure(const Model& model, const std::vector<RunData>& runs, const PlotOptions& options) {
+  const std::vector<std::string> labels = model.StateLabels();
+  const int n = model.num_states;
+  const bool norm = detail::UnitGroups(labels).size() == 1;
+  std::string note;
+  const std::string marks = DivergedMarks(runs, &note);
+  std::string s = Multiplot(detail::StatesFigurePanels(model), "states" + note, options) + PanelSetup(Xrange(runs)) +
+                  marks + TimeLabel(false);
+  for (int i = 0; i < n; ++i) {
+    const Range y = OverlayRange(runs, [i](const DataRanges& r) { return r.state[static_cast<std::size_t>(i)]; });
+    if (!norm && i + 1 == n) s += TimeLabel(true);
+    s += YLabel(labels[static_cast<std::size_t>(i)]) + "set yrange " + y.Padded() + "\n";
+    std::vector<Curve> curves;
+    for (std::size_t r = 0; r < runs.size(); ++r) curves.push_back(OverlayCurve(runs, r, fmt::format("1:{}", StateColumn(i))));
+    s += PlotCommand(curves);
+  }
+  if (norm) s += NormPanel(model, runs);
+  return s + "unset multiplot\n";
 }
 
 std::string CostFigure(const Model& model, const std::vector<RunData>& runs, const PlotOptions& options) {
   std::string note;
-  const std::string marks = EscapeMarks(runs, &note);
+  const std::string marks = DivergedMarks(runs, &note);
   std::string s = Multiplot(1, "accumulated running cost x'Q(x)x + u'R(x)u" + note, options);
   s += PanelSetup(Xrange(runs)) + marks + TimeLabel(true);
   Range y = OverlayRange(runs, [](const DataRanges& r) { return r.costs; });
@@ -561,7 +667,7 @@ std::string PhaseFigure(const Model& model, const std::vector<RunData>& runs, co
   const std::vector<std::string> labels = model.StateLabels();
   std::vector<std::string> notes;
   for (const RunData& d : runs)
-    if (d.escaped) notes.push_back(d.run->controller + (d.diverged ? " diverges and" : "") + " leaves the plot");
+    if (d.cut_short()) notes.push_back(d.run->controller + " diverges and leaves the plot");
   std::string s = Multiplot(1, "phase portrait" + (notes.empty() ? std::string() : "\n" + Join(notes, ", ")), options);
   const Range x = OverlayRange(runs, [](const DataRanges& r) { return r.state[0]; });
   const Range y = OverlayRange(runs, [](const DataRanges& r) { return r.state[1]; });
@@ -698,6 +804,58 @@ std::vector<std::string> Stems(const std::vector<Run>& runs) {
 
 namespace detail {
 
+std::string LabelUnit(const std::string& label) {
+  const std::size_t end = label.find_last_not_of(' ');
+  if (end == std::string::npos || label[end] != ']') return {};
+  const std::size_t open = label.rfind('[', end);
+  if (open == std::string::npos) return {};
+  std::string unit = label.substr(open + 1, end - open - 1);
+  const std::size_t first = unit.find_first_not_of(' '), last = unit.find_last_not_of(' ');
+  return first == std::string::npos ? std::string() : unit.substr(first, last - first + 1);
+}
+
+std::vector<std::vector<int>> UnitGroups(const std::vector<std::string>& labels) {
+  std::vector<std::vector<int>> groups;
+  std::vector<std::string> units;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const std::string unit = LabelUnit(labels[i]);
+    const auto at = std::find(units.begin(), units.end(), unit);
+    if (at == units.end()) {
+      units.push_back(unit);
+      groups.push_back({static_cast<int>(i)});
+    } else {
+      groups[static_cast<std::size_t>(at - units.begin())].push_back(static_cast<int>(i));
+    }
+  }
+  return groups;
+}
+
+std::size_t RunFigurePanels(const Model& model) {
+  return UnitGroups(model.StateLabels()).size() + static_cast<std::size_t>(model.num_inputs) +
+         UnitGroups(model.InputLabels()).size();
+}
+
+std::size_t StatesFigurePanels(const Model& model) {
+  return static_cast<std::size_t>(model.num_states) + (UnitGroups(model.StateLabels()).size() == 1 ? 1 : 0);
+}
+
+std::vector<double> UpdateMarks(const Run& run) {
+  if (run.control.mode == ControlMode::kContinuous || run.update_times.empty()) return {};
+  const std::size_t count = run.update_times.size();
+  if (count <= kMaxUpdateMarks) return run.update_times;
+  // One mark per bucket of the time span, the bucket's first update: a figure is about 1000
+  // pixels wide, so denser ticks would only merge.
+  const double t0 = run.update_times.front(), span = run.update_times.back() - t0;
+  std::vector<double> marks;
+  long last = -1;
+  for (const double t : run.update_times) {
+    const long bucket = span > 0.0 ? static_cast<long>((t - t0) / span * static_cast<double>(kMaxUpdateMarks - 1)) : 0;
+    if (bucket != last) marks.push_back(t);
+    last = bucket;
+  }
+  return marks;
+}
+
 PlotResult DrawGnuplotFigures(const fs::path& dir, const std::vector<GnuplotFigure>& figures,
                               const PlotOptions& options) {
   if (options.width_px < 100 || options.height_px < 100)
@@ -784,19 +942,20 @@ std::vector<GnuplotFigure> RunFigures(const Model& model, const std::vector<Run>
     data.push_back(Prepare(model, runs[r], r));
     data.back().stem = stems[r];
   }
+  CutDiverged(model, &data);
   // One panel needs room for a title and a legend too: 3/5 rather than 1/2 of two panels.
-  const auto height = [&](int panels) {
-    return panels == 1 ? options.height_px * 3 / 5 : panels * options.height_px / 2;
+  const auto height = [&](std::size_t panels) {
+    return panels == 1 ? options.height_px * 3 / 5 : static_cast<int>(panels) * options.height_px / 2;
   };
   std::vector<GnuplotFigure> figures;
   std::string all_blocks;
   for (std::size_t r = 0; r < data.size(); ++r) {
     const std::string blocks = DataBlocks(model, data[r], r, data.size());
     all_blocks += blocks;
-    figures.push_back({data[r].stem, height(3), blocks, RunFigure(model, data[r], options)});
+    figures.push_back({data[r].stem, height(RunFigurePanels(model)), blocks, RunFigure(model, data[r], options)});
   }
   if (!data.empty()) {
-    figures.push_back({"states", height(model.num_states + 1), all_blocks, StatesFigure(model, data, options)});
+    figures.push_back({"states", height(StatesFigurePanels(model)), all_blocks, StatesFigure(model, data, options)});
     figures.push_back({"cost", height(1), all_blocks, CostFigure(model, data, options)});
     if (model.num_states == 2) figures.push_back({"phase", options.width_px, all_blocks, PhaseFigure(model, data, options)});
   }

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -59,10 +60,45 @@ std::string Range(const SweepAxis& a, bool image) {
   return fmt::format("[{:.10g}:{:.10g}]", lo - pad, hi + pad);
 }
 
-std::string Label(const SweepAxis& a) {
-  return a.kind == SweepAxis::Kind::kState ? a.name + " (initial state)"
-         : a.kind == SweepAxis::Kind::kConstant ? a.name + " (constant)"
-                                                 : std::string("IRL seed");
+/// What the figures need of the scenario beside the plan and the rows.
+struct SweepView {
+  const SweepResult& r;
+  const SweepPlan& plan;
+  const Model& model;
+  std::string scenario;
+  const PlotOptions& options;
+};
+
+/// An axis's label: a state's is the scenario's label of it (with its unit) as the initial state.
+std::string Label(const SweepView& v, std::size_t i) {
+  const SweepAxis& a = v.plan.axes[i];
+  if (a.kind == SweepAxis::Kind::kState && a.state >= 0 && a.state < v.model.num_states)
+    return "initial " + v.model.StateLabels()[static_cast<std::size_t>(a.state)];
+  return a.kind == SweepAxis::Kind::kConstant ? a.name + " (constant)" : std::string("IRL seed");
+}
+
+double Span(const SweepAxis& a) {
+  if (a.values.empty()) return 0.0;
+  return *std::max_element(a.values.begin(), a.values.end()) - *std::min_element(a.values.begin(), a.values.end());
+}
+
+/// Equal scaling of a map's axes only where it means something: two states of one unit (a
+/// distance against a distance) over spans within a factor kEqualScaleRatio; else a square plot
+/// area with each axis over its own range (mm against mm/s would be a sliver scaled equally).
+constexpr double kEqualScaleRatio = 3.0;
+std::string Aspect(const SweepView& v, std::size_t i, std::size_t j) {
+  const SweepAxis& a = v.plan.axes[i];
+  const SweepAxis& b = v.plan.axes[j];
+  const auto labels = v.model.StateLabels();
+  const auto is_state = [&v](const SweepAxis& x) {
+    return x.kind == SweepAxis::Kind::kState && x.state >= 0 && x.state < v.model.num_states;
+  };
+  if (is_state(a) && is_state(b) &&
+      detail::LabelUnit(labels[static_cast<std::size_t>(a.state)]) == detail::LabelUnit(labels[static_cast<std::size_t>(b.state)])) {
+    const double sa = Span(a), sb = Span(b);
+    if (sa > 0.0 && sb > 0.0 && std::max(sa, sb) < kEqualScaleRatio * std::min(sa, sb)) return "set size ratio -1\n";
+  }
+  return "set size square\n";
 }
 
 /// The points of a 2-D view: all points (samples), or the grid points whose other axes sit at the
@@ -105,9 +141,12 @@ std::string SliceTitle(const SweepPlan& plan, const SweepResult& r, const std::v
   return fixed.empty() ? fixed : " (" + fixed + ")";
 }
 
-detail::GnuplotFigure MapFigure(const SweepResult& r, const SweepPlan& plan, std::size_t c, std::size_t i,
-                                std::size_t j, const std::vector<std::size_t>& pts, const std::string& stem,
-                                const std::string& scenario, const PlotOptions& options) {
+detail::GnuplotFigure MapFigure(const SweepView& v, std::size_t c, std::size_t i, std::size_t j,
+                                const std::vector<std::size_t>& pts, const std::string& stem) {
+  const SweepResult& r = v.r;
+  const SweepPlan& plan = v.plan;
+  const PlotOptions& options = v.options;
+  const std::string& scenario = v.scenario;
   const std::size_t nc = r.controllers.size();
   const bool image = plan.samples == 0 || (plan.axes[i].kind == SweepAxis::Kind::kSeed && plan.axes[j].kind == SweepAxis::Kind::kSeed);
   std::array<std::size_t, kCategories.size()> count{};
@@ -132,10 +171,10 @@ detail::GnuplotFigure MapFigure(const SweepResult& r, const SweepPlan& plan, std
                                               scenario, r.controllers[c], SliceTitle(plan, r, pts, i, j), regulated,
                                               pts.size(), pts.empty() ? 0.0 : 100.0 * regulated / pts.size())) +
             "\n";
-  f.body += "set xlabel " + detail::GnuplotString(Label(plan.axes[i])) + "\nset ylabel " +
-            detail::GnuplotString(Label(plan.axes[j])) + "\n";
+  f.body += "set xlabel " + detail::GnuplotString(Label(v, i)) + "\nset ylabel " +
+            detail::GnuplotString(Label(v, j)) + "\n";
   f.body += "set xrange " + Range(plan.axes[i], image) + "\nset yrange " + Range(plan.axes[j], image) + "\n";
-  f.body += "set key below box\nset size ratio -1\nunset colorbox\nset bmargin 6\n";
+  f.body += "set key below box\n" + Aspect(v, i, j) + "unset colorbox\nset bmargin 6\n";
   f.body += image ? "plot $map using 1:2:3:4:5 with rgbimage notitle" : "plot $map using 1:2:6 with points pt 7 ps 0.6 lc rgb variable notitle";
   for (std::size_t k = 0; k < kCategories.size(); ++k)
     if (count[k] > 0)
@@ -145,9 +184,12 @@ detail::GnuplotFigure MapFigure(const SweepResult& r, const SweepPlan& plan, std
   return f;
 }
 
-detail::GnuplotFigure CostMapFigure(const SweepResult& r, const SweepPlan& plan, std::size_t c, std::size_t i,
-                                    std::size_t j, const std::vector<std::size_t>& pts, const std::string& stem,
-                                    const std::string& scenario, const PlotOptions& options) {
+detail::GnuplotFigure CostMapFigure(const SweepView& v, std::size_t c, std::size_t i, std::size_t j,
+                                    const std::vector<std::size_t>& pts, const std::string& stem) {
+  const SweepResult& r = v.r;
+  const SweepPlan& plan = v.plan;
+  const PlotOptions& options = v.options;
+  const std::string& scenario = v.scenario;
   const std::size_t nc = r.controllers.size();
   const bool image = plan.samples == 0;
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
@@ -180,18 +222,21 @@ detail::GnuplotFigure CostMapFigure(const SweepResult& r, const SweepPlan& plan,
             detail::GnuplotString(fmt::format("{}: {}, cost J from each initial point{}\nregulated points only (blank: not regulated)",
                                               scenario, r.controllers[c], SliceTitle(plan, r, pts, i, j))) +
             "\n";
-  f.body += "set xlabel " + detail::GnuplotString(Label(plan.axes[i])) + "\nset ylabel " +
-            detail::GnuplotString(Label(plan.axes[j])) + "\n";
+  f.body += "set xlabel " + detail::GnuplotString(Label(v, i)) + "\nset ylabel " +
+            detail::GnuplotString(Label(v, j)) + "\n";
   f.body += "set xrange " + Range(plan.axes[i], image) + "\nset yrange " + Range(plan.axes[j], image) + "\n";
-  f.body += "set size ratio -1\nset palette defined (0 '#440154', 1 '#3B528B', 2 '#21918C', 3 '#5EC962', 4 '#FDE725')\n";
+  f.body += Aspect(v, i, j) + "set palette defined (0 '#440154', 1 '#3B528B', 2 '#21918C', 3 '#5EC962', 4 '#FDE725')\n";
   f.body += std::string("set cblabel ") + (log ? "\"cost J (log scale)\"\nset logscale cb\n" : "\"cost J\"\n");
   f.body += image ? "plot $cost using 1:2:3 with image notitle\n" : "plot $cost using 1:2:3 with points pt 7 ps 0.6 lc palette notitle\n";
   return f;
 }
 
-detail::GnuplotFigure LineFigure(const SweepResult& r, const SweepPlan& plan, std::size_t i,
-                                 const std::vector<std::size_t>& pts, const std::string& stem,
-                                 const std::string& scenario, const PlotOptions& options) {
+detail::GnuplotFigure LineFigure(const SweepView& v, std::size_t i, const std::vector<std::size_t>& pts,
+                                 const std::string& stem) {
+  const SweepResult& r = v.r;
+  const SweepPlan& plan = v.plan;
+  const PlotOptions& options = v.options;
+  const std::string& scenario = v.scenario;
   const std::size_t nc = r.controllers.size();
   constexpr std::array<const char*, 7> kColors = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -244,7 +289,7 @@ detail::GnuplotFigure LineFigure(const SweepResult& r, const SweepPlan& plan, st
   if (options.title)
     f.body += "set title " + detail::GnuplotString(fmt::format("{}: cost against {}{}", scenario, plan.axes[i].name,
                                                             SliceTitle(plan, r, pts, i, i))) + "\n";
-  f.body += "set xlabel " + detail::GnuplotString(Label(plan.axes[i])) + "\nset ylabel \"cost J\"\n";
+  f.body += "set xlabel " + detail::GnuplotString(Label(v, i)) + "\nset ylabel \"cost J\"\n";
   f.body += "set xrange " + Range(plan.axes[i], false) + fmt::format("\nset yrange [{:.10g}:{:.10g}]\n", bottom, top);
   f.body += "set grid\nset key outside bottom center horizontal\n" + plot + "\n";
   return f;
@@ -263,28 +308,39 @@ std::vector<double> SweepNominal(const SweepPlan& plan, const Scenario& base) {
   return nominal;
 }
 
-PlotResult WriteSweepFigures(const std::filesystem::path& dir, const SweepResult& r, const SweepPlan& plan,
-                             const std::vector<double>& nominal, const std::string& scenario, const PlotOptions& options) {
-  if (nominal.size() != plan.axes.size() || r.axis_names.size() != plan.axes.size())
-    throw std::invalid_argument("WriteSweepFigures: the plan, the result and the nominal values do not match");
-  std::vector<detail::GnuplotFigure> figures;
+namespace detail {
+
+std::vector<GnuplotFigure> SweepFigures(const SweepResult& r, const SweepPlan& plan, const Scenario& base,
+                                        const PlotOptions& options) {
+  const std::vector<double> nominal = SweepNominal(plan, base);
+  if (r.axis_names.size() != plan.axes.size())
+    throw std::invalid_argument("WriteSweepFigures: the plan and the result do not match");
+  const SweepView v{r, plan, base.model, base.name, options};
+  std::vector<GnuplotFigure> figures;
   const std::size_t na = plan.axes.size(), nc = r.controllers.size();
   if (na == 1) {
-    figures.push_back(LineFigure(r, plan, 0, SlicePoints(r, plan, nominal, 0, 0), "cost", scenario, options));
-  } else {
-    // Every pair of axes: all of them up to 4 axes (6 pairs), else the pairs of the first four.
-    const std::size_t shown = std::min<std::size_t>(na, 4);
-    for (std::size_t i = 0; i < shown; ++i)
-      for (std::size_t j = i + 1; j < shown; ++j) {
-        const std::vector<std::size_t> pts = SlicePoints(r, plan, nominal, i, j);
-        const std::string suffix = na == 2 ? std::string() : "_" + plan.axes[i].name + "_" + plan.axes[j].name;
-        for (std::size_t c = 0; c < nc; ++c) {
-          figures.push_back(MapFigure(r, plan, c, i, j, pts, "roa_" + r.controllers[c] + suffix, scenario, options));
-          figures.push_back(CostMapFigure(r, plan, c, i, j, pts, "cost_" + r.controllers[c] + suffix, scenario, options));
-        }
-      }
+    figures.push_back(LineFigure(v, 0, SlicePoints(r, plan, nominal, 0, 0), "cost"));
+    return figures;
   }
-  return detail::DrawGnuplotFigures(dir, figures, options);
+  // Every pair of axes: all of them up to 4 axes (6 pairs), else the pairs of the first four.
+  const std::size_t shown = std::min<std::size_t>(na, 4);
+  for (std::size_t i = 0; i < shown; ++i)
+    for (std::size_t j = i + 1; j < shown; ++j) {
+      const std::vector<std::size_t> pts = SlicePoints(r, plan, nominal, i, j);
+      const std::string suffix = na == 2 ? std::string() : "_" + plan.axes[i].name + "_" + plan.axes[j].name;
+      for (std::size_t c = 0; c < nc; ++c) {
+        figures.push_back(MapFigure(v, c, i, j, pts, "roa_" + r.controllers[c] + suffix));
+        figures.push_back(CostMapFigure(v, c, i, j, pts, "cost_" + r.controllers[c] + suffix));
+      }
+    }
+  return figures;
+}
+
+}  // namespace detail
+
+PlotResult WriteSweepFigures(const std::filesystem::path& dir, const SweepResult& r, const SweepPlan& plan,
+                             const Scenario& base, const PlotOptions& options) {
+  return detail::DrawGnuplotFigures(dir, detail::SweepFigures(r, plan, base, options), options);
 }
 
 }  // namespace sdre

@@ -668,6 +668,7 @@ class Loop {
       out_.min_update_gap = std::isnan(out_.min_update_gap) ? g : std::min(out_.min_update_gap, g);
     }
     ++out_.gain_updates;
+    out_.update_times.push_back(t);
     out_.last_update_t = t;
     t_j_ = t;
     x_j_ = x;

@@ -31,6 +31,7 @@ struct LoopOutput {
 
   long evaluations = 0, accepted = 0, rejected = 0;
   long gain_updates = 0;
+  std::vector<double> update_times;  ///< sampled, triggered: the instant of every gain update (Run::update_times)
   double last_update_t = std::numeric_limits<double>::quiet_NaN();
   double min_update_gap = std::numeric_limits<double>::quiet_NaN();
   long trigger_fired[4] = {0, 0, 0, 0};

@@ -403,6 +403,7 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   run.stats.rejected_steps = lo.rejected;
   run.stats.gain_updates = lo.gain_updates;
   run.stats.last_update_t = lo.last_update_t;
+  run.update_times = std::move(lo.update_times);
   run.stats.min_update_gap = lo.min_update_gap;
   std::copy(lo.trigger_fired, lo.trigger_fired + 4, run.stats.trigger_fired);
   run.stats.deferred_updates = lo.deferred_updates;

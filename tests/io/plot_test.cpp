@@ -1,6 +1,7 @@
 #include <sdre/io/plot.hpp>
 #include <sdre/io/scenario.hpp>
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -20,6 +21,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sdre {
@@ -638,6 +640,288 @@ TEST(PlotTest, WithoutPdfcairoPdfIsSkippedWithAWarning) {
   EXPECT_THAT(result.warning, HasSubstr("PDF figures skipped"));
   EXPECT_EQ(result.warning.find('\n'), std::string::npos);
   EXPECT_EQ(Listing(dir), (std::set<std::string>{"sdre.png", "uncontrolled.png", "states.png", "cost.png", "phase.png"}));
+}
+
+}  // namespace
+}  // namespace sdre
+
+// ---- Figures that show every run (issue 23, item 2) -------------------------------------------
+
+namespace sdre {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+/// The y range ("set yrange [lo:hi]") that follows `label`'s "set ylabel" in a script; the
+/// search starts at `from`.
+std::pair<double, double> YRangeAfter(const std::string& body, const std::string& label, std::size_t from = 0) {
+  const std::size_t at = body.find("set ylabel \"" + label + "\"", from);
+  EXPECT_NE(at, std::string::npos) << label;
+  if (at == std::string::npos) return {std::nan(""), std::nan("")};
+  const std::size_t range = body.find("set yrange [", at);
+  const std::size_t colon = body.find(':', range);
+  return {std::stod(body.substr(range + 12)), std::stod(body.substr(colon + 1))};
+}
+
+/// Every "set yrange [lo:hi]" of a script with the text of its panel (up to the next plot's end).
+struct Panel {
+  std::string text;
+  double lo, hi;
+};
+std::vector<Panel> Panels(const std::string& body) {
+  std::vector<Panel> panels;
+  std::size_t start = 0, stop = 0;
+  for (std::size_t plot = body.find("\nplot "); plot != std::string::npos; plot = body.find("\nplot ", stop)) {
+    stop = plot + 1;  // the plot command's end: the first line break not continued by a backslash
+    while (stop < body.size() && !(body[stop] == '\n' && body[stop - 1] != '\\')) ++stop;
+    const std::string text = body.substr(start, stop - start);
+    const std::size_t range = text.rfind("set yrange [");
+    double lo = std::nan(""), hi = std::nan("");
+    if (range != std::string::npos) {
+      lo = std::stod(text.substr(range + 12));
+      hi = std::stod(text.substr(text.find(':', range) + 1));
+    }
+    panels.push_back({text, lo, hi});
+    start = stop;
+  }
+  return panels;
+}
+
+/// The maglev's units: a 3-state model in mm, mm/s and A with one input in V (Q = I, R = 1;
+/// the dynamics do not matter to the figures).
+Model MixedUnitsModel(int inputs = 1) {
+  Model model;
+  model.name = "mixed";
+  model.num_states = 3;
+  model.num_inputs = inputs;
+  model.A = MatrixFunction::Constant(Eigen::MatrixXd::Zero(3, 3));
+  model.B = MatrixFunction::Constant(Eigen::MatrixXd::Ones(3, inputs));
+  model.Q = MatrixFunction::Constant(Eigen::MatrixXd::Identity(3, 3));
+  model.R = MatrixFunction::Constant(Eigen::MatrixXd::Identity(inputs, inputs));
+  model.state_labels = {"position p [mm]", "velocity v [mm/s]", "current i [A]"};
+  model.input_labels = inputs == 1 ? std::vector<std::string>{"voltage u [V]"}
+                                   : std::vector<std::string>{"voltage u [V]", "force F [N]"};
+  return model;
+}
+
+/// A maglev-like regulated run: from rest at p = 4 mm a fast velocity transient (to -400 mm/s)
+/// takes p through -0.75 mm to 0, over t in [0, 1] (the shape of the filed report).
+sdre::Run TransientRun(int inputs = 1) {
+  sdre::Run run;
+  run.controller = "sdre";
+  run.status = RunStatus::kRegulated;
+  const int points = 201;
+  for (int k = 0; k < points; ++k) {
+    const double t = k / 200.0;
+    run.t.push_back(t);
+    Eigen::VectorXd x(3);
+    x << 4.0 * std::exp(-8.0 * t) - 4.75 * std::sin(3.14159 * t) * std::exp(-4.0 * t), -400.0 * t * std::exp(-10.0 * t) * 27.2,
+        0.5 * std::exp(-20.0 * t);
+    run.x.push_back(x);
+    run.u.push_back(Eigen::VectorXd::Constant(inputs, 2.0 * std::exp(-5.0 * t)));
+    Eigen::MatrixXd K(inputs, 3);
+    for (int i = 0; i < inputs; ++i) K.row(i) << 10.0 * (i + 1), 0.1 * (i + 1), 3.0 * (i + 1);
+    run.K.push_back(K);
+  }
+  return run;
+}
+
+// A regulated run is drawn whole: each state's panel holds all of that state, the time axis
+// ends at t_final, the cost axis holds the run's final cost, and no title says it was cut. On
+// main the run "left the plot" where ||x|| (mm/s added to mm) passed 10 ||x0||.
+TEST(PlotFiguresTest, RegulatedRunWithALargeTransientIsDrawnToTheEnd) {
+  const Model model = MixedUnitsModel();
+  const sdre::Run run = TransientRun();
+  const auto figures = detail::RunFigures(model, {run}, {});
+  const std::string& states = Find(figures, "states")->body;
+  for (int i = 0; i < 3; ++i) {
+    double lo = 1e300, hi = -1e300;
+    for (const auto& x : run.x) lo = std::min(lo, x(i)), hi = std::max(hi, x(i));
+    const auto y = YRangeAfter(states, model.state_labels[static_cast<std::size_t>(i)]);
+    EXPECT_LE(y.first, lo) << i;
+    EXPECT_GE(y.second, hi) << i;
+  }
+  EXPECT_THAT(states, HasSubstr("set xrange [0:1]"));
+  EXPECT_THAT(states, Not(HasSubstr("leaves the plot")));
+  EXPECT_THAT(states, Not(HasSubstr("cut")));
+  // The cost, by an independent trapz of x'x + u'u (Q = I, R = 1).
+  double cost = 0.0;
+  for (std::size_t k = 1; k < run.t.size(); ++k)
+    cost += 0.5 * (run.t[k] - run.t[k - 1]) *
+            (run.x[k].squaredNorm() + run.u[k].squaredNorm() + run.x[k - 1].squaredNorm() + run.u[k - 1].squaredNorm());
+  const auto c = YRangeAfter(Find(figures, "cost")->body, "accumulated cost");
+  EXPECT_GE(c.second, cost);
+  EXPECT_LE(c.second, 1.1 * cost);
+  // The run's own figure: every state in range too.
+  const std::string& own = Find(figures, "sdre")->body;
+  EXPECT_THAT(own, Not(HasSubstr("cut")));
+}
+
+// One panel per unit, each with its own range: millimetres are not flattened by mm/s. The
+// position panel spans its own data (4 to about -0.75), within its 5 % padding.
+TEST(PlotFiguresTest, StatesOfDifferentUnitsHaveTheirOwnPanelsAndRanges) {
+  const Model model = MixedUnitsModel();
+  const sdre::Run run = TransientRun();
+  const auto figures = detail::RunFigures(model, {run}, {});
+  const std::string& own = Find(figures, "sdre")->body;
+  EXPECT_THAT(own, HasSubstr("set multiplot layout 5,1"));  // 3 state units, K, u
+  EXPECT_THAT(own, Not(HasSubstr("set ylabel \"state\"")));
+  for (int i = 0; i < 3; ++i) {
+    double lo = 1e300, hi = -1e300;
+    for (const auto& x : run.x) lo = std::min(lo, x(i)), hi = std::max(hi, x(i));
+    const auto y = YRangeAfter(own, model.state_labels[static_cast<std::size_t>(i)]);
+    EXPECT_LE(y.first, lo) << i;
+    EXPECT_GE(y.second, hi) << i;
+    EXPECT_LE(y.second - y.first, 1.2 * (hi - lo)) << i << ": the panel is about this state's range";
+  }
+  EXPECT_EQ(Find(figures, "sdre")->height_px, 5 * 1000 / 2);
+  // ||x|| adds mm to A: the states' overlay leaves it out when the units differ.
+  const std::string& states = Find(figures, "states")->body;
+  EXPECT_THAT(states, HasSubstr("set multiplot layout 3,1"));
+  EXPECT_THAT(states, Not(HasSubstr("||x||")));
+  // States of one unit share a panel ("state [rad]"); states without units too (the paper's).
+  Model same = model;
+  same.state_labels = {"a [rad]", "b [rad]", "w [rad/s]"};
+  const std::string& grouped = Find(detail::RunFigures(same, {run}, {}), "sdre")->body;
+  EXPECT_THAT(grouped, HasSubstr("set multiplot layout 4,1"));
+  EXPECT_THAT(grouped, HasSubstr("set ylabel \"state [rad]\""));
+  EXPECT_THAT(grouped, HasSubstr("set ylabel \"w [rad/s]\""));
+  EXPECT_EQ(detail::LabelUnit("cart speed v [m/s]"), "m/s");
+  EXPECT_EQ(detail::LabelUnit("x1"), "");
+  EXPECT_EQ(detail::LabelUnit("a [b] c"), "");
+}
+
+// A diverged run is cut per state where a state passes 10 times its scale (the largest |x_i| of
+// the runs that did not diverge, or of the starts): the regulated run's transient sets the
+// velocity's scale, so the diverged run is cut where its position, not its velocity, leaves.
+TEST(PlotFiguresTest, DivergedRunIsCutPerStateAndOthersNever) {
+  const Model model = MixedUnitsModel();
+  const sdre::Run regulated = TransientRun();
+  sdre::Run diverged = regulated;
+  diverged.controller = "uncontrolled";
+  diverged.status = RunStatus::kDiverged;
+  for (std::size_t k = 0; k < diverged.t.size(); ++k) {
+    const double t = diverged.t[k];
+    diverged.x[k] << 4.0 * std::exp(6.0 * t), 24.0 * std::exp(6.0 * t), 0.0;
+  }
+  const auto figures = detail::RunFigures(model, {regulated, diverged}, {});
+  // p's scale is 4 (x0), v's the regulated run's peak |v| (about 400): p passes 40 at
+  // t = ln(10)/6 = 0.384, v would pass 4000 only at 0.855.
+  std::size_t first_out = 0;
+  while (std::abs(diverged.x[first_out](0)) <= 40.0) ++first_out;
+  const std::string& own = Find(figures, "uncontrolled")->body;
+  EXPECT_THAT(own, HasSubstr(fmt::format("axes cut from t = {:.4g}, where position p [mm] passes 40", diverged.t[first_out])));
+  const std::string& states = Find(figures, "states")->body;
+  const auto p = YRangeAfter(states, "position p [mm]");
+  EXPECT_GE(p.second, diverged.x[first_out - 1](0));
+  EXPECT_LT(p.second, diverged.x[first_out](0) * 1.05);
+  const auto v = YRangeAfter(states, "velocity v [mm/s]");
+  double vmin = 0.0;
+  for (const auto& x : regulated.x) vmin = std::min(vmin, x(1));
+  EXPECT_LE(v.first, vmin);  // the regulated run's transient is in range
+  EXPECT_THAT(states, HasSubstr("uncontrolled diverged at t = 1 (dotted line)"));
+}
+
+// No limit line outside its panel: a limit within one data span of the inputs extends the range,
+// a farther one is not drawn and the legend says so.
+TEST(PlotFiguresTest, LimitsAreDrawnInsideTheirPanelsOnly) {
+  Model model = MixedUnitsModel();
+  model.u_min = Eigen::VectorXd::Constant(1, -100.0);  // far below u in [0, 2]
+  model.u_max = Eigen::VectorXd::Constant(1, 3.0);     // within a span above
+  const std::string& own = Find(detail::RunFigures(model, {TransientRun()}, {}), "sdre")->body;
+  for (const Panel& panel : Panels(own)) {
+    std::smatch m;
+    std::string text = panel.text;
+    while (std::regex_search(text, m, std::regex("set arrow from graph 0, first ([-0-9.e+]+) to"))) {
+      const double v = std::stod(m[1]);
+      EXPECT_GE(v, panel.lo) << panel.text;
+      EXPECT_LE(v, panel.hi) << panel.text;
+      text = m.suffix();
+    }
+  }
+  EXPECT_THAT(own, HasSubstr("first 3 to graph 1, first 3"));
+  EXPECT_THAT(own, Not(HasSubstr("first -100 ")));
+  EXPECT_THAT(own, HasSubstr("limits [-100, 3] (-100 off the axis)"));
+}
+
+// With two inputs: one gain panel per row of K (its n entries), one input panel per unit.
+TEST(PlotFiguresTest, TwoInputsHaveAGainPanelPerRowAndAnInputPanelPerUnit) {
+  const Model model = MixedUnitsModel(2);
+  const std::vector<detail::GnuplotFigure> figures = detail::RunFigures(model, {TransientRun(2)}, {});
+  const std::string& own = Find(figures, "sdre")->body;
+  EXPECT_THAT(own, HasSubstr("set multiplot layout 7,1"));  // 3 state units, 2 rows of K, 2 input units
+  const Block block = ParseBlock(Find(figures, "sdre")->data, "$run0");
+  for (int i = 0; i < 2; ++i) {
+    const std::string label = fmt::format("gain K, row {} ({})", i + 1, model.input_labels[static_cast<std::size_t>(i)]);
+    const std::size_t at = own.find("set ylabel \"" + label + "\"");
+    ASSERT_NE(at, std::string::npos) << label;
+    const std::string panel = own.substr(at, own.find("unset label 1", at) - at);
+    for (int r = 0; r < 2; ++r)
+      for (int j = 0; j < 3; ++j) {
+        const std::string column = fmt::format("$run0 using 1:{} with lines", ColumnOf(block, fmt::format("K{}_{}", r + 1, j + 1)) + 1);
+        EXPECT_EQ(panel.find(column) != std::string::npos, r == i) << label << ": K" << r + 1 << "_" << j + 1;
+      }
+    // Its range is its own row's: row 2 is twice row 1.
+    const auto y = YRangeAfter(own, label);
+    EXPECT_GE(y.second, 10.0 * (i + 1));
+    EXPECT_LT(y.second, 10.0 * (i + 1) * 1.1);
+  }
+  EXPECT_THAT(own, HasSubstr("set ylabel \"voltage u [V]\""));
+  EXPECT_THAT(own, HasSubstr("set ylabel \"force F [N]\""));
+  // Inputs of one unit share their panel.
+  Model same = model;
+  same.input_labels = {"F1 [N]", "F2 [N]"};
+  EXPECT_THAT(Find(detail::RunFigures(same, {TransientRun(2)}, {}), "sdre")->body, HasSubstr("set ylabel \"input u [N]\""));
+}
+
+// Sampled and triggered runs keep their update instants in the Run (whatever output_times
+// keeps) and the figures tick them in the gain and input panels; continuous runs have none.
+TEST(PlotFiguresTest, SampledAndTriggeredRunsMarkTheirUpdates) {
+  const Scenario paper = PaperScenario();
+  SimOptions sampled = paper.sim;
+  sampled.control.mode = ControlMode::kSampled;
+  sampled.control.period = 0.25;
+  sampled.output_times = {0.0, 1.0, 5.0, 10.0};  // no row at most updates
+  const sdre::Run s = Simulate(paper.model, SdreSpec{}, sampled);
+  ASSERT_EQ(s.update_times.size(), 40u);  // t = 0, 0.25, ..., 9.75
+  for (std::size_t k = 0; k < s.update_times.size(); ++k) EXPECT_NEAR(s.update_times[k], 0.25 * k, 1e-12) << k;
+  EXPECT_EQ(static_cast<long>(s.update_times.size()), s.stats.gain_updates);
+  const auto figures = detail::RunFigures(paper.model, {s}, {});
+  const Block ticks = ParseBlock(Find(figures, "sdre")->data, "$upd0");
+  ASSERT_EQ(ticks.rows.size(), 40u);
+  for (std::size_t k = 0; k < ticks.rows.size(); ++k) EXPECT_NEAR(ticks.rows[k][0], 0.25 * k, 1e-9);
+  const std::string& own = Find(figures, "sdre")->body;
+  EXPECT_EQ(Count(own, "$upd0 using 1:"), 2u) << "the gain and the input panel";
+  EXPECT_THAT(own, HasSubstr("title \"gain updates (40)\""));
+
+  SimOptions triggered = paper.sim;
+  triggered.control.mode = ControlMode::kTriggered;
+  triggered.control.triggers.state = 0.2;
+  const sdre::Run tr = Simulate(paper.model, SdreSpec{}, triggered);
+  ASSERT_GT(tr.update_times.size(), 2u);
+  EXPECT_EQ(static_cast<long>(tr.update_times.size()), tr.stats.gain_updates);
+  EXPECT_TRUE(std::is_sorted(tr.update_times.begin(), tr.update_times.end()));
+  for (const double t : tr.update_times)  // without output_times each update has its row
+    EXPECT_TRUE(std::find(tr.t.begin(), tr.t.end(), t) != tr.t.end()) << t;
+  EXPECT_THAT(Find(detail::RunFigures(paper.model, {tr}, {}), "sdre")->body, HasSubstr("$upd0 using 1:"));
+
+  const sdre::Run continuous = Simulate(paper.model, SdreSpec{}, paper.sim);
+  EXPECT_TRUE(continuous.update_times.empty());
+  EXPECT_THAT(Find(detail::RunFigures(paper.model, {continuous}, {}), "sdre")->body, Not(HasSubstr("$upd")));
+}
+
+// Thousands of updates are thinned to at most kMaxUpdateMarks ticks, spread over the run.
+TEST(PlotFiguresTest, ManyUpdatesAreThinned) {
+  sdre::Run run;
+  run.control.mode = ControlMode::kSampled;
+  for (int k = 0; k < 100000; ++k) run.update_times.push_back(1e-4 * k);
+  const std::vector<double> marks = detail::UpdateMarks(run);
+  EXPECT_LE(marks.size(), detail::kMaxUpdateMarks);
+  EXPECT_GT(marks.size(), detail::kMaxUpdateMarks / 2);
+  EXPECT_EQ(marks.front(), 0.0);
+  EXPECT_GT(marks.back(), 9.99);
+  EXPECT_TRUE(std::is_sorted(marks.begin(), marks.end()));
 }
 
 }  // namespace

@@ -50,25 +50,35 @@ struct PlotResult {
 std::vector<double> AccumulatedCost(const Model& model, const Run& run);
 
 /// Writes into dir (created if missing), for each format enabled in options (.png, .svg, .pdf):
-///  - "<controller>.*" ("<controller>_2" for a repeated name): three stacked panels over time,
-///    the states x1..xn, the gain entries (K1..Kn for one input, K1_1, K1_2, ... for several; K_ij
-///    in x_j's style) and the inputs u1..um applied to the plant (Run::u), with the model's finite
-///    actuator limits (Model::u_min, u_max) as thin dashed lines; the title gives the controller
-///    and its status ("diverged at t = 1.073" for a blow-up);
-///  - "states.*": one panel per state, each overlaying that state of all controllers, and a last
-///    panel with ||x(t)|| (Euclidean) of all controllers on a log axis (values that are not
-///    positive and finite left out; at most 15 decades below the largest);
+///  - "<controller>.*" ("<controller>_2" for a repeated name): stacked panels over time: the
+///    states (one panel per unit, below), the gains (K1..Kn for one input; for m > 1 one panel
+///    per input i with its row K_i1..K_in: the rows have their inputs' units), and the inputs
+///    applied to the plant (Run::u; one panel per unit) with the model's finite actuator limits
+///    (Model::u_min, u_max) as thin dashed lines; a sampled or triggered run has a tick at each
+///    gain update (Run::update_times) along the bottom of its gain and input panels; the title
+///    gives the controller and its status ("diverged at t = 1.073" for a blow-up);
+///  - "states.*": one panel per state, each overlaying that state of all controllers on its own
+///    range, and a last panel with ||x(t)|| (Euclidean) of all controllers on a log axis (values
+///    that are not positive and finite left out; at most 15 decades below the largest), left out
+///    when the labels give the states different units;
 ///  - "cost.*": AccumulatedCost() of every controller over time;
 ///  - "phase.*", for a model of two states only: x2 against x1 of every controller, each start
 ///    marked by a ring.
+/// Units: a label's unit is the text in the brackets that end it ("p [mm]": mm, detail::LabelUnit);
+/// signals with the same unit (or all without one, as x1, x2) share a panel, so the paper's two
+/// states are one panel as in its Figures 1 to 3, and millimetres never share an axis with amperes.
 /// Axes and legends use Model::StateLabels() and InputLabels(), printed literally (no gnuplot
 /// markup, quotes and backquotes escaped). Every curve has a colour, a dash type and point
 /// markers at 8 evenly spaced times; in the overlays a controller has the same style in every
 /// figure (the r-th run of the list the r-th style), with its markers shifted so that coincident
 /// runs show both. options.title = false leaves every title out.
-/// A run that blows up is drawn until its curves leave the panel: a diverged run's own y range is
-/// taken from its part before ||x|| first exceeds 10 max(1, ||x0||), and the overlays' from the
-/// runs that never exceed that bound (when there are any); titles say which runs were cut.
+/// Every y range is one signal's (or one unit's) over every run, so a run is drawn whole to its
+/// end, whatever its transient, with one exception: a run whose status is diverged sets the
+/// ranges only up to where it leaves the plot, the first row where a state exceeds 10 times its
+/// scale (the largest |x_i| of the runs that did not diverge and of every start, per state) or is
+/// not finite; its curves run on off the panel and the titles say where the axes were cut.
+/// An actuator limit within one data span of the inputs extends its panel's range; a farther one
+/// is not drawn (no line outside its panel) and its legend entry says "off the axis".
 /// Non-finite values are left out. Each figure is written under a temporary name
 /// and renamed, so a file is either complete or absent.
 /// When `options.gnuplot --version` does not run, returns drawn = false with a warning and
@@ -104,6 +114,21 @@ PlotResult DrawGnuplotFigures(const std::filesystem::path& dir, const std::vecto
 /// `text` as a gnuplot double-quoted string that prints it literally (a title; with a
 /// noenhanced terminal, as DrawGnuplotFigures sets).
 std::string GnuplotString(const std::string& text);
+/// The unit of a display label: the text inside the brackets that end it ("p [mm]" -> "mm",
+/// "cart speed v [m/s]" -> "m/s"), empty when it ends otherwise ("x1").
+std::string LabelUnit(const std::string& label);
+/// Indices of `labels` grouped by LabelUnit(), groups in the order of their first member.
+std::vector<std::vector<int>> UnitGroups(const std::vector<std::string>& labels);
+/// Panels of a controller's figure (state units + m gain panels + input units) and of states.*
+/// (n, plus ||x|| when the states share a unit). A figure of k >= 2 panels is k/2 height_px high.
+std::size_t RunFigurePanels(const Model& model);
+std::size_t StatesFigurePanels(const Model& model);
+/// At most this many update ticks are drawn per run.
+inline constexpr std::size_t kMaxUpdateMarks = 2000;
+/// The gain update instants a run's figure marks: Run::update_times of a sampled or triggered
+/// run, thinned above kMaxUpdateMarks to the first update of each of kMaxUpdateMarks - 1 equal
+/// slices of their span; none for the continuous mode.
+std::vector<double> UpdateMarks(const Run& run);
 /// The figures WriteFigures() draws, as scripts (exposed for its tests).
 /// @throws std::invalid_argument as WriteFigures() does.
 std::vector<GnuplotFigure> RunFigures(const Model& model, const std::vector<Run>& runs, const PlotOptions& options);

@@ -92,9 +92,21 @@ std::vector<double> SweepNominal(const SweepPlan& plan, const Scenario& base);
 /// "roa_<controller>" (the outcome of every point, a legend of the outcomes with their counts)
 /// and "cost_<controller>" (the cost of the regulated points as a colour map); for more, the same
 /// for each pair of the first four axes ("roa_<controller>_<a>_<b>") through the nominal values of
-/// the others (sampled axes are projected instead).
+/// the others (SweepNominal(plan, base); sampled axes are projected instead).
+/// A state axis is labelled with the scenario's state label (its unit included) as the initial
+/// state, "initial p [mm]". A map's axes are scaled equally only when both are states of the
+/// same unit (detail::LabelUnit; none counts as one) whose spans differ by less than a factor 3;
+/// otherwise each axis spans its own range over a square plot area, so that [-9, 9] mm against
+/// [-400, 400] mm/s is a square, not a sliver. Sizes: options.width_px wide, a region map as
+/// high, a cost map 4/5 of it, the line plot 3/5 options.height_px.
 PlotResult WriteSweepFigures(const std::filesystem::path& dir, const SweepResult& result, const SweepPlan& plan,
-                             const std::vector<double>& nominal, const std::string& scenario_name,
-                             const PlotOptions& options = {});
+                             const Scenario& base, const PlotOptions& options = {});
+
+namespace detail {
+/// The figures WriteSweepFigures() draws, as scripts (exposed for its tests).
+/// @throws std::invalid_argument when the plan and the result do not match.
+std::vector<GnuplotFigure> SweepFigures(const SweepResult& result, const SweepPlan& plan, const Scenario& base,
+                                        const PlotOptions& options);
+}  // namespace detail
 
 }  // namespace sdre

@@ -274,6 +274,11 @@ struct Run {
   VectorSeries x;                    ///< states at t
   VectorSeries u;                    ///< inputs applied to the plant at t (clamped to the actuator limits)
   MatrixSeries K;                    ///< the controller's gains at t (before any clamping of its u)
+  /// Sampled and triggered modes: the instants of the gain updates, t0's included, in order
+  /// (RunStats::gain_updates of them); empty in the continuous mode, where the gain is computed at
+  /// every evaluation. Kept apart from t because output_times may leave the update rows out; the
+  /// figures mark them.
+  std::vector<double> update_times;
   double cost_trapz = 0.0;           ///< paper style: trapz of x'Qx + u'Ru over the rows t (+inf when diverged)
   double cost = 0.0;                 ///< the stage-wise cost of the trajectory (+inf diverged, NaN unavailable)
   CostStatus cost_status = CostStatus::kNotRun;
