@@ -163,7 +163,7 @@ TEST(PlotTest, FiguresCarryLabelsLegendsAndStatus) {
     EXPECT_THAT(sdre, HasSubstr(text));
   const std::string uncontrolled = ReadAll(tmp.path() / "uncontrolled.svg");
   EXPECT_THAT(uncontrolled, HasSubstr("uncontrolled: diverged at t = 1.07"));
-  EXPECT_THAT(uncontrolled, HasSubstr("axis cut"));
+  EXPECT_THAT(uncontrolled, HasSubstr("axes cut from t = "));
   const std::string states = ReadAll(tmp.path() / "states.svg");
   for (const char* text : {">sdre<", ">uncontrolled<", ">x1<", ">x2<", "||x|| (log scale)", "time t [s]"})
     EXPECT_THAT(states, HasSubstr(text));
@@ -831,13 +831,11 @@ TEST(PlotFiguresTest, LimitsAreDrawnInsideTheirPanelsOnly) {
   model.u_max = Eigen::VectorXd::Constant(1, 3.0);     // within a span above
   const std::string& own = Find(detail::RunFigures(model, {TransientRun()}, {}), "sdre")->body;
   for (const Panel& panel : Panels(own)) {
-    std::smatch m;
-    std::string text = panel.text;
-    while (std::regex_search(text, m, std::regex("set arrow from graph 0, first ([-0-9.e+]+) to"))) {
-      const double v = std::stod(m[1]);
+    const std::regex arrow("set arrow from graph 0, first ([-0-9.e+]+) to");
+    for (auto it = std::sregex_iterator(panel.text.begin(), panel.text.end(), arrow); it != std::sregex_iterator(); ++it) {
+      const double v = std::stod((*it)[1].str());
       EXPECT_GE(v, panel.lo) << panel.text;
       EXPECT_LE(v, panel.hi) << panel.text;
-      text = m.suffix();
     }
   }
   EXPECT_THAT(own, HasSubstr("first 3 to graph 1, first 3"));
