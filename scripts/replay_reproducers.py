@@ -11,7 +11,8 @@ build's sdre and checks the contract of each kind (tests/reproducers/README.md):
   message_*    when it fails (exit 2): one line that names the input file (or the flag, for an
                error in a flag)
   bad_success  when it exits 0: every cost printed (table, --json, summary.json) is a number or
-               inf, and no result says regulated/ok with a cost that is not a finite number
+               inf, no result says regulated/ok with a cost that is not a finite number, and
+               none says regulated with ||x_end|| above the default rule's ceiling of 1e4
 
 Usage: replay_reproducers.py SDRE [DIR] [--peer TOOL] [--fixed | --only NAME...]
 (--fixed: the names listed in DIR/FIXED, the cases ctest holds to their contract;
@@ -74,6 +75,7 @@ GENERATED = {
 # (29.8 s and about 5 s, 2026-12-17), rounded up; --peer measures it in the same run instead.
 LIMIT_S = {"care-hang-02": 60.0, "care-hang-03": 30.0}
 MEMORY_KIB = 1 << 20  # 1 GiB
+ABSOLUTE_CEILING = 1e4  # the largest tolerance of the default rule for regulated (README)
 LOADED_FACTOR = 3.0  # a wall time over the limit passes when the CPU time is within it and the wall within 3x
 
 
@@ -178,6 +180,12 @@ def check(name, cmd, inputs, rc, seconds, limit, rss_kib, out, err, summary, cpu
             ok = r.get("status") in ("regulated", "ok")
             if ok and not (isinstance(cost, (int, float)) and abs(cost) < float("inf")):
                 problems.append("%s says %s with cost %s" % (r.get("approach"), r.get("status"), cost))
+            # "regulated" is small in absolute terms too: at the default rule the tolerance is at
+            # most regulation_tolerance x regulation_scale_max = 1e-2 x 1e6 (README, the rule).
+            x_end = [v for v in r.get("x_end", []) if isinstance(v, (int, float))]
+            if r.get("status") == "regulated" and sum(v * v for v in x_end) ** 0.5 > ABSOLUTE_CEILING:
+                problems.append("%s says regulated at ||x_end|| = %.3g" % (r.get("approach"),
+                                                                           sum(v * v for v in x_end) ** 0.5))
         names = {r.get("controller", r.get("approach")) for r in results} | {"sdre", "irl_sdre", "uncontrolled"}
         for line in out.splitlines():
             words = line.split()

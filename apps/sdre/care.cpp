@@ -1,4 +1,5 @@
 // sdre care FILE.json: one CARE solve, as JSON.
+#include <sdre/io/input_file.hpp>
 #include <sdre/linalg/care.hpp>
 #include <sdre/util/did_you_mean.hpp>
 
@@ -6,8 +7,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <fstream>
 #include <istream>
+#include <sstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -91,8 +92,7 @@ int Solve(const CareArgs& args) {
   const CareArgs* a = &args;
   CareOptions options;
   options.method = ParseMethod(a->method);  // flags first: a bad flag is named before the file is read
-  std::ifstream in(a->file);
-  if (!in) throw std::invalid_argument(a->file + ": cannot be read");
+  std::istringstream in(ReadInputFile(a->file, "CARE problem file"));
   const CareProblem p = ReadCareProblem(in, a->file);
   const Eigen::MatrixXd &A = p.A, &B = p.B, &Q = p.Q, &R = p.R;
   // Newton-Kleinman needs a warm start; from the command line it starts from the Schur solution

@@ -6,7 +6,10 @@
 // app.parse() is done (the fuzz target fuzz/cli.cpp read freed memory when it dropped them).
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <functional>
+#include <limits>
+#include <sstream>
 #include <string>
 
 namespace sdre::cli {
@@ -23,6 +26,29 @@ inline std::string OneLine(const std::string& text) {
   }
   while (!out.empty() && (out.back() == ' ')) out.pop_back();
   return out;
+}
+
+/// A flag's value that must be a finite number > 0 (and < `below`, when given). CLI11's
+/// PositiveNumber says "not in range 0.000000 to 1797693...", the largest double in 309 digits.
+inline CLI::Validator PositiveNumberBelow(double below = std::numeric_limits<double>::infinity(),
+                                         const std::string& hint = "") {
+  return CLI::Validator(
+      [below, hint](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double v = 0.0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !std::isfinite(v)) return "'" + text + "' is not a finite number";
+        if (std::isinf(below)) return v > 0.0 ? std::string() : "must be > 0, got " + text;
+        if (v > 0.0 && v < below) return {};
+        std::ostringstream os;
+        os << "must be in (0, " << below << ")" << hint << ", got " << text;
+        return os.str();
+      },
+      std::isinf(below) ? "> 0" : "in (0, 1)");
 }
 
 Command RegisterPaper(CLI::App& app);

@@ -3,6 +3,7 @@
 // the input held from its row to the next.
 #include <sdre/control/interval_data.hpp>
 #include <sdre/control/learning.hpp>
+#include <sdre/io/input_file.hpp>
 #include <sdre/linalg/care.hpp>
 
 #include <fmt/format.h>
@@ -11,7 +12,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <istream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -224,7 +224,8 @@ Command RegisterLearn(CLI::App& app) {
     if (!a->config.empty()) {
       toml::table t;
       try {
-        t = toml::parse_file(a->config);
+        const std::string text = ReadInputFile(a->config, "settings file");
+        t = toml::parse(text, a->config);
       } catch (const toml::parse_error& e) {
         throw std::invalid_argument(a->config + ": " + std::string(e.description()));
       }
@@ -284,8 +285,7 @@ Command RegisterLearn(CLI::App& app) {
     if (Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(*Q).eigenvalues().minCoeff() < -1e-12 * std::max(1.0, Q->norm()))
       throw std::invalid_argument("--Q: must be positive semi-definite");
 
-    std::ifstream in(a->log);
-    if (!in) throw std::invalid_argument(a->log + ": cannot be read");
+    std::istringstream in(ReadInputFile(a->log, "log file"));
     const LearnLog log = ReadLearnLog(in, a->log, n, m);
     const Eigen::Index N = log.t.size();
     if (N < 2) throw std::invalid_argument(a->log + ": needs at least 2 samples, got " + std::to_string(N));

@@ -120,6 +120,9 @@ ControlOptions MergeControl(ControlOptions c, const ScenarioArgs& a) {
     }
   }
   if (a.min_update_gap) c.min_update_gap = *a.min_update_gap;
+  if (c.mode == ControlMode::kSampled && c.period == 0.0)  // neither the flag nor the scenario set it
+    throw std::invalid_argument("--control-period: missing: --control sampled needs --control-period H, the time "
+                                "between samples (> 0), when the scenario's [simulation] has no control_period");
   std::string why;
   if (!c.IsValid(&why)) {
     // Name the flag the message is about.
@@ -180,15 +183,10 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
           "DIR"));
   sub->add_flag("--json", a.json, "Print summary.json on stdout instead of the table");
   sub->add_option("--seed", a.seed, "Seed of the IRL-SDRE random stream");
+  // (1 or more lets every step be as wrong as the solution is large)
   sub->add_option("--rel-tol", a.rel_tol, "ode45 RelTol, in (0, 1)")
-      ->check(CLI::PositiveNumber)
-      ->check(CLI::Validator(
-          [](std::string& v) {
-            // (1 or more lets every step be as wrong as the solution is large)
-            return std::stod(v) < 1.0 ? std::string() : "must be < 1 (MATLAB's default is 1e-3), got " + v;
-          },
-          "< 1"));
-  sub->add_option("--abs-tol", a.abs_tol, "ode45 AbsTol (all states)")->check(CLI::PositiveNumber);
+      ->check(PositiveNumberBelow(1.0, " (MATLAB's default is 1e-3)"));
+  sub->add_option("--abs-tol", a.abs_tol, "ode45 AbsTol (all states)")->check(PositiveNumberBelow());
   sub->add_option("--t-final", a.t_final, "Final time");
   sub->add_option("--x0", a.x0, "Initial state a,b,...");
   sub->add_option("--max-time", a.max_time,

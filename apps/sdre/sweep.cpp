@@ -1,4 +1,5 @@
 // sdre sweep SCENARIO.toml: many runs of one scenario over initial states, constants and seeds.
+#include <sdre/io/input_file.hpp>
 #include <sdre/io/report.hpp>
 #include <sdre/io/sweep.hpp>
 
@@ -13,7 +14,6 @@
 #include <new>
 #include <stdexcept>
 #include <cmath>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -44,14 +44,6 @@ struct SweepArgs {
   bool no_table = false;
 };
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path + ": cannot read the scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 /// The exit code main() gives an exception (commands.hpp), for ranks other than 0, which stay
 /// silent so that an error is said once.
 int ExitCode(const std::exception_ptr& e) {
@@ -69,8 +61,8 @@ int ExitCode(const std::exception_ptr& e) {
 }
 
 int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
-  const Scenario base_file = LoadScenario(a.file);
-  const std::string text = ReadText(a.file);
+  const std::string text = ReadInputFile(a.file, "scenario file");  // each point's scenario is this text re-read
+  const Scenario base_file = ParseScenario(text, a.file);
   Scenario base = base_file;
   // The run settings of the flags, as `sdre run` takes them, on the file and on every point's re-read.
   const auto settings = [&a](Scenario& sc) {
@@ -231,7 +223,7 @@ Command RegisterSweep(CLI::App& app) {
   sub->add_flag("--quiet", a->quiet, "No progress line");
   sub->add_option("--t-final", a->t_final, "Final time of every run");
   sub->add_option("--rel-tol", a->rel_tol, "ode45 RelTol of every run, in (0, 1)")->check(CLI::Range(1e-14, 0.999));
-  sub->add_option("--abs-tol", a->abs_tol, "ode45 AbsTol of every run (all states)")->check(CLI::PositiveNumber);
+  sub->add_option("--abs-tol", a->abs_tol, "ode45 AbsTol of every run (all states)")->check(PositiveNumberBelow());
   sub->add_flag("--no-figures", a->no_figures, "Write the data files only");
   sub->add_flag("--no-table", a->no_table, "Leave the scenario's [sweep] table out: only the flags' axes");
   return [a]() { return RunSweepRanked(*a); };

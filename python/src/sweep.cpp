@@ -1,4 +1,5 @@
 // sdre.sweep: many runs of a scenario over initial states, constants and seeds (as `sdre sweep`).
+#include <sdre/io/input_file.hpp>
 #include <sdre/io/scenario.hpp>
 #include <sdre/io/sweep.hpp>
 
@@ -105,11 +106,11 @@ void BindSweep(py::module_& m) {
         const bool from_file = !py::isinstance<Scenario>(scenario);
         if (from_file) {
           source = py::cast<std::string>(py::str(scenario));
-          std::ifstream in(source, std::ios::binary);
-          if (!in) throw py::value_error("sdre.sweep: " + source + ": cannot be read");
-          std::ostringstream s;
-          s << in.rdbuf();
-          text = s.str();
+          try {  // the size limit and the refusal of devices and directories (input_file.hpp)
+            text = ReadInputFile(source, "scenario file");
+          } catch (const std::invalid_argument& e) {
+            throw py::value_error(std::string("sdre.sweep: ") + e.what());
+          }
           base = ParseScenario(text, source);
         } else {
           base = scenario.cast<const Scenario&>();

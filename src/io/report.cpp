@@ -447,6 +447,11 @@ ReportResult WriteReport(const fs::path& dir, const ReportHeader& header, const 
     if (e.is_regular_file()) written.insert(e.path().filename().string());
   if (ec) throw WriteError("cannot list " + staging.string() + ": " + ec.message());
   for (fs::path& f : result.plots.files) f = dir / f.filename();
+  // The figures' warning names the folder they were drawn in; the files end up in dir, and the
+  // staging folder is gone when this returns ("the data are in DIR").
+  std::string& warning = result.plots.warning;
+  for (std::size_t at = 0; (at = warning.find(staging.string(), at)) != std::string::npos; at += dir.string().size())
+    warning.replace(at, staging.string().size(), dir.string());
 
   // 2. No summary.json while the files change; the manifest names both reports' files, so a
   //    later run can finish the clean-up after a crash from here on.

@@ -5,6 +5,7 @@
 
 #include <sdre/io/scenario.hpp>
 #include <sdre/io/expression_model.hpp>
+#include <sdre/io/input_file.hpp>
 #include <sdre/io/output_times.hpp>
 #include <sdre/util/did_you_mean.hpp>
 
@@ -267,7 +268,7 @@ const std::vector<std::string> kOde45Keys = {"rel_tol", "abs_tol", "refine", "ma
 const std::vector<std::string> kFixedStepKeys = {"step"};
 const std::vector<std::string> kSimulationKeys = {"x0",       "t0",           "t_final", "integrator",
                                                   "rel_tol",  "abs_tol",      "refine",  "max_step",
-                                                  "initial_step", "step",     "regulation_tolerance",
+                                                  "initial_step", "step",     "regulation_tolerance", "regulation_scale_max",
                                                   "regulation_trend_multiple", "regulation_trend_decay",
                                                   "divergence_ratio", "max_rhs_evaluations", "true_cost",
                                                   "control",  "control_period", "hold", "triggers",
@@ -475,6 +476,9 @@ void ReadControl(Reader& r, const Table& sim, ControlOptions& c) {
     c.mode = *m;
   }
   if (const toml::node* v = sim.Get("control_period")) c.period = r.Number(*v, sim.Path("control_period"));
+  else if (c.mode == ControlMode::kSampled)
+    r.Fail(*sim.Get("control"), sim.Path("control_period"),
+           "missing: control = \"sampled\" needs control_period, the time between samples (a number > 0)");
   if (const toml::node* v = sim.Get("hold")) {
     const std::string hold = r.String(*v, sim.Path("hold"));
     const auto h = EnumFromName<Hold>(hold);
@@ -576,6 +580,7 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
                             sim.Path("step"));
   }
   number("regulation_tolerance", o.regulation_tolerance);
+  number("regulation_scale_max", o.regulation_scale_max);
   number("regulation_trend_multiple", o.regulation_trend_multiple);
   number("regulation_trend_decay", o.regulation_trend_decay);
   number("divergence_ratio", o.divergence_ratio);
@@ -823,13 +828,13 @@ Scenario ParseScenario(std::string_view toml_text, const std::string& source,
 Scenario LoadScenario(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw ScenarioError(path.string() + ": no such scenario file");
-  if (std::filesystem::is_directory(path, ec))
-    throw ScenarioError(path.string() + ": is a directory, not a scenario file");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  if (in) text << in.rdbuf();
-  if (!in || in.bad()) throw ScenarioError(path.string() + ": cannot read the scenario file");
-  return ParseScenario(text.str(), path.string());
+  std::string text;
+  try {  // the size limit and the refusal of devices, FIFOs and directories (input_file.hpp)
+    text = ReadInputFile(path, "scenario file");
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(e.what());
+  }
+  return ParseScenario(text, path.string());
 }
 
 }  // namespace sdre

@@ -575,6 +575,42 @@ using SubspaceMethod = CareResult (*)(const MatrixXd&, const MatrixXd&, const Ma
                                        const MatrixXd&, const Eigen::LLT<MatrixXd>&, const CareOptions&, double,
                                        bool);
 
+// The largest order at which an ill-conditioned basis gets the rescue scale: one more ordered
+// Schur form, a few milliseconds up to here (the SDRE scenarios' max_states), but seconds at the
+// n = 500 and n = 1000 reproducers, whose bases are singular for SB02MD too (care-hang-02, -03).
+constexpr Eigen::Index kRescueMaxOrder = 100;
+
+// A nearly uncontrollable unstable mode (A = diag(1, -1), B = [eps; 1]) makes ||P|| grow as
+// 1/eps^2, and at s = 1 the basis of span [I; P] is singular to working precision:
+// rcond(U11) = sqrt((1 + sigma_min(P)^2) / (1 + sigma_max(P)^2)) ~ 1 / ||P|| (ScaleCannotRescue's
+// formula) is below min_rcond from eps ~ 1e-7 on. The same formula at s = 1 / rcond(U11) ~ ||P||
+// gives rcond ~ 0.7: the subspace is then represented well, and P = s X is certified as every
+// solution is (closed loop, the Hamiltonian's axis test), with the residual of a closed form.
+// A = diag(1, -1), B = [1e-7; 1] is solved so (P to 1e-8 of an independent reference); at
+// eps = 1e-8 the rescued residual is 2.7e-9 and the pair stays ill_conditioned.
+CareResult RescueScale(SubspaceMethod method, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                       const MatrixXd& R, const MatrixXd& G, const Eigen::LLT<MatrixXd>& r_chol,
+                       const CareOptions& options, bool accurate, CareResult first) {
+  if (!options.scale || first.status != CareStatus::kIllConditioned || !(first.rcond > 0.0) ||
+      !(first.rcond < options.min_rcond) || A.rows() > kRescueMaxOrder)
+    return first;
+  const double s = 1.0 / first.rcond;
+  CareResult again = method(A, B, Q, R, G, r_chol, options, s, accurate);
+  // The relative residual is normalized by terms of size ||P||^2 ||G||, so at such scales
+  // residual_tolerance alone lets wrong solutions through (eps = 1e-8: P22 = 0 instead of 0.5 at
+  // a residual of 2.7e-9); a rescued P must be a solution to rounding, as a closed form must.
+  if (again.ok() && again.residual <= options.fast_path_residual) return again;
+  std::ostringstream os;
+  os << "; the scale " << s << " (1 / rcond(U11), the size of P) gives ";
+  if (again.ok())
+    os << "a relative residual of " << again.residual << ", above the " << options.fast_path_residual
+       << " (fast_path_residual) a rescued basis must reach";
+  else
+    os << "no acceptable solution either (" << ToString(again.status) << ")";
+  first.message += os.str();
+  return first;
+}
+
 CareResult SolveLadder(SubspaceMethod method, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
                        const MatrixXd& R, const MatrixXd& G, const Eigen::LLT<MatrixXd>& r_chol,
                        const CareOptions& options, bool accurate) {
@@ -592,7 +628,7 @@ CareResult SolveLadder(SubspaceMethod method, const MatrixXd& A, const MatrixXd&
     CareResult again = method(A, B, Q, R, G, r_chol, options, scales[i], accurate);
     if (again.ok()) return again;
   }
-  return first;
+  return RescueScale(method, A, B, Q, R, G, r_chol, options, accurate, std::move(first));
 }
 
 Eigen::LLT<MatrixXd> CheckedCholesky(const char* who, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,

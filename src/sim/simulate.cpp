@@ -53,6 +53,8 @@ bool ControlOptions::IsValid(std::string* why) const {
     return false;
   };
   const bool sampled = mode == ControlMode::kSampled, triggered = mode == ControlMode::kTriggered;
+  if (sampled && period == 0.0)  // the default: nobody set it
+    return fail("control_period is missing: control = sampled needs the time between samples (finite and > 0)");
   if (sampled && !(period > 0.0 && std::isfinite(period)))
     return fail("control_period must be finite and > 0 for control = sampled, got " + Show(period));
   if (!sampled && period != 0.0)
@@ -99,8 +101,11 @@ bool SimOptions::IsValid(int n, std::string* why) const {
                 Show((t_final - t0) / fixed_step) + " steps, at most " + Show(kMaxFixedSteps) +
                 " (a larger step or a shorter span)");
   }
-  if (!(regulation_tolerance > 0.0))
-    return fail("regulation_tolerance must be > 0, got " + std::to_string(regulation_tolerance));
+  if (!(regulation_tolerance > 0.0 && std::isfinite(regulation_tolerance)))
+    return fail("regulation_tolerance must be finite and > 0, got " + Show(regulation_tolerance));
+  if (!(regulation_scale_max >= 1.0 && std::isfinite(regulation_scale_max)))
+    return fail("regulation_scale_max must be finite and >= 1 (1: the tolerance is absolute), got " +
+                Show(regulation_scale_max));
   if (!(regulation_trend_multiple >= 1.0 && std::isfinite(regulation_trend_multiple)))
     return fail("regulation_trend_multiple must be finite and >= 1 (1: the trend never counts), got " +
                 Show(regulation_trend_multiple));
@@ -121,12 +126,16 @@ bool SimOptions::IsValid(int n, std::string* why) const {
                 std::to_string(max_rhs_evaluations));
   if (!(max_time >= 0.0 && max_time <= kMaxTime))
     return fail("max_time must be in [0, " + Show(kMaxTime) + "] seconds (0: no budget), got " + Show(max_time));
-  if (!(divergence_ratio > 1.0)) return fail("divergence_ratio must be > 1, got " + std::to_string(divergence_ratio));
+  if (!(divergence_ratio > 1.0)) return fail("divergence_ratio must be > 1, got " + Show(divergence_ratio));
   std::string w;
   if (!control.IsValid(&w)) return fail(w);
   if (control.mode == ControlMode::kSampled && !((t_final - t0) / control.period < 1e9))
     return fail("control_period = " + Show(control.period) + " gives more than 1e9 sample instants on [t0, t_final]");
   return true;
+}
+
+double SimOptions::RegulationTolerance() const {
+  return regulation_tolerance * std::min(std::max(1.0, x0.norm()), regulation_scale_max);
 }
 
 long SimOptions::EvaluationBudget() const {
@@ -157,6 +166,9 @@ std::string Where(double t, const Eigen::VectorXd& x) {
 
 std::string G(double v) { return detail::FormatG(v, 3); }
 
+// How SimOptions::RegulationTolerance() is formed, for the messages.
+constexpr const char* kToleranceRule = "regulation_tolerance x min(max(1, ||x0||), regulation_scale_max)";
+
 // The maxima of the trend's windows as "a, b, c, d, e, f".
 std::string ShowMaxima(const double (&e)[6]) {
   std::string s;
@@ -164,9 +176,12 @@ std::string ShowMaxima(const double (&e)[6]) {
   return s;
 }
 
+// The state beyond which a run that stops early has diverged (SimOptions::divergence_ratio).
+double DivergenceBound(const SimOptions& o) { return o.divergence_ratio * std::max(1.0, o.x0.norm()); }
+
 // Regulated or not for a run that reached t_final (SimOptions::regulation_tolerance has the rule).
 void ClassifyEnd(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
-  const double tol = o.regulation_tolerance * std::max(1.0, o.x0.norm());
+  const double tol = o.RegulationTolerance();
   const double end = run.x_end.norm();
   if (end <= tol) {
     run.status = RunStatus::kRegulated;
@@ -177,7 +192,7 @@ void ClassifyEnd(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
   std::ostringstream why;
   why.precision(3);
   why << "the state is not near the origin at the end: " << Where(run.t_end, run.x_end) << ": ||x(T)|| = " << G(end)
-      << " is " << G(end / tol) << "x the tolerance " << G(tol) << " (regulation_tolerance x max(1, ||x0||))";
+      << " is " << G(end / tol) << "x the tolerance " << G(tol) << " (" << kToleranceRule << ")";
   const std::string maxima = "the maxima of ||x|| over six equal windows of the last half of the run are " + ShowMaxima(e);
   bool reached = true;
   for (double v : e) reached = reached && std::isfinite(v);
@@ -214,14 +229,29 @@ void ClassifyEnd(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
   run.message = why.str();
 }
 
+// A run that stopped early whose state had grown past the divergence bound: diverged, whatever
+// part gave up first. A controller asked for a gain at such a state often fails (the SDC pair is
+// nearly uncontrollable there: a ball and beam at omega = -2768 rad/s), but the blow-up came
+// first; the cause stays the part that stopped the run, the message says both.
+void ClassifyControllerFailure(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
+  run.cause = lo.fail_cause;
+  const std::string no_gain = run.controller + ": no gain at " + Where(lo.fail_t, lo.fail_x) + ": " + lo.fail_message;
+  const double bound = DivergenceBound(o), end = run.x_end.norm();
+  if (!(end > bound)) {
+    run.status = RunStatus::kControllerFailed;
+    run.message = no_gain;
+    return;
+  }
+  run.status = RunStatus::kDiverged;
+  run.message = "the state grew past the divergence bound before the controller failed: ||x|| = " + G(end) + " at t = " +
+                detail::FormatG(run.t_end, 8) + " > " + G(bound) + " (divergence_ratio x max(1, ||x0||)); " + no_gain;
+}
+
 // The run's status, cause and message from how the loop ended and where the state is.
 void Classify(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
-  const double scale = std::max(1.0, o.x0.norm());
-  const bool escaped = run.x_end.norm() > o.divergence_ratio * scale;
+  const bool escaped = run.x_end.norm() > DivergenceBound(o);
   if (lo.controller_failed) {
-    run.status = RunStatus::kControllerFailed;
-    run.cause = lo.fail_cause;
-    run.message = run.controller + ": no gain at " + Where(lo.fail_t, lo.fail_x) + ": " + lo.fail_message;
+    ClassifyControllerFailure(run, lo, o);
     return;
   }
   run.cause = lo.status;

@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 namespace {
@@ -311,7 +312,8 @@ TEST(CliControl, BadControlFlagsExit2NamingTheFlagAndWriteNothing) {
   const fs::path dir = FreshDir("badcontrol");
   const std::pair<const char*, const char*> cases[] = {
       {"--control digital", "--control: unknown control mode 'digital'"},
-      {"--control sampled", "--control-period: control_period must be finite and > 0"},
+      // Issue 23: a missing period said "got 0"; it says it is missing, naming the flag.
+      {"--control sampled", "--control-period: missing: --control sampled needs --control-period H"},
       {"--control sampled --control-period 0", "--control-period: must be finite and > 0, got 0"},
       {"--control sampled --control-period -1", "--control-period: must be finite and > 0, got -1"},
       {"--control sampled --control-period 0.01 --hold state", "--hold: unknown hold 'state'"},
@@ -531,6 +533,149 @@ TEST(CliFigures, FigureSizeSetsThePixels) {
     EXPECT_GT(h, 0u) << f;
   }
   EXPECT_GE(pngs, 3);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+// Issue 23, items 7 and 8: bad input found by the second mutation run (tests/reproducers), and
+// the messages of the smaller items.
+namespace {
+
+namespace fs = std::filesystem;
+using sdre::test::FreshDir;
+using sdre::test::Outcome;
+using sdre::test::RunCli;
+using testing::HasSubstr;
+using testing::Not;
+
+int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+// Every command that reads a file, with that file in the place of its input.
+std::vector<std::string> Readers(const std::string& file, const fs::path& out) {
+  return {"run " + file + " --json", "care " + file,
+          "learn " + file + " --Q '[[1]]' --R '[[1]]' --K0 '[[1]]'",
+          "learn " + file + " --config " + file + " --Q '[[1]]' --R '[[1]]' --K0 '[[1]]'",
+          "sweep " + file + " --axis x1=0:1:2 --out " + out.string()};
+}
+
+// care-crash-02 (`sdre care .` exited 70 with "basic_filebuf::underflow") and its kin: a
+// directory given where a file is read is exit 2, one line naming it, for every command.
+TEST(CliInputFiles, DirectoryIsRefusedByNameEverywhere) {
+  const fs::path out = FreshDir("input_dir_out");
+  const fs::path dir = FreshDir("input_dir");
+  fs::create_directories(dir);
+  for (const std::string& cmd : Readers(dir.string(), out)) {
+    const Outcome r = RunCli(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(dir.string() + ": is a directory")) << cmd;
+    EXPECT_EQ(Lines(r.output), 1) << cmd << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+// cli-hang-05 (`sdre run /dev/zero` read 4.2 GB in 30 s): devices and FIFOs are refused before a
+// byte is read; a FIFO nobody writes to would block an open() forever, so this also shows that
+// the check does not open it. The test has a 20 s budget per command (ctest's timeout is larger).
+TEST(CliInputFiles, DevicesAndFifosAreRefusedWithoutReading) {
+  const fs::path out = FreshDir("input_dev_out");
+  const fs::path fifo = FreshDir("input_fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const auto& [file, kind] : {std::pair<std::string, std::string>{"/dev/zero", "is a character device"},
+                                   std::pair<std::string, std::string>{fifo.string(), "is a FIFO"}}) {
+    for (const std::string& cmd : Readers(file, out)) {
+      const auto start = std::chrono::steady_clock::now();
+      const Outcome r = RunCli(cmd);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output;
+      EXPECT_THAT(r.output, HasSubstr(file + ": " + kind)) << cmd;
+      EXPECT_EQ(Lines(r.output), 1) << cmd << "\n" << r.output;
+      EXPECT_LT(seconds, 20.0) << cmd;
+    }
+  }
+  fs::remove(fifo);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// The documented size limit (64 MiB, include/sdre/io/input_file.hpp): a sparse file one byte
+// over it is refused by its size, naming the file and the limit, before it is read.
+TEST(CliInputFiles, FileOverTheSizeLimitIsRefused) {
+  const fs::path out = FreshDir("input_big_out");
+  const fs::path big = FreshDir("input_big") += ".toml";
+  { std::ofstream(big.string()).put('#'); }
+  fs::resize_file(big, (std::uintmax_t{64} << 20) + 1);  // sparse: no disk space used
+  for (const std::string& cmd : Readers(big.string(), out)) {
+    const Outcome r = RunCli(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(big.string() + ": is 64.0 MiB (67108865 bytes), more than the limit of 64.0 MiB"))
+        << cmd;
+    EXPECT_EQ(Lines(r.output), 1) << cmd << "\n" << r.output;
+  }
+  // At the limit exactly it is read (and then refused for what it says: not TOML, not a scenario).
+  fs::resize_file(big, std::uintmax_t{64} << 20);
+  const Outcome at = RunCli("run " + big.string());
+  EXPECT_EQ(at.code, 2) << at.output;
+  EXPECT_THAT(at.output, Not(HasSubstr("more than the limit"))) << at.output;
+  fs::remove(big);
+}
+
+// --rel-tol 0 printed the range "0.000000 to 1797693...", the largest double in 309 digits.
+TEST(CliMessages, NonPositiveToleranceFlagsSayTheRangeShortly) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"run " SDRE_SCENARIO_DIR "/paper.toml --rel-tol 0", "--rel-tol: must be in (0, 1) (MATLAB's default is 1e-3), got 0"},
+      {"paper --rel-tol 1e300", "--rel-tol: must be in (0, 1) (MATLAB's default is 1e-3), got 1e300"},
+      {"paper --rel-tol abc", "--rel-tol: 'abc' is not a finite number"},
+      {"paper --abs-tol 0", "--abs-tol: must be > 0, got 0"},
+      {"sweep " SDRE_SCENARIO_DIR "/paper.toml --axis x1=0:1:2 --abs-tol -1", "--abs-tol: must be > 0, got -1"},
+  };
+  for (const auto& [cmd, expected] : cases) {
+    const Outcome r = RunCli(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(expected)) << cmd;
+    EXPECT_EQ(Lines(r.output), 1) << r.output;
+    EXPECT_LT(r.output.size(), 200u) << r.output;
+  }
+}
+
+// A sampled scenario without control_period said "got 0"; the file's message names the key and
+// says it is missing.
+TEST(CliMessages, MissingControlPeriodIsSaidToBeMissing) {
+  const fs::path f = FreshDir("no_period") += ".toml";
+  std::string text;
+  {
+    std::ifstream in(SDRE_SCENARIO_DIR "/paper.toml");
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string at = "[simulation]\n";
+  ASSERT_NE(text.find(at), std::string::npos);
+  text.insert(text.find(at) + at.size(), "control = \"sampled\"\n");
+  std::ofstream(f.string()) << text;
+  const Outcome r = RunCli("run " + f.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("[simulation].control_period: missing: control = \"sampled\" needs control_period"));
+  EXPECT_THAT(r.output, Not(HasSubstr("got 0")));
+  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  fs::remove(f);
+}
+
+// Without gnuplot the warning said "the data are in DIR/.sdre-staging", a folder removed when
+// the run ends: it names DIR, where the CSVs and summary.json are.
+TEST(CliMessages, NoGnuplotWarningNamesTheFolderTheDataAreIn) {
+  const fs::path dir = FreshDir("no_gnuplot");
+  const std::string cmd = "PATH=/nonexistent " + std::string(SDRE_CLI_PATH) + " paper --controller sdre --out " +
+                          dir.string() + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  for (char buf[4096]; std::fgets(buf, sizeof buf, pipe) != nullptr;) output += buf;
+  ASSERT_EQ(WEXITSTATUS(pclose(pipe)), 0) << output;
+  EXPECT_THAT(output, HasSubstr("gnuplot not found"));
+  EXPECT_THAT(output, HasSubstr("the data are in " + dir.string() + "\n")) << output;
+  EXPECT_THAT(output, Not(HasSubstr(".sdre-staging"))) << output;
+  EXPECT_TRUE(fs::exists(dir / "sdre.csv"));
+  EXPECT_TRUE(fs::exists(dir / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir / ".sdre-staging"));
   fs::remove_all(dir);
 }
 

@@ -306,6 +306,7 @@ std::map<std::string, DefaultCheck> Checks() {
   sim("initial_step", [](const SimOptions& o) { return Number(o.ode45.initial_step); });
   sim("output_times", [](const SimOptions& o) { return o.output_times.empty() ? "none" : "some"; });
   sim("regulation_tolerance", [](const SimOptions& o) { return Number(o.regulation_tolerance); });
+  sim("regulation_scale_max", [](const SimOptions& o) { return Number(o.regulation_scale_max); });
   sim("regulation_trend_multiple", [](const SimOptions& o) { return Number(o.regulation_trend_multiple); });
   sim("regulation_trend_decay", [](const SimOptions& o) { return Number(o.regulation_trend_decay); });
   sim("divergence_ratio", [](const SimOptions& o) { return Number(o.divergence_ratio); });

@@ -9,6 +9,7 @@
 #include "support/test_support.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <unsupported/Eigen/KroneckerProduct>
 #include <cmath>
 #include <random>
 
@@ -407,6 +408,60 @@ TEST(CareLadder, NoSmallerScaleAfterABasisBeyondRescue) {
   const CareResult scaled = SolveCare(A, B * std::sqrt(s), Q / s, R, plain);
   EXPECT_EQ(scaled.status, CareStatus::kIllConditioned) << scaled.message;
   EXPECT_LT(scaled.rcond * 1e3, plain.min_rcond);
+}
+
+// Newton-Kleinman on a 2 x 2 CARE with one input, written here independently of the library:
+// each step solves the Lyapunov equation Ac' P + P Ac = -(Q + K' R K) as a 4 x 4 linear system.
+Eigen::Matrix2d NewtonKleinman2(const Eigen::Matrix2d& A, const Eigen::Vector2d& b, const Eigen::Matrix2d& Q,
+                                double r, Eigen::RowVector2d K) {
+  Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
+  for (int it = 0; it < 60; ++it) {
+    const Eigen::Matrix2d Ac = A - b * K;
+    const Eigen::Matrix2d rhs = -(Q + K.transpose() * r * K);
+    Eigen::Matrix4d L = Eigen::kroneckerProduct(Eigen::Matrix2d::Identity(), Ac.transpose()) +
+                        Eigen::kroneckerProduct(Ac.transpose(), Eigen::Matrix2d::Identity());
+    const Eigen::Vector4d p = L.fullPivLu().solve(Eigen::Map<const Eigen::Vector4d>(rhs.data()));
+    P = Eigen::Map<const Eigen::Matrix2d>(p.data());
+    P = 0.5 * (P + P.transpose()).eval();
+    K = b.transpose() * P / r;
+  }
+  return P;
+}
+
+// Issue 23: A = diag(1, -1), B = [eps; 1] (the unstable mode controllable only through eps) was
+// refused as ill_conditioned from eps = 1e-7 on, which SciPy solves to a residual of 1e-10: P
+// grows as 1/eps^2 and the basis of span [I; P] is singular at the scale 1. The reference is the
+// same equation in the coordinates z = T^-1 x, T = diag(eps, 1): A, T^-1 B = [1; 1] and
+// T Q T = diag(eps^2, 1), a well-conditioned problem solved by Newton-Kleinman above (from
+// K0 = [3, 0]: A - B K0 has trace -3 and determinant 2), and P = T^-1 P_z T^-1 exactly.
+TEST(CareRescue, NearlyUncontrollableUnstableModeIsSolved) {
+  for (const double eps : {1e-7, 1e-8, 1e-9}) {
+    SCOPED_TRACE(eps);
+    Eigen::Matrix2d A;
+    A << 1.0, 0.0, 0.0, -1.0;
+    const Eigen::Vector2d b(eps, 1.0);
+    const Eigen::Matrix2d Pz = NewtonKleinman2(A, Eigen::Vector2d(1.0, 1.0),
+                                               Eigen::Vector2d(eps * eps, 1.0).asDiagonal(), 1.0,
+                                               Eigen::RowVector2d(3.0, 0.0));
+    const Eigen::Matrix2d Tinv = Eigen::Vector2d(1.0 / eps, 1.0).asDiagonal();
+    const Eigen::Matrix2d ref = Tinv * Pz * Tinv;
+    const CareResult r = SolveCare(A, b, Eigen::Matrix2d::Identity(), Eigen::MatrixXd::Identity(1, 1));
+    // Solved at 1e-7 (refused on main); further down it may stay refused, but never wrong.
+    if (eps == 1e-7) ASSERT_EQ(r.status, CareStatus::kSolved) << r.message;
+    if (r.status != CareStatus::kSolved) {
+      EXPECT_EQ(r.status, CareStatus::kIllConditioned) << r.message;
+      EXPECT_THAT(r.message, HasSubstr("(1 / rcond(U11), the size of P) gives"));
+      continue;
+    }
+    // Entry by entry against the reference, relative to the geometric mean of the diagonal (the
+    // entries span 1/eps^2 to 1).
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        EXPECT_LT(std::abs(r.P(i, j) - ref(i, j)) / std::sqrt(ref(i, i) * ref(j, j)), 1e-8) << i << j;
+    const Eigen::Matrix2d Ac = A - b * r.K;
+    EXPECT_LT(Ac.trace(), 0.0);
+    EXPECT_GT(Ac.determinant(), 0.0);
+  }
 }
 
 }  // namespace

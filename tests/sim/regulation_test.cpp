@@ -176,5 +176,103 @@ TEST(SimulateRegulation, TrendOptionsAreValidatedByName) {
   EXPECT_THAT(why, HasSubstr("regulation_trend_decay"));
 }
 
+// scenario-bad_success-10 (tests/reproducers): x0 = (1e6, 1e150) ended `regulated` at 6e134,
+// since tol grew with ||x0|| without bound. Here the closed form x(T) = x0 e^{-lambda T} ends at
+// 1e-3 x0 = 1e147, within 0.01 ||x0|| = 1e148 but far from small: not regulated, and the message
+// names the tolerance (0.01 x 1e6) and the key that caps it.
+TEST(SimulateRegulation, HugeStartIsNotRegulatedAtAHugeFinalState) {
+  const double lambda = std::log(1e3) / 10.0;
+  const sdre::Run run = Simulate(Decay(lambda), UncontrolledSpec{}, Tight(1e150, 10.0));
+  EXPECT_NEAR(run.x_end(0) / 1e147, 1.0, 1e-6);
+  EXPECT_EQ(run.status, RunStatus::kNotRegulated) << run.message;
+  EXPECT_THAT(run.message, HasSubstr("the tolerance 1e+04"));
+  EXPECT_THAT(run.message, HasSubstr("regulation_scale_max"));
+}
+
+// Between 1 and regulation_scale_max the tolerance is relative to ||x0|| as before (the same
+// decay by 1e-3 from 1e5 ends at 100 <= 0.01 x 1e5); with regulation_scale_max = 1 it is
+// absolute, 0.01; and below ||x0|| = 1 it is absolute whatever the cap (x0 = 0.5 decaying to
+// 0.0125 > 0.01 is not regulated: a user with states in m has to know that).
+TEST(SimulateRegulation, ToleranceIsRelativeOnlyBetweenOneAndTheCap) {
+  const double lambda = std::log(1e3) / 10.0;
+  EXPECT_EQ(Simulate(Decay(lambda), UncontrolledSpec{}, Tight(1e5, 10.0)).status, RunStatus::kRegulated);
+  SimOptions absolute = Tight(1e5, 10.0);
+  absolute.regulation_scale_max = 1.0;
+  EXPECT_DOUBLE_EQ(absolute.RegulationTolerance(), 1e-2);
+  const sdre::Run strict = Simulate(Decay(lambda), UncontrolledSpec{}, absolute);
+  EXPECT_EQ(strict.status, RunStatus::kNotRegulated) << strict.message;
+  EXPECT_THAT(strict.message, HasSubstr("the tolerance 0.01"));
+  const double slow = std::log(0.5 / 0.0125) / 10.0;
+  const sdre::Run small = Simulate(Decay(slow), UncontrolledSpec{}, Tight(0.5, 10.0));
+  EXPECT_NEAR(small.x_end(0), 0.0125, 1e-9);
+  EXPECT_EQ(small.status, RunStatus::kNotRegulated) << small.message;
+  std::string why;
+  absolute.regulation_scale_max = 0.5;
+  EXPECT_FALSE(absolute.IsValid(1, &why));
+  EXPECT_THAT(why, HasSubstr("regulation_scale_max must be finite and >= 1"));
+}
+
+// Issue 23, item 4: a ball and beam reached omega = -2768 rad/s and ended `controller_failed`
+// ("nearly not stabilizable"). Here x1'' = x1^3 + u / (1 + x1^6) with |u| <= 1 from x1 = 3 at
+// rest must escape whatever the controller does (x1'' >= 27 - 1 > 0 there, and x1^3 grows
+// faster than any bounded input can oppose), and SDRE's pair (A(x), B(x)) becomes nearly
+// uncontrollable as B -> 0: the CARE fails at a state far past the divergence bound. That is a
+// divergence, with the controller's cause kept and both said in the message.
+TEST(SimulateRegulation, ControllerFailingAfterABlowUpIsDiverged) {
+  const Scenario sc = ParseScenario(R"toml(
+[model]
+states = ["x1", "x2"]
+inputs = ["u"]
+A = [[0, 1], ["x1^2", 0]]
+B = [[0], ["1/(1 + x1^6)"]]
+u_min = [-1]
+u_max = [1]
+[cost]
+Q = [[1, 0], [0, 1]]
+R = [[1]]
+[simulation]
+x0 = [3.0, 0.0]
+t_final = 10.0
+tolerance_check = false
+[controllers.sdre]
+)toml", "escape.toml");
+  const sdre::Run run = Simulate(sc.model, sc.controllers.front(), sc.sim);
+  const double bound = sc.sim.divergence_ratio * 3.0;
+  ASSERT_GT(run.x_end.norm(), bound) << run.message;
+  EXPECT_LT(run.t_end, sc.sim.t_final);
+  EXPECT_EQ(run.status, RunStatus::kDiverged) << run.message;
+  EXPECT_EQ(run.cause.Name().rfind("care.", 0), 0u) << run.cause.Name();
+  EXPECT_THAT(run.message, HasSubstr("diverged: the state grew past the divergence bound before the controller failed"));
+  EXPECT_THAT(run.message, HasSubstr("sdre: no gain at"));
+  EXPECT_EQ(run.cost_status, CostStatus::kDiverged);
+  EXPECT_TRUE(std::isinf(run.cost));
+  // The trajectory up to there is the escape: x1 increasing all along (independent of the gain).
+  for (std::size_t j = 1; j < run.x.size(); ++j) EXPECT_GE(run.x[j](0), run.x[j - 1](0)) << j;
+}
+
+// The other side of the rule: a controller that fails at a moderate state (B(x0) = 0 with A
+// unstable: no gain exists at t0) is a controller failure, not a divergence.
+TEST(SimulateRegulation, ControllerFailingAtAModerateStateIsAControllerFailure) {
+  const Scenario sc = ParseScenario(R"toml(
+[model]
+states = ["x"]
+inputs = ["u"]
+A = [[1]]
+B = [["x - 2"]]
+[cost]
+Q = [[1]]
+R = [[1]]
+[simulation]
+x0 = [2.0]
+t_final = 1.0
+tolerance_check = false
+[controllers.sdre]
+)toml", "stuck.toml");
+  const sdre::Run run = Simulate(sc.model, sc.controllers.front(), sc.sim);
+  EXPECT_EQ(run.status, RunStatus::kControllerFailed) << run.message;
+  EXPECT_EQ(run.cause.Name().rfind("care.", 0), 0u) << run.cause.Name();
+  EXPECT_LE(run.x_end.norm(), 2.0 * sc.sim.divergence_ratio);
+}
+
 }  // namespace
 }  // namespace sdre

@@ -139,8 +139,8 @@ struct SimOptions {
   /// tolerances) is then not silently reported as the answer. The check's run is not part of the
   /// result (its data, work and time are left out); its cost is Run::cost_check.
   bool tolerance_check = true;
-  /// When a run that reached t_final = T counts as regulated. With tol = regulation_tolerance *
-  /// max(1, ||x0||) and E_1 .. E_6 the maxima of ||x(t)|| over six equal windows of the last half
+  /// When a run that reached t_final = T counts as regulated. With tol = RegulationTolerance() =
+  /// regulation_tolerance * min(max(1, ||x0||), regulation_scale_max) and E_1 .. E_6 the maxima of ||x(t)|| over six equal windows of the last half
   /// of the run ([T - 6w, T - 5w], ..., [T - w, T], w = (T - t0) / 12; sampled at the integrator's
   /// output points and 12 points of the continuous extension per window), a run is regulated when
   ///  (a) ||x(T)|| <= tol, or
@@ -157,13 +157,24 @@ struct SimOptions {
   /// the last half and end within the multiple, or a state still approaching an offset below
   /// regulation_trend_multiple * tol. A run classified by (b) has a message and a warning
   /// "converging: ...".
+  ///
+  /// tol is absolute for a small start and relative to it for a large one: regulation_tolerance
+  /// itself when ||x0|| <= 1 (in the state's own units, so with states in m a start at 0.004 m
+  /// still needs ||x(T)|| <= 0.01 m; write the states in mm to make it relative), the fraction
+  /// regulation_tolerance of ||x0|| up to ||x0|| = regulation_scale_max, and
+  /// regulation_tolerance * regulation_scale_max (1e4 by default) beyond: "regulated" always means
+  /// small in absolute terms too, so a start at 1e150 that ends at 6e134 is not regulated.
   double regulation_tolerance = 1e-2;
+  /// The ||x0|| beyond which tol stops growing with the start (finite, >= 1; 1: tol is absolute).
+  double regulation_scale_max = 1e6;
   /// The multiple of the tolerance within which the trend counts (>= 1; 1: the trend never counts).
   double regulation_trend_multiple = 2.0;
   /// The decay factor the trend needs, in (0, 1).
   double regulation_trend_decay = 0.75;
-  /// An integration that fails with ||x|| > divergence_ratio * max(1, ||x0||) counts as "diverged"
-  /// (a finite escape), otherwise as "tolerance_not_met".
+  /// A run that stops before t_final with ||x(t_end)|| > divergence_ratio * max(1, ||x0||) counts
+  /// as "diverged" (a finite escape or a blow-up), whatever stopped it: an integrator failure
+  /// (otherwise "tolerance_not_met" or "integration_failed") or a controller without a gain at a
+  /// state that large (otherwise "controller_failed"; the cause is then the controller's).
   double divergence_ratio = 1e3;
   /// Stop (status kIntegrationFailed, cause integrator.max_evaluations) rather than exceed this
   /// many right-hand-side evaluations. A controller whose gain is random at every call (IRL-SDRE)
@@ -186,6 +197,8 @@ struct SimOptions {
 
   /// True when usable for n states; otherwise false and a message in *why (if not null).
   bool IsValid(int n, std::string* why) const;
+  /// tol of the rule for regulated: regulation_tolerance * min(max(1, ||x0||), regulation_scale_max).
+  double RegulationTolerance() const;
   /// The evaluation budget max_rhs_evaluations stands for (resolving 0 = automatic).
   long EvaluationBudget() const;
 };
@@ -195,7 +208,7 @@ enum class RunStatus {
   kNotRun,            ///< not simulated (a result nobody filled in)
   kRegulated,         ///< reached t_final with the state near the origin, or converging to it (SimOptions::regulation_tolerance)
   kNotRegulated,      ///< reached t_final, neither near the origin nor clearly converging to it
-  kDiverged,          ///< the state escaped (blow-up) before t_final
+  kDiverged,          ///< the state escaped (blow-up) before t_final, also when a controller then failed (SimOptions::divergence_ratio)
   kToleranceNotMet,   ///< the integrator could not meet its tolerances (no blow-up)
   kControllerFailed,  ///< the controller had no gain at some point (the cause says why)
   kIntegrationFailed, ///< the integrator stopped for another reason (evaluation budget, ...)
