@@ -586,13 +586,15 @@ constexpr Eigen::Index kRescueMaxOrder = 100;
 // formula) is below min_rcond from eps ~ 1e-7 on. The same formula at s = 1 / rcond(U11) ~ ||P||
 // gives rcond ~ 0.7: the subspace is then represented well, and P = s X is certified as every
 // solution is (closed loop, the Hamiltonian's axis test), with the residual of a closed form.
-// A = diag(1, -1), B = [1e-7; 1] is solved so (P to 1e-8 of an independent reference); at
-// eps = 1e-8 the rescued residual is 2.7e-9 and the pair stays ill_conditioned.
+// A = diag(1, -1), B = [1e-7; 1] (rcond(U11) = 3.7e-15) is solved so (P to 1e-8 of an
+// independent reference). A basis beyond rescue (BasisBeyondRescue: rcond 1000 times below
+// min_rcond) is not tried: at eps = 1e-8 (rcond 3.6e-17) the scale gave P22 = 0 instead of 0.5 at
+// a relative residual of 2.7e-9, within residual_tolerance, hence also the residual gate below.
 CareResult RescueScale(SubspaceMethod method, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
                        const MatrixXd& R, const MatrixXd& G, const Eigen::LLT<MatrixXd>& r_chol,
                        const CareOptions& options, bool accurate, CareResult first) {
   if (!options.scale || first.status != CareStatus::kIllConditioned || !(first.rcond > 0.0) ||
-      !(first.rcond < options.min_rcond) || A.rows() > kRescueMaxOrder)
+      !(first.rcond < options.min_rcond) || BasisBeyondRescue(first, options) || A.rows() > kRescueMaxOrder)
     return first;
   const double s = 1.0 / first.rcond;
   CareResult again = method(A, B, Q, R, G, r_chol, options, s, accurate);

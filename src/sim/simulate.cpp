@@ -102,7 +102,7 @@ bool SimOptions::IsValid(int n, std::string* why) const {
                 " (a larger step or a shorter span)");
   }
   if (!(regulation_tolerance > 0.0 && std::isfinite(regulation_tolerance)))
-    return fail("regulation_tolerance must be finite and > 0, got " + Show(regulation_tolerance));
+    return fail("regulation_tolerance must be > 0 and finite, got " + Show(regulation_tolerance));
   if (!(regulation_scale_max >= 1.0 && std::isfinite(regulation_scale_max)))
     return fail("regulation_scale_max must be finite and >= 1 (1: the tolerance is absolute), got " +
                 Show(regulation_scale_max));

@@ -679,4 +679,42 @@ TEST(CliMessages, NoGnuplotWarningNamesTheFolderTheDataAreIn) {
   fs::remove_all(dir);
 }
 
+// Issue 23, item 4: the region-of-attraction map colours a point by its row's outcome, and a
+// point whose state blew up before the CARE failed was "controller_failed" (black) rather than
+// "diverged". x1'' = x1^3 + u / (1 + x1^6), |u| <= 1, escapes from every x1 >= 1 at rest.
+TEST(CliSweep, BlowUpsBeforeAControllerFailureAreDivergedPoints) {
+  const fs::path dir = FreshDir("sweep_escape");
+  const fs::path f = FreshDir("sweep_escape_file") += ".toml";
+  std::ofstream(f.string()) << R"toml(name = "escape"
+[model]
+states = ["x1", "x2"]
+inputs = ["u"]
+A = [[0, 1], ["x1^2", 0]]
+B = [[0], ["1/(1 + x1^6)"]]
+u_min = [-1]
+u_max = [1]
+[cost]
+Q = [[1, 0], [0, 1]]
+R = [[1]]
+[simulation]
+x0 = [3.0, 0.0]
+t_final = 10.0
+[controllers.sdre]
+)toml";
+  const Outcome r = RunCli("sweep " + f.string() + " --axis x1=1:3:3 --no-figures --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream csv(dir / "sweep.csv");
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_EQ(line.rfind("point,x1,controller,status,outcome,cause,", 0), 0u) << line;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    EXPECT_THAT(line, HasSubstr(",sdre,diverged,diverged,care.")) << line;
+  }
+  EXPECT_EQ(rows, 3);
+  fs::remove_all(dir);
+  fs::remove(f);
+}
+
 }  // namespace

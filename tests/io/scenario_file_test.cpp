@@ -471,7 +471,9 @@ TEST(ScenarioControl, BadValuesNameTheKeyAndTheValue) {
               HasSubstr("bad.toml:13:11: [simulation].control: unknown control mode \"digital\"; known: continuous, "
                         "sampled, triggered"));
   EXPECT_THAT(error("control = \"sampled\"\n"), HasSubstr("[simulation]"));
-  EXPECT_THAT(error("control = \"sampled\"\n"), HasSubstr("control_period must be finite and > 0"));
+  // Issue 23: a missing period said "got 0"; it is said to be missing, at the control key.
+  EXPECT_THAT(error("control = \"sampled\"\n"),
+              HasSubstr("bad.toml:13:11: [simulation].control_period: missing: control = \"sampled\" needs control_period"));
   EXPECT_THAT(error("control = \"sampled\"\ncontrol_period = -0.1\n"),
               HasSubstr("bad.toml:14:18: [simulation].control_period: control_period must be finite and > 0"));
   EXPECT_THAT(error("control = \"sampled\"\ncontrol_period = 0.1\nhold = \"state\"\n"),

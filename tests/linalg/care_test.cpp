@@ -446,11 +446,11 @@ TEST(CareRescue, NearlyUncontrollableUnstableModeIsSolved) {
     const Eigen::Matrix2d Tinv = Eigen::Vector2d(1.0 / eps, 1.0).asDiagonal();
     const Eigen::Matrix2d ref = Tinv * Pz * Tinv;
     const CareResult r = SolveCare(A, b, Eigen::Matrix2d::Identity(), Eigen::MatrixXd::Identity(1, 1));
-    // Solved at 1e-7 (refused on main); further down it may stay refused, but never wrong.
+    // Solved at 1e-7 (refused on main); further down (a basis beyond rescue) it stays refused,
+    // and is never solved wrong.
     if (eps == 1e-7) ASSERT_EQ(r.status, CareStatus::kSolved) << r.message;
     if (r.status != CareStatus::kSolved) {
       EXPECT_EQ(r.status, CareStatus::kIllConditioned) << r.message;
-      EXPECT_THAT(r.message, HasSubstr("(1 / rcond(U11), the size of P) gives"));
       continue;
     }
     // Entry by entry against the reference, relative to the geometric mean of the diagonal (the

@@ -191,8 +191,7 @@ TEST(SimulateRegulation, HugeStartIsNotRegulatedAtAHugeFinalState) {
 
 // Between 1 and regulation_scale_max the tolerance is relative to ||x0|| as before (the same
 // decay by 1e-3 from 1e5 ends at 100 <= 0.01 x 1e5); with regulation_scale_max = 1 it is
-// absolute, 0.01; and below ||x0|| = 1 it is absolute whatever the cap (x0 = 0.5 decaying to
-// 0.0125 > 0.01 is not regulated: a user with states in m has to know that).
+// absolute, 0.01; and below ||x0|| = 1 it is absolute whatever the cap.
 TEST(SimulateRegulation, ToleranceIsRelativeOnlyBetweenOneAndTheCap) {
   const double lambda = std::log(1e3) / 10.0;
   EXPECT_EQ(Simulate(Decay(lambda), UncontrolledSpec{}, Tight(1e5, 10.0)).status, RunStatus::kRegulated);
@@ -202,10 +201,13 @@ TEST(SimulateRegulation, ToleranceIsRelativeOnlyBetweenOneAndTheCap) {
   const sdre::Run strict = Simulate(Decay(lambda), UncontrolledSpec{}, absolute);
   EXPECT_EQ(strict.status, RunStatus::kNotRegulated) << strict.message;
   EXPECT_THAT(strict.message, HasSubstr("the tolerance 0.01"));
-  const double slow = std::log(0.5 / 0.0125) / 10.0;
+  // From 0.5 to 0.009: regulated by the final state itself (tol = 0.01, not 0.01 x 0.5), so
+  // without the trend's warning.
+  const double slow = std::log(0.5 / 0.009) / 10.0;
   const sdre::Run small = Simulate(Decay(slow), UncontrolledSpec{}, Tight(0.5, 10.0));
-  EXPECT_NEAR(small.x_end(0), 0.0125, 1e-9);
-  EXPECT_EQ(small.status, RunStatus::kNotRegulated) << small.message;
+  EXPECT_NEAR(small.x_end(0), 0.009, 1e-9);
+  EXPECT_EQ(small.status, RunStatus::kRegulated) << small.message;
+  EXPECT_FALSE(Warned(small, "regulated by its trend")) << small.message;
   std::string why;
   absolute.regulation_scale_max = 0.5;
   EXPECT_FALSE(absolute.IsValid(1, &why));
