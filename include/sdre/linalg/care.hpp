@@ -81,7 +81,11 @@ struct CareOptions {
   /// imaginary axis when a solve fails, to name the failure. They do not make a solve fail: the
   /// number of stable eigenvalues, the closed-loop check and the residual decide.
   double imaginary_axis_tolerance = 1e-10;
-  /// kIllConditioned when the reciprocal condition number of U11 is below this.
+  /// kIllConditioned when the reciprocal condition number of U11 is below this. Before that, for
+  /// n <= 100 and rcond(U11) within 1000x of this, one more try at the scale s = 1 / rcond(U11)
+  /// ~ ||P||, whose basis is well conditioned, accepted only with a residual <= fast_path_residual:
+  /// a nearly uncontrollable unstable mode (A = diag(1, -1), B = [1e-7; 1]) is solved so (README,
+  /// `sdre care`).
   double min_rcond = 1e-13;
   /// A - BK counts as Hurwitz only when max Re eig(A - BK) < -stability_margin ||A - BK||_F.
   /// The default, 2 machine epsilons, is the rounding error of a well-conditioned computed
