@@ -3,6 +3,7 @@
 // the input held from its row to the next.
 #include <sdre/control/interval_data.hpp>
 #include <sdre/control/learning.hpp>
+#include <sdre/io/input_file.hpp>
 #include <sdre/linalg/care.hpp>
 
 #include <fmt/format.h>
@@ -11,7 +12,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <istream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -224,7 +224,7 @@ struct LearnSettings {
 void ReadConfig(const std::string& file, std::optional<Eigen::MatrixXd> (&M)[4], LearnSettings& s) {
   toml::table t;
   try {
-    t = toml::parse_file(file);
+    t = toml::parse(ReadInputFile(file, "settings file"), file);
   } catch (const toml::parse_error& e) {
     throw std::invalid_argument(file + ": " + std::string(e.description()));
   }
@@ -312,8 +312,7 @@ struct Learned {
 
 Learned LearnFromLog(const LearnArgs& a, const LearnSettings& s) {
   const Eigen::Index n = s.K0.cols(), m = s.K0.rows();
-  std::ifstream in(a.log);
-  if (!in) throw std::invalid_argument(a.log + ": cannot be read");
+  std::istringstream in(ReadInputFile(a.log, "log file"));
   const LearnLog log = ReadLearnLog(in, a.log, n, m);
   Learned out;
   const Eigen::Index N = out.samples = log.t.size();
