@@ -38,7 +38,7 @@ std::vector<std::uint8_t> Pack(const SweepResult& r) {
       const SweepRow& row = r.rows[p * nc + c];
       cs.push_back({row.status, row.outcome, row.cause, row.cost_trapz, row.cost, row.t_end, row.x_end_norm,
                     row.rhs_evaluations, row.accepted_steps, row.rejected_steps, row.gain_updates, row.time_s,
-                    row.message});
+                    row.message, row.cost_status});
     }
     point["r"] = std::move(cs);
     rows.push_back(std::move(point));
@@ -75,6 +75,7 @@ void Unpack(const std::uint8_t* data, std::size_t size, SweepResult& r) {
       row.gain_updates = x.at(10).get<long>();
       row.time_s = number(x.at(11));
       row.message = x.at(12).get<std::string>();
+      row.cost_status = x.at(13).get<std::string>();
     }
   }
 }

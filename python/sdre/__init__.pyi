@@ -48,6 +48,7 @@ class RunStatus(enum.StrEnum):
 class CostStatus(enum.StrEnum):
     NOT_RUN = "not_run"
     OK = "ok"
+    IN_DOUBT = "in_doubt"
     SKIPPED = "skipped"
     DIVERGED = "diverged"
     UNAVAILABLE = "unavailable"
@@ -173,6 +174,7 @@ class Run:
     cost: float
     cost_trapz: float
     cost_check: float
+    cost_error_estimate: float
     t_end: float
     time_s: float
     warnings: list[str]

@@ -251,6 +251,7 @@ void BindSimulation(py::module_& m) {
       .def_readonly("cost_trapz", &Run::cost_trapz)
       .def_property_readonly("cost_status", [](const Run& r) { return Enum("CostStatus", NameOf(r.cost_status)); })
       .def_readonly("cost_check", &Run::cost_check)
+      .def_readonly("cost_error_estimate", &Run::cost_error_estimate)
       .def_readonly("t_end", &Run::t_end)
       .def_property_readonly("x_end", [](const Run& r) { return Array(r.x_end); })
       .def_readonly("time_s", &Run::time_s)

@@ -66,8 +66,9 @@ void BindSweep(py::module_& m) {
         const auto& rows = r.rows;
         py::dict d;
         d["point"] = Column<long long>(rows, [](const SweepRow& x) { return static_cast<long long>(x.point); });
-        py::list controller, status, outcome, cause, message;
+        py::list controller, status, outcome, cause, message, cost_status;
         for (const SweepRow& x : rows) {
+          cost_status.append(x.cost_status);
           controller.append(x.controller);
           status.append(x.status);
           outcome.append(x.outcome);
@@ -81,6 +82,7 @@ void BindSweep(py::module_& m) {
         d["cause"] = np.attr("array")(cause);
         d["cost_trapz"] = Column<double>(rows, [](const SweepRow& x) { return x.cost_trapz; });
         d["cost"] = Column<double>(rows, [](const SweepRow& x) { return x.cost; });
+        d["cost_status"] = np.attr("array")(cost_status);
         d["t_end"] = Column<double>(rows, [](const SweepRow& x) { return x.t_end; });
         d["x_end_norm"] = Column<double>(rows, [](const SweepRow& x) { return x.x_end_norm; });
         d["rhs_evaluations"] = Column<long long>(rows, [](const SweepRow& x) { return static_cast<long long>(x.rhs_evaluations); });

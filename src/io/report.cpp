@@ -55,6 +55,8 @@ std::string Work(const Run& r) {
 std::string StatusText(const Run& r) {
   std::string s(NameOf(r.status));
   if (!r.cause.none()) s += " (" + r.cause.Name() + ")";
+  // A cost figure that may be more than 1 % off is said where the figure is read.
+  if (r.cost_status == CostStatus::kInDoubt) s += ", cost in_doubt";
   return s;
 }
 
@@ -262,7 +264,8 @@ std::string FormatTable(const ReportHeader& h, const std::vector<Run>& runs) {
     learned = learned || r.Find("gain_error_max") != nullptr;
   }
   out += "\ncost(trapz): the paper's figure, trapz of x'Qx + u'Ru over the output points (with the u applied there).\n"
-         "cost(true):  the running cost integrated with the integrator's own stages along the same trajectory.\n"
+         "cost(true):  the running cost integrated with the integrator's own stages along the same trajectory\n"
+         "             (a step whose increment is negative or off its 4th-order estimate takes the trapezoid).\n"
          "time:        the whole simulation (set-up, integration, post-processing).\n"
          "updates:     gains computed to drive the loop (per rhs evaluation, sample instant or trigger).\n";
   if (limits)
@@ -299,6 +302,9 @@ nlohmann::json SummaryObject(const ReportHeader& h, const std::vector<Run>& runs
     e["cost"] = NumberOrNull(r.cost);
     e["cost_status"] = NameOf(r.cost_status);
     e["cost_check"] = NumberOrNull(r.cost_check);
+    e["cost_error_estimate"] = NumberOrNull(r.cost_error_estimate);
+    e["cost_replaced_steps"] = r.stats.cost_replaced_steps;
+    e["cost_negative_steps"] = r.stats.cost_negative_steps;
     e["time_s"] = r.time_s;
     e["output_points"] = r.stats.output_points;
     e["rhs_evaluations"] = r.stats.rhs_evaluations;

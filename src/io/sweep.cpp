@@ -343,6 +343,7 @@ SweepResult RunSweep(const Scenario& base, const SweepPlan& plan,
             row.cause = ToString(run.cause);
             row.cost_trapz = run.cost_trapz;
             row.cost = run.cost;
+            row.cost_status = NameOf(run.cost_status);
             row.t_end = run.t_end;
             row.x_end_norm = run.x_end.size() ? run.x_end.norm() : std::numeric_limits<double>::quiet_NaN();
             row.rhs_evaluations = run.stats.rhs_evaluations;
@@ -386,20 +387,23 @@ SweepResult RunSweep(const Scenario& base, const SweepPlan& plan,
 std::string SweepCsv(const SweepResult& r) {
   std::string out = "point";
   for (const std::string& a : r.axis_names) out += "," + a;
-  out += ",controller,status,outcome,cause,cost_trapz,cost,t_end,x_end_norm,rhs_evaluations,accepted_steps,"
-         "rejected_steps,gain_updates\n";
+  out += ",controller,status,outcome,cause,cost_trapz,cost,cost_status,t_end,x_end_norm,rhs_evaluations,"
+         "accepted_steps,rejected_steps,gain_updates\n";
   for (const SweepRow& row : r.rows) {
     if (row.status.empty()) continue;  // another rank's point
     out += std::to_string(row.point);
     for (double v : r.points[row.point]) out += "," + Num(v);
     out += "," + row.controller + "," + row.status + "," + row.outcome + "," + row.cause;
     const bool ran = row.status != "not_run" && row.status != "invalid_point";
-    if (ran)
-      out += "," + Num(row.cost_trapz) + "," + Num(row.cost) + "," + Num(row.t_end) + "," + Num(row.x_end_norm) + "," +
-             std::to_string(row.rhs_evaluations) + "," + std::to_string(row.accepted_steps) + "," +
-             std::to_string(row.rejected_steps) + "," + std::to_string(row.gain_updates);
-    else
-      out += ",,,,,,,,";
+    if (ran) {
+      for (double v : {row.cost_trapz, row.cost}) out.append(",").append(Num(v));
+      out.append(",").append(row.cost_status);
+      for (double v : {row.t_end, row.x_end_norm}) out.append(",").append(Num(v));
+      for (long v : {row.rhs_evaluations, row.accepted_steps, row.rejected_steps, row.gain_updates})
+        out.append(",").append(std::to_string(v));
+    } else {
+      out += ",,,,,,,,,";
+    }
     out += "\n";
   }
   return out;
@@ -456,9 +460,15 @@ std::string SweepSummaryJson(const SweepResult& r, const SweepPlan& plan, const 
     s["converging"] = converging;
     s["fraction_regulated"] = ran ? static_cast<double>(regulated.size()) / static_cast<double>(ran) : 0.0;
     s["outcomes"] = outcomes;
+    // The cost statistics are over the regulated points whose cost is not in doubt (CostStatus):
+    // a figure that may be more than 1 % off is counted and listed, not averaged in.
+    std::vector<const SweepRow*> costed, doubtful;
+    for (const SweepRow* row : regulated) (row->cost_status == "in_doubt" ? doubtful : costed).push_back(row);
+    s["cost_points"] = costed.size();
+    s["cost_in_doubt"] = doubtful.size();
     double mean = 0.0, m2 = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo, tmean = 0.0;
     std::size_t k = 0;
-    for (const SweepRow* row : regulated) {  // Welford, in point order
+    for (const SweepRow* row : costed) {  // Welford, in point order
       ++k;
       const double d = row->cost - mean;
       mean += d / static_cast<double>(k);
@@ -479,9 +489,10 @@ std::string SweepSummaryJson(const SweepResult& r, const SweepPlan& plan, const 
       pj["outcome"] = row.outcome;
       if (!row.cause.empty()) pj["cause"] = row.cause;
       pj["cost"] = number(row.cost);
+      pj["cost_status"] = row.cost_status;
       return pj;
     };
-    std::vector<const SweepRow*> costliest = regulated;
+    std::vector<const SweepRow*> costliest = costed;
     std::stable_sort(costliest.begin(), costliest.end(), [](const SweepRow* a, const SweepRow* b) { return a->cost > b->cost; });
     ordered_json worst = ordered_json::array(), fails = ordered_json::array();
     for (std::size_t i = 0; i < std::min<std::size_t>(5, costliest.size()); ++i) worst.push_back(point_json(*costliest[i]));
@@ -490,7 +501,14 @@ std::string SweepSummaryJson(const SweepResult& r, const SweepPlan& plan, const 
       pj["message"] = failing[i]->message;
       fails.push_back(pj);
     }
+    ordered_json doubts = ordered_json::array();
+    for (std::size_t i = 0; i < std::min<std::size_t>(5, doubtful.size()); ++i) {
+      ordered_json pj = point_json(*doubtful[i]);
+      pj["cost_trapz"] = number(doubtful[i]->cost_trapz);
+      doubts.push_back(pj);
+    }
     s["costliest_regulated"] = worst;
+    s["first_cost_in_doubt"] = doubts;
     s["first_not_regulated"] = fails;
     controllers[r.controllers[c]] = s;
   }

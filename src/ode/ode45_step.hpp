@@ -108,6 +108,9 @@ struct Ode45Access {
       out[i] = y[i] + (q[i] * u + q[i + n] * u2 + q[i + 2 * n] * u3 + q[i + 3 * n] * u4);
     return t_interp;
   }
+  /// Component i of stage j (0-based) of the last step: after an accepted step column 0 holds
+  /// the first-same-as-last stage (the next step's first), columns 1..6 the step's stages 2..7.
+  static double Stage(const Ode45Stepper& s, Eigen::Index i, int j) { return s.f_(i, j); }
   template <typename F>
   static IntegrationStatus Step(Ode45Stepper& s, F& f, double t_stop) {
     if (!s.started_) throw std::logic_error("Ode45Stepper::Step: Start() must come first (after a cut, too)");

@@ -15,6 +15,83 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// The running cost's quadrature, step by step (docs/architecture.md, "The cost").
+///
+/// ode45 advances the cost as a component of the state outside its step-size control, with the
+/// Dormand-Prince weights, one of which is negative (b5 = -2187/6784). Where the stage values of
+/// x'Qx + u'Ru jump (an input crossing its limit inside a step, or stage states of a fast
+/// transient far from the trajectory, which a quadratic running cost magnifies) that increment
+/// can be negative or plainly wrong, though the state's own step was accepted. So each step's
+/// increment d is kept only when it is >= 0 and the embedded 4th-order increment (the same
+/// stages, no evaluation) agrees with it to rel_tol of the cost so far, the acceptance rule
+/// ode45 would apply to the component; otherwise the step takes the trapezoidal rule over its
+/// output points on the trajectory (the step's ends and Refine points, with the running cost
+/// the loop evaluates there anyway), whose weights are positive. The error bound adds, per
+/// kept step, the 4th-order discrepancy |d - d4| and, per replaced step, the trapezoid's
+/// discrepancy with the end-point trapezoid (or with d when the step has no interior points).
+/// So the cost is >= 0 whenever x'Qx + u'Ru is, and the paper's steps, whose increments pass,
+/// give the Dormand-Prince cost to the bit. No controller is called and no step is changed.
+class CostQuadrature {
+ public:
+  explicit CostQuadrature(double rel_tol) : rel_tol_(rel_tol) { points_.reserve(16); }
+
+  /// An accepted step from (t0, L0) to t1: the stepper's cost component c0 at its start and
+  /// the 5th minus 4th order increment e of the cost (h sum_j E_j L_j).
+  void Open(double t0, double L0, double c0, double t1, double e) {
+    open_ = true;
+    c0_ = c0;
+    t1_ = t1;
+    e_ = std::abs(e);
+    points_.clear();
+    points_.push_back({t0, L0});
+  }
+
+  /// A point of the open step's trajectory with its running cost, in time order; a second
+  /// point at the same time (a gain update after the step) belongs to the next step.
+  void Point(double t, double L) {
+    if (open_ && t > points_.back().t && t <= t1_) points_.push_back({t, L});
+  }
+
+  /// Closes the open step, which ended where the stepper's cost component is c (at t1, or at
+  /// an event that cut it).
+  void Close(double c) {
+    if (!open_) return;
+    open_ = false;
+    ++steps_;
+    const double d = c - c0_;
+    if (d >= 0.0 && e_ <= rel_tol_ * (cost_ + d)) {
+      cost_ += d;
+      bound_ += e_;
+      return;
+    }
+    double trapz = 0.0;
+    for (std::size_t k = 1; k < points_.size(); ++k)
+      trapz += 0.5 * (points_[k].t - points_[k - 1].t) * (points_[k].L + points_[k - 1].L);
+    const double ends = 0.5 * (points_.back().t - points_.front().t) * (points_.back().L + points_.front().L);
+    cost_ += trapz;
+    bound_ += points_.size() > 2 ? std::abs(trapz - ends) : std::abs(trapz - d);
+    ++replaced_;
+    if (d < 0.0) ++negative_;
+  }
+
+  double cost() const { return cost_; }
+  double bound() const { return bound_; }
+  long steps() const { return steps_; }
+  long replaced() const { return replaced_; }
+  long negative() const { return negative_; }
+
+ private:
+  struct Sample {
+    double t, L;
+  };
+  double rel_tol_;
+  bool open_ = false;
+  double c0_ = 0.0, t1_ = 0.0, e_ = 0.0;
+  std::vector<Sample> points_;
+  double cost_ = 0.0, bound_ = 0.0;
+  long steps_ = 0, replaced_ = 0, negative_ = 0;
+};
+
 // The loop's shared state: the model evaluator, the controller, the stepper and the output.
 class Loop {
  public:
@@ -24,7 +101,8 @@ class Loop {
         eval_(model),
         n_(model.num_states),
         m_(model.num_inputs),
-        kernels_(KernelsFor(n_, m_)) {
+        kernels_(KernelsFor(n_, m_)),
+        quad_(options.ode45.rel_tol) {
     if (o_.max_time > 0.0) {
       has_deadline_ = true;
       deadline_ = std::chrono::steady_clock::now() +
@@ -103,7 +181,16 @@ class Loop {
     out_.accepted = stepper_->accepted_steps();
     out_.rejected = stepper_->rejected_steps();
     const bool success = out_.status == IntegrationStatus::kSuccess;
-    if (success) out_.cost = stepper_->x()(n_);
+    quad_.Close(stepper_->x()(n_));
+    if (success) {
+      // ode45's cost is the checked quadrature; a fixed step's (RK4, Euler) has positive weights
+      // already and no embedded estimate: the tolerance check is its only test.
+      out_.cost = ode45_ != nullptr ? quad_.cost() : stepper_->x()(n_);
+      if (ode45_ != nullptr) out_.cost_error = quad_.bound();
+    }
+    out_.cost_steps = quad_.steps();
+    out_.cost_replaced_steps = quad_.replaced();
+    out_.cost_negative_steps = quad_.negative();
     if (selected_ && reached_) {
       // The requested times not reached yet: t_final itself (pending until the end in the held
       // modes). A run that stopped early shows its last good point as the last row.
@@ -481,6 +568,7 @@ class Loop {
 
   // An integrator point with the law there: v the controller's u, u the applied one.
   void Visit(double t, const double* x, const double* v, const double* u, const Eigen::MatrixXd& K, double running) {
+    quad_.Point(t, running);
     if (limits_) Saturation(t, v);
     TrendAt(t, x);
     if (!selected_) Record(t, x, u, K, running);
@@ -601,9 +689,23 @@ class Loop {
       out_.message = os.str();
       return false;
     }
-    const IntegrationStatus st =
-        ode45_ != nullptr ? detail::Ode45Access::Step(*ode45_, sys, t_stop) : stepper_->Step(sys, t_stop);
-    if (st == IntegrationStatus::kSuccess) return true;
+    quad_.Close(stepper_->x()(n_));  // the previous step's points are all in
+    if (ode45_ == nullptr) {
+      const IntegrationStatus st = stepper_->Step(sys, t_stop);
+      if (st == IntegrationStatus::kSuccess) return true;
+      Finish(st);
+      return false;
+    }
+    const double l0 = Ode45Access::Stage(*ode45_, n_, 0), c0 = stepper_->x()(n_);
+    const IntegrationStatus st = Ode45Access::Step(*ode45_, sys, t_stop);
+    if (st == IntegrationStatus::kSuccess) {
+      // The cost's 5th minus 4th order increment from the step's stages (column 0 is stage 7 now).
+      double e = ode45::kE[0] * l0;
+      for (int j = 1; j < 7; ++j) e += ode45::kE[j] * Ode45Access::Stage(*ode45_, n_, j);
+      const double t1 = stepper_->t(), t0 = stepper_->t_previous();
+      quad_.Open(t0, l0, c0, t1, (t1 - t0) * e);
+      return true;
+    }
     Finish(st);
     return false;
   }
@@ -743,6 +845,7 @@ class Loop {
   SmallKernels kernels_;
   std::unique_ptr<Stepper> stepper_;
   Ode45Stepper* ode45_ = nullptr;  // stepper_ when it is ode45
+  CostQuadrature quad_;            // the checked cost of ode45's steps
   LoopOutput out_;
   Eigen::VectorXd z_;      // the state with the cost quadrature at the current point
   Eigen::VectorXd point_;  // an output point (state and quadrature)

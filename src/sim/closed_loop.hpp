@@ -18,7 +18,11 @@ struct LoopOutput {
   VectorSeries x, u;
   MatrixSeries K;
   std::vector<double> running;  ///< x'Q(x)x + u'R(x)u at each row, with the u of the row
-  double cost = std::numeric_limits<double>::quiet_NaN();  ///< the stage-wise quadrature at the last row
+  double cost = std::numeric_limits<double>::quiet_NaN();  ///< the checked quadrature at the last row (CostQuadrature)
+  /// Its estimated error bound (ode45; NaN for a fixed step), and the steps it took: all, with
+  /// the Dormand-Prince increment replaced by the trapezoid, with that increment negative.
+  double cost_error = std::numeric_limits<double>::quiet_NaN();
+  long cost_steps = 0, cost_replaced_steps = 0, cost_negative_steps = 0;
 
   IntegrationStatus status = IntegrationStatus::kNotRun;
   std::string message;  ///< the integrator's, when status is a failure

@@ -285,8 +285,15 @@ void SaturationWarning(Run& run, const Model& model, const SimOptions& o) {
   run.warnings.push_back(s);
 }
 
-// The costs as the status allows, and the warning when the two disagree.
+/// The fraction of the cost beyond which the figure is in doubt: its error estimate, the tolerance
+/// check's change or (with no check) its distance to cost_trapz (CostStatus::kInDoubt).
+constexpr double kCostDoubt = 0.01;
+
+std::string Percent(double part, double whole) { return detail::FormatG(100.0 * part / whole, 3) + " %"; }
+
+// The costs as the status allows; cost in doubt when its own error estimate says so.
 void Costs(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
+  run.cost_error_estimate = kNaN;
   if (run.status == RunStatus::kDiverged) {
     run.cost_trapz = kInf;
     run.cost = kInf;
@@ -306,18 +313,47 @@ void Costs(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
     return;
   }
   run.cost = lo.cost;
+  run.cost_error_estimate = std::isfinite(lo.cost) ? lo.cost_error : kNaN;
+  run.stats.cost_replaced_steps = lo.cost_replaced_steps;
+  run.stats.cost_negative_steps = lo.cost_negative_steps;
   run.cost_status = CostStatus::kOk;
-  if (std::isfinite(run.cost) && std::isfinite(run.cost_trapz) &&
-      std::abs(run.cost_trapz - run.cost) > 0.01 * std::abs(run.cost)) {
-    std::ostringstream os;
-    os.precision(6);
-    os << "cost(trapz) = " << run.cost_trapz << " and cost = " << run.cost << " differ by "
-       << 100.0 * std::abs(run.cost_trapz - run.cost) / std::abs(run.cost)
-       << " %: trapz over the output points misses how the running cost varies between them (they are too "
-          "far apart for it), while cost integrates it with the integrator's own stages along the same "
-          "trajectory; if the trajectory itself is in doubt (a chaotic or stiff system), tighten rel_tol and abs_tol";
-    run.warnings.push_back(os.str());
+  const bool doubt = run.cost_error_estimate > kCostDoubt * run.cost;
+  if (doubt) run.cost_status = CostStatus::kInDoubt;
+  if (lo.cost_negative_steps == 0 && !doubt) return;
+  std::ostringstream os;
+  os << "cost: in " << lo.cost_replaced_steps << " of " << lo.cost_steps << " ode45 steps the Dormand-Prince "
+     << "increment of the running cost was negative (" << lo.cost_negative_steps << ") or off its embedded "
+     << "4th-order estimate by more than rel_tol of the cost (the running cost jumps between the stages: an input "
+     << "crossing its limit, or stage states of a fast transient far from the trajectory); those steps took the "
+     << "trapezoid over their output points. cost's estimated error is " << G(run.cost_error_estimate) << " ("
+     << (run.cost > 0.0 ? Percent(run.cost_error_estimate, run.cost) : std::string("of a zero cost")) << ")";
+  if (doubt) os << ", more than 1 %: cost_status in_doubt; tighten rel_tol and abs_tol until it settles";
+  run.warnings.push_back(os.str());
+}
+
+// After the tolerance check (or without one): cost and cost_trapz more than 1 % apart. With a check
+// that compared the costs, the check has decided about cost and the gap is trapz's; without one
+// nothing decides which figure is off, so cost is in doubt.
+void CompareTrapz(Run& run, bool checked) {
+  if (!(run.cost_status == CostStatus::kOk || run.cost_status == CostStatus::kInDoubt)) return;
+  if (!(std::isfinite(run.cost) && std::isfinite(run.cost_trapz))) return;
+  const double gap = std::abs(run.cost_trapz - run.cost);
+  if (!(gap > kCostDoubt * std::abs(run.cost))) return;
+  std::ostringstream os;
+  os.precision(6);
+  os << "cost(trapz) = " << run.cost_trapz << " and cost = " << run.cost << " differ by " << Percent(gap, std::abs(run.cost));
+  if (run.cost_status == CostStatus::kInDoubt) {
+    os << "; cost itself is in doubt (the warnings above say why), so neither figure is settled";
+  } else if (checked) {
+    os << ": cost agrees with the tolerance check and its error estimate is " << G(run.cost_error_estimate)
+       << ", so the gap is trapz's: the running cost varies between the output points more than trapz over them "
+          "resolves (more output points, output_times or Refine, narrow it)";
+  } else {
+    run.cost_status = CostStatus::kInDoubt;
+    os << ", and no tolerance check ran to decide which is off: cost_status in_doubt (run with tolerance_check, or "
+          "tighten rel_tol and abs_tol until both settle)";
   }
+  run.warnings.push_back(os.str());
 }
 
 // The options of the tolerance check: the integrator 100 times more accurate (ode45's error per
@@ -343,8 +379,9 @@ std::string Tightened(const SimOptions& o) {
   return o.integrator == IntegratorKind::kOde45 ? "rel_tol and abs_tol 100 times smaller" : "a step 4 times smaller";
 }
 
-// Compares the run with the tolerance check's run and warns about what the tolerances decide.
-void CheckTolerances(Run& run, const Run& check, const SimOptions& o) {
+// Compares the run with the tolerance check's run and warns about what the tolerances decide; a
+// cost the check moves by more than 1 % is in doubt. Returns whether the two costs were compared.
+bool CheckTolerances(Run& run, const Run& check, const SimOptions& o) {
   run.cost_check = check.cost;
   const bool ended = run.status == RunStatus::kRegulated || run.status == RunStatus::kNotRegulated;
   const bool check_ended = check.status == RunStatus::kRegulated || check.status == RunStatus::kNotRegulated;
@@ -354,10 +391,16 @@ void CheckTolerances(Run& run, const Run& check, const SimOptions& o) {
       std::abs(run.cost - check.cost) > 0.01 * std::abs(check.cost)) {
     os << "the cost depends on the integrator's accuracy: " << run.cost << " here, " << check.cost << " with "
        << Tightened(o) << " (" << 100.0 * std::abs(run.cost - check.cost) / std::abs(check.cost)
-       << " % apart): the trajectory is not accurate enough for its cost (a chaotic or stiff system?); tighten "
+       << " % apart): the trajectory or its quadrature is not accurate enough for its cost (a chaotic or stiff "
+       << "system, a fast transient, inputs at their limits?): cost_status in_doubt; tighten "
        << (o.integrator == IntegratorKind::kOde45 ? "rel_tol and abs_tol" : "the step") << " until it settles";
     run.warnings.push_back(os.str());
-  } else if ((check.cause == Cause(IntegrationStatus::kMaxEvaluations) ||
+    if (run.cost_status == CostStatus::kOk) run.cost_status = CostStatus::kInDoubt;
+    return true;
+  }
+  const bool compared = ended && check_ended && std::isfinite(run.cost) && std::isfinite(check.cost);
+  if (compared) return true;
+  if ((check.cause == Cause(IntegrationStatus::kMaxEvaluations) ||
               check.cause == Cause(IrlStatus::kLearningBudget)) && ended) {
     os << "the tolerance check (" << Tightened(o) << ") needed more than three times this run's work and "
        << "stopped: the cost's accuracy is not checked (an adaptive integrator that cannot settle: a random "
@@ -369,6 +412,7 @@ void CheckTolerances(Run& run, const Run& check, const SimOptions& o) {
        << Tightened(o) << "; tighten " << (o.integrator == IntegratorKind::kOde45 ? "rel_tol and abs_tol" : "the step");
     run.warnings.push_back(os.str());
   }
+  return false;
 }
 
 }  // namespace
@@ -424,6 +468,7 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   const bool budget_stopped =
       run.cause == Cause(IntegrationStatus::kMaxEvaluations) || run.cause == Cause(IntegrationStatus::kMaxTime) ||
       run.cause == Cause(IrlStatus::kLearningBudget);
+  bool checked = false;  // the tolerance check compared the costs
   if (options.tolerance_check && !budget_stopped) {
     SimOptions tighter = Tighter(options, run.stats.rhs_evaluations);
     if (options.max_time > 0.0) {  // the check spends what is left of the budget
@@ -440,8 +485,9 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
       run.warnings.push_back("the tolerance check (" + Tightened(options) +
                              ") stopped at the wall-clock budget max_time: the cost's accuracy is not checked");
     else
-      CheckTolerances(run, check, options);
+      checked = CheckTolerances(run, check, options);
   }
+  CompareTrapz(run, checked);
   return run;
 }
 

@@ -169,5 +169,34 @@ TEST(SweepCli, BadInputIsOneLineExit2AndNothingWritten) {
   }
 }
 
+// The current-limited maglev, whose Dormand-Prince cost went negative: sweep.csv says each
+// point's cost_status, no cost is negative, and summary.json's statistics are over the points not
+// in doubt, which it counts.
+TEST(SweepCli, MaglevCostsAreNonnegativeAndFlagged) {
+  const fs::path dir = FreshDir("sweep_maglev");
+  const Outcome s = RunCli("sweep " + Scenario("maglev.toml") +
+                           " --axis p=-2:2:3 --axis v=-200:200:3 --controller sdre --quiet --no-figures --threads 2"
+                           " --out " + dir.string());
+  ASSERT_EQ(s.code, 0) << s.output;
+  const auto rows = ReadCsv(dir / "sweep.csv");
+  ASSERT_EQ(rows.size(), 9u);
+  int regulated = 0, doubtful = 0;
+  double lo = 1e300;
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.count("cost_status"), 1u);
+    if (row.at("outcome") != "regulated") continue;
+    ++regulated;
+    EXPECT_GE(Number(row.at("cost")), 0.0) << "point " << row.at("point");
+    if (row.at("cost_status") == "in_doubt") ++doubtful;
+    else if (row.at("cost_status") == "ok") lo = std::min(lo, Number(row.at("cost")));
+    else ADD_FAILURE() << "point " << row.at("point") << ": cost_status " << row.at("cost_status");
+  }
+  ASSERT_GT(regulated, 0);
+  const nlohmann::json sum = nlohmann::json::parse(ReadFile(dir / "summary.json"))["controllers"]["sdre"];
+  EXPECT_EQ(sum["cost_in_doubt"].get<int>(), doubtful);
+  EXPECT_EQ(sum["cost_points"].get<int>(), regulated - doubtful);
+  if (regulated > doubtful) EXPECT_EQ(sum["cost_min"].get<double>(), lo);
+}
+
 }  // namespace
 }  // namespace sdre::test

@@ -4,7 +4,12 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <fstream>
+#include <limits>
+#include <sstream>
 #include <string>
 
 namespace sdre {
@@ -101,9 +106,10 @@ TEST(Sweep, PointsAreSingleRunsAndThreadsChangeNothing) {
       EXPECT_EQ(row.cost, runs[c].cost);  // bit for bit
       EXPECT_EQ(row.cost_trapz, runs[c].cost_trapz);
       EXPECT_EQ(row.rhs_evaluations, runs[c].stats.rhs_evaluations);
+      EXPECT_EQ(row.cost_status, NameOf(runs[c].cost_status));
     }
   }
-  EXPECT_THAT(SweepCsv(one), HasSubstr("point,x1,x2,controller,status,outcome,cause,cost_trapz,cost,t_end"));
+  EXPECT_THAT(SweepCsv(one), HasSubstr("point,x1,x2,controller,status,outcome,cause,cost_trapz,cost,cost_status,t_end"));
 }
 
 // A constant's point is the file with that constant written into it.
@@ -204,6 +210,53 @@ TEST(Sweep, TimeBudgetMarksPointsNotRun) {
   EXPECT_GT(r.not_run, 0u);
   EXPECT_THAT(SweepCsv(r), HasSubstr(",sdre,not_run,not_run,"));
   EXPECT_THAT(SweepSummaryJson(r, plan, "vdp"), HasSubstr("\"not_run\": "));
+}
+
+}  // namespace
+}  // namespace sdre
+
+namespace sdre {
+namespace {
+
+// A sweep of scenarios/maglev.toml (current-limited, a fast loop) over initial states: no row has a
+// negative cost, a row whose cost may be more than 1 % off says in_doubt in sweep.csv, and
+// summary.json counts those points and keeps them out of the cost statistics.
+TEST(SweepCost, MaglevHasNoNegativeCostAndCountsPointsInDoubt) {
+  const std::string path = std::string(SDRE_SCENARIO_DIR) + "/maglev.toml";
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const Scenario base = ParseScenario(text.str(), path);
+  SweepPlan plan;
+  plan.axes = {GridAxis("p", -2.0, 2.0, 3, "t"), GridAxis("v", -200.0, 200.0, 5, "t")};
+  plan.controllers = {"sdre"};
+  ResolveSweep(plan, base, "test");
+  SweepOptions o;
+  o.threads = 2;
+  const SweepResult r = RunSweep(base, plan, [&](const auto& c) { return ParseScenario(text.str(), path, c); }, o);
+  ASSERT_EQ(r.rows.size(), 15u);
+  std::size_t regulated = 0, doubtful = 0;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const SweepRow& row : r.rows) {
+    SCOPED_TRACE("point " + std::to_string(row.point));
+    if (row.status != "regulated") continue;
+    ++regulated;
+    EXPECT_GE(row.cost, 0.0);
+    EXPECT_THAT(row.cost_status, testing::AnyOf("ok", "in_doubt"));
+    if (row.cost_status == "in_doubt") ++doubtful;
+    else lowest = std::min(lowest, row.cost);
+  }
+  ASSERT_GT(regulated, 0u);
+  const std::string csv = SweepCsv(r);
+  EXPECT_THAT(csv, HasSubstr(",cost_status,"));
+  const nlohmann::json s = nlohmann::json::parse(SweepSummaryJson(r, plan, "maglev"))["controllers"]["sdre"];
+  EXPECT_EQ(s["cost_in_doubt"].get<std::size_t>(), doubtful);
+  EXPECT_EQ(s["cost_points"].get<std::size_t>() + doubtful, s["regulated"].get<std::size_t>());
+  if (regulated > doubtful) {
+    EXPECT_GE(s["cost_min"].get<double>(), 0.0);
+    EXPECT_EQ(s["cost_min"].get<double>(), lowest) << "the statistics leave the points in doubt out";
+  }
+  EXPECT_EQ(s["first_cost_in_doubt"].size(), std::min<std::size_t>(5, doubtful));
 }
 
 }  // namespace

@@ -39,6 +39,7 @@ struct SweepRow {
   std::string outcome;  ///< SweepOutcome(), or status for rows without a run
   std::string cause;    ///< the run's cause ("none"), or why the point did not run
   double cost_trapz = 0.0, cost = 0.0, t_end = 0.0, x_end_norm = 0.0;
+  std::string cost_status;  ///< CostStatus name of a run ("in_doubt": cost may be > 1 % off); empty without a run
   long rhs_evaluations = 0, accepted_steps = 0, rejected_steps = 0, gain_updates = 0;
   double time_s = 0.0;  ///< wall time of the run (not in sweep.csv: it differs between runs)
   std::string message;  ///< one line, for rows that are not regulated

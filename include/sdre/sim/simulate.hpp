@@ -32,7 +32,12 @@
 /// rows (with output_times: over those rows only). cost is the running cost integrated with the
 /// integrator's own stages along the same trajectory (a quadrature component of the state outside
 /// the step-size control, so the steps are those of the state alone): the cost of exactly the
-/// trajectory reported, with the u applied at every stage.
+/// trajectory reported, with the u applied at every stage. With ode45 each step's Dormand-Prince
+/// increment is checked against its embedded 4th-order one and replaced by the trapezoid over the
+/// step's output points when it is negative or off by more than rel_tol of the cost, so cost is >= 0
+/// (for x'Qx + u'Ru >= 0) and comes with an error estimate (Run::cost_error_estimate); cost_status
+/// says in_doubt when that estimate, the tolerance check or the trapz comparison puts it more than
+/// 1 % off.
 
 #include <sdre/control/registry.hpp>
 #include <sdre/ode/fixed_step.hpp>
@@ -220,7 +225,12 @@ inline const char* ToString(RunStatus status) { return NameOf(status).data(); }
 /// What Run::cost is.
 enum class CostStatus {
   kNotRun,       ///< not computed
-  kOk,           ///< the cost of the trajectory up to t_final
+  kOk,           ///< the cost of the trajectory up to t_final, with no sign that it is off by more than 1 %
+  /// The cost of the trajectory up to t_final, but the figure may be off by more than 1 %: its error
+  /// estimate exceeds 1 % of it (Run::cost_error_estimate), or the tolerance check moved it by more
+  /// than 1 %, or (with no tolerance check to decide) cost and cost_trapz are more than 1 % apart.
+  /// A warning says which.
+  kInDoubt,
   kSkipped,      ///< SimOptions::true_cost was false
   kDiverged,     ///< +inf: the state escaped
   kUnavailable,  ///< the run stopped before t_final for another reason: NaN
@@ -230,6 +240,7 @@ template <>
 struct EnumNames<CostStatus> {
   static constexpr std::pair<CostStatus, std::string_view> kNames[] = {{CostStatus::kNotRun, "not_run"},
                                                                        {CostStatus::kOk, "ok"},
+                                                                       {CostStatus::kInDoubt, "in_doubt"},
                                                                        {CostStatus::kSkipped, "skipped"},
                                                                        {CostStatus::kDiverged, "diverged"},
                                                                        {CostStatus::kUnavailable, "unavailable"}};
@@ -259,6 +270,11 @@ struct RunStats {
   /// a limit are located on that line, so the error is second order in the spacing of the points.
   std::vector<double> input_saturation_time;
   double saturation_time = 0.0;
+  /// The cost's quadrature (ode45): the steps whose Dormand-Prince cost increment was replaced by
+  /// the trapezoid over their output points (negative, or off its embedded 4th-order estimate by
+  /// more than rel_tol of the cost), and how many of those had a negative increment.
+  long cost_replaced_steps = 0;
+  long cost_negative_steps = 0;
   /// The Lyapunov trigger's count (trigger_fired[kLyapunov]): how often it was the one that fired.
   long guard_fired() const { return trigger_fired[static_cast<int>(TriggerKind::kLyapunov)]; }
 };
@@ -277,6 +293,10 @@ struct Run {
   double cost_trapz = 0.0;           ///< paper style: trapz of x'Qx + u'Ru over the rows t (+inf when diverged)
   double cost = 0.0;                 ///< the stage-wise cost of the trajectory (+inf diverged, NaN unavailable)
   CostStatus cost_status = CostStatus::kNotRun;
+  /// An estimated bound on cost's quadrature error along this trajectory (ode45: the sum over the
+  /// steps of each increment's discrepancy with a lower-order rule; NaN for a fixed step and when
+  /// cost is not finite). It does not include the trajectory's own error: the tolerance check does.
+  double cost_error_estimate = 0.0;
   /// The cost of the tolerance check's run (SimOptions::tolerance_check); NaN when not run.
   double cost_check = 0.0;
   double t_end = 0.0;                ///< last time reached
