@@ -22,13 +22,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// x'Qx + u'Ru jump (an input crossing its limit inside a step, or stage states of a fast
 /// transient far from the trajectory, which a quadratic running cost magnifies) that increment
 /// can be negative or plainly wrong, though the state's own step was accepted. So each step's
-/// increment d is kept only when it is >= 0 and the embedded 4th-order increment (the same
-/// stages, no evaluation) agrees with it to rel_tol of the cost so far, the acceptance rule
-/// ode45 would apply to the component; otherwise the step takes the trapezoidal rule over its
-/// output points on the trajectory (the step's ends and Refine points, with the running cost
-/// the loop evaluates there anyway), whose weights are positive. The error bound adds, per
-/// kept step, the 4th-order discrepancy |d - d4| and, per replaced step, the trapezoid's
-/// discrepancy with the end-point trapezoid (or with d when the step has no interior points).
+/// increment d is kept when it is >= 0 and the embedded 4th-order increment (the same stages,
+/// no evaluation) agrees with it to rel_tol of the cost so far, the acceptance rule ode45 would
+/// apply to the component. Otherwise the step takes the trapezoidal rule over its output points
+/// on the trajectory (the step's ends and Refine points, with the running cost the loop
+/// evaluates there anyway), whose weights are positive, unless d >= 0 and its estimate is no
+/// worse than the trapezoid's: each step takes the rule with the smaller error estimate. The
+/// error bound adds, per step, the estimate of the rule taken: |d - d4|, or the trapezoid's
+/// discrepancy with the end-point trapezoid (with d when the step has no interior points).
 /// So the cost is >= 0 whenever x'Qx + u'Ru is, and the paper's steps, whose increments pass,
 /// give the Dormand-Prince cost to the bit. No controller is called and no step is changed.
 class CostQuadrature {
@@ -68,8 +69,16 @@ class CostQuadrature {
     for (std::size_t k = 1; k < points_.size(); ++k)
       trapz += 0.5 * (points_[k].t - points_[k - 1].t) * (points_[k].L + points_[k - 1].L);
     const double ends = 0.5 * (points_.back().t - points_.front().t) * (points_.back().L + points_.front().L);
+    const double trapz_error = points_.size() > 2 ? std::abs(trapz - ends) : std::abs(trapz - d);
+    // A nonnegative increment whose estimate is merely above the tolerance stays when the
+    // trapezoid's own estimate is no better (a smooth step at tight tolerances).
+    if (d >= 0.0 && e_ <= trapz_error) {
+      cost_ += d;
+      bound_ += e_;
+      return;
+    }
     cost_ += trapz;
-    bound_ += points_.size() > 2 ? std::abs(trapz - ends) : std::abs(trapz - d);
+    bound_ += trapz_error;
     ++replaced_;
     if (d < 0.0) ++negative_;
   }
