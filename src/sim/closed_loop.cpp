@@ -79,12 +79,15 @@ class CostQuadrature {
     }
     cost_ += trapz;
     bound_ += trapz_error;
+    moved_ += std::abs(trapz - d);
     ++replaced_;
     if (d < 0.0) ++negative_;
   }
 
   double cost() const { return cost_; }
   double bound() const { return bound_; }
+  /// How far the replacements moved the cost from the Dormand-Prince one (sum of |trapz - d|).
+  double moved() const { return moved_; }
   long steps() const { return steps_; }
   long replaced() const { return replaced_; }
   long negative() const { return negative_; }
@@ -97,7 +100,7 @@ class CostQuadrature {
   bool open_ = false;
   double c0_ = 0.0, t1_ = 0.0, e_ = 0.0;
   std::vector<Sample> points_;
-  double cost_ = 0.0, bound_ = 0.0;
+  double cost_ = 0.0, bound_ = 0.0, moved_ = 0.0;
   long steps_ = 0, replaced_ = 0, negative_ = 0;
 };
 
@@ -197,6 +200,7 @@ class Loop {
       out_.cost = ode45_ != nullptr ? quad_.cost() : stepper_->x()(n_);
       if (ode45_ != nullptr) out_.cost_error = quad_.bound();
     }
+    out_.cost_moved = quad_.moved();
     out_.cost_steps = quad_.steps();
     out_.cost_replaced_steps = quad_.replaced();
     out_.cost_negative_steps = quad_.negative();

@@ -23,6 +23,7 @@ struct LoopOutput {
   /// the Dormand-Prince increment replaced by the trapezoid, with that increment negative.
   double cost_error = std::numeric_limits<double>::quiet_NaN();
   long cost_steps = 0, cost_replaced_steps = 0, cost_negative_steps = 0;
+  double cost_moved = 0.0;  ///< how far the replaced steps moved the cost from the Dormand-Prince one
 
   IntegrationStatus status = IntegrationStatus::kNotRun;
   std::string message;  ///< the integrator's, when status is a failure

@@ -319,13 +319,18 @@ void Costs(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
   run.cost_status = CostStatus::kOk;
   const bool doubt = run.cost_error_estimate > kCostDoubt * run.cost;
   if (doubt) run.cost_status = CostStatus::kInDoubt;
-  if (lo.cost_negative_steps == 0 && !doubt) return;
+  // Said when it matters: the figure is in doubt, or the Dormand-Prince one would have been more
+  // than 1 % off (a few negative increments of a state at rest are not worth a line).
+  const bool moved = lo.cost_moved > kCostDoubt * run.cost;
+  if (!moved && !doubt) return;
   std::ostringstream os;
   os << "cost: in " << lo.cost_replaced_steps << " of " << lo.cost_steps << " ode45 steps the Dormand-Prince "
      << "increment of the running cost was negative (" << lo.cost_negative_steps << ") or off its embedded "
      << "4th-order estimate by more than rel_tol of the cost (the running cost jumps between the stages: an input "
      << "crossing its limit, or stage states of a fast transient far from the trajectory); those steps took the "
-     << "trapezoid over their output points. cost's estimated error is " << G(run.cost_error_estimate) << " ("
+     << "trapezoid over their output points, which moved the cost by " << G(lo.cost_moved) << " ("
+     << (run.cost > 0.0 ? Percent(lo.cost_moved, run.cost) : std::string("of a zero cost"))
+     << "). cost's estimated error is " << G(run.cost_error_estimate) << " ("
      << (run.cost > 0.0 ? Percent(run.cost_error_estimate, run.cost) : std::string("of a zero cost")) << ")";
   if (doubt) os << ", more than 1 %: cost_status in_doubt; tighten rel_tol and abs_tol until it settles";
   run.warnings.push_back(os.str());
