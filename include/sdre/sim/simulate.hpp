@@ -34,7 +34,8 @@
 /// the step-size control, so the steps are those of the state alone): the cost of exactly the
 /// trajectory reported, with the u applied at every stage. With ode45 each step's Dormand-Prince
 /// increment is checked against its embedded 4th-order one and replaced by the trapezoid over the
-/// step's output points when it is negative or off by more than rel_tol of the cost, so cost is >= 0
+/// step's output points when it is negative, or off by more than rel_tol of the cost and by more
+/// than the trapezoid's own estimate (src/sim/closed_loop.cpp, CostQuadrature), so cost is >= 0
 /// (for x'Qx + u'Ru >= 0) and comes with an error estimate (Run::cost_error_estimate); cost_status
 /// says in_doubt when that estimate, the tolerance check or the trapz comparison puts it more than
 /// 1 % off.
