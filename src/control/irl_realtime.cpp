@@ -105,8 +105,16 @@ class FastKnownB final : public FastLearner {
   static constexpr int V(int a, int b) { return static_cast<int>(a <= b ? VechIndex(N, a, b) : VechIndex(N, b, a)); }
 
  public:
-  FastKnownB(const Eigen::MatrixXd& starts, const DataOptions& data, const LearnOptions& warm, const LearnOptions& cold)
-      : starts_(starts.transpose()), window_(data.window), steps_(data.steps), warm_(warm), cold_(cold) {
+  // automatic: the window of each request is rule.WindowFor(A - B K0), else data.window.
+  FastKnownB(const Eigen::MatrixXd& starts, const DataOptions& data, bool automatic, const DataWindowRule& rule,
+             const LearnOptions& warm, const LearnOptions& cold)
+      : starts_(starts.transpose()),
+        window_(data.window),
+        automatic_(automatic),
+        rule_(rule),
+        steps_(data.steps),
+        warm_(warm),
+        cold_(cold) {
     result_.P = Eigen::MatrixXd::Zero(N, N);
     result_.K = Eigen::MatrixXd::Zero(M, N);
     result_.unknowns = N1;
@@ -153,7 +161,8 @@ class FastKnownB final : public FastLearner {
     const MatB& B = B_;
     const MatM& R = R_;
     const MatK K0 = K0_in;
-    if (!CollectData(A - B * K0)) return nullptr;
+    const MatN Acl = A - B * K0;
+    if (!CollectData(Acl, automatic_ ? rule_.WindowFor(Acl) : window_)) return nullptr;
     result_.history.clear();
     result_.message.clear();
     result_.iterations = 0;
@@ -248,8 +257,8 @@ class FastKnownB final : public FastLearner {
   // M3 = M2 + H^2/4, M4 = I + H + H^2/2 + H^3/4 and T = I + H + H^2/2 + H^3/6 + H^4/24 (the
   // same numbers as the stage-by-stage evaluation up to rounding). Formed once per request, they
   // make the stages of a step independent of each other, and the rollouts are interleaved.
-  bool CollectData(const MatN& Acl) {
-    const double h = window_ / steps_;
+  bool CollectData(const MatN& Acl, double window) {
+    const double h = window / steps_;
     const double w1 = h / 6.0, w2 = h / 3.0;
     const MatN I = MatN::Identity();
     const MatN H = h * Acl, H2 = H * H, H3 = H2 * H, H4 = H3 * H;
@@ -394,20 +403,44 @@ class FastKnownB final : public FastLearner {
   std::array<KeptMatrices, 4> kept_;  // the loop holds at most two outputs at a time
   States starts_;
   Square S_, D_;  // row r: rollout r; column v: vech index
-  double window_;
+  double window_;  // the fixed window (automatic_ false)
+  bool automatic_;
+  DataWindowRule rule_;
   int steps_;
   LearnOptions warm_, cold_;
   LearnResult result_;
 };
 
 std::unique_ptr<FastLearner> MakeFastKnownB(Eigen::Index n, Eigen::Index m, const Eigen::MatrixXd& starts,
-                                            const DataOptions& data, const LearnOptions& warm, const LearnOptions& cold) {
+                                            const DataOptions& data, bool automatic, const DataWindowRule& rule,
+                                            const LearnOptions& warm, const LearnOptions& cold) {
   if (starts.cols() != n * (n + 1) / 2) return nullptr;
-  if (n == 2 && m == 1) return std::make_unique<FastKnownB<2, 1>>(starts, data, warm, cold);
-  if (n == 3 && m == 1) return std::make_unique<FastKnownB<3, 1>>(starts, data, warm, cold);
-  if (n == 4 && m == 1) return std::make_unique<FastKnownB<4, 1>>(starts, data, warm, cold);
-  if (n == 4 && m == 2) return std::make_unique<FastKnownB<4, 2>>(starts, data, warm, cold);
+  if (n == 2 && m == 1) return std::make_unique<FastKnownB<2, 1>>(starts, data, automatic, rule, warm, cold);
+  if (n == 3 && m == 1) return std::make_unique<FastKnownB<3, 1>>(starts, data, automatic, rule, warm, cold);
+  if (n == 4 && m == 1) return std::make_unique<FastKnownB<4, 1>>(starts, data, automatic, rule, warm, cold);
+  if (n == 4 && m == 2) return std::make_unique<FastKnownB<4, 2>>(starts, data, automatic, rule, warm, cold);
   return nullptr;
+}
+
+// The first gain's poles when initial_poles is not given (docs/learning.md, "The first gain"):
+// the open loop's rates mirrored into the left half-plane and made distinct,
+//     p_i = -(|Re lambda_(i)(A)| + i),  i = 1..n, the eigenvalues sorted by |Re lambda|,
+// so the first gain keeps the system's own time scales. The paper's -1, ..., -n (what this gives
+// for an open loop of integrators) made a maglev's first gain cancel its coil's -2000 rad/s
+// damping, and the first Kleinman step from that slow loop asked for a -2e6 rad/s pole that the
+// data of the slow loop could not evaluate (P not positive definite at t = 0).
+std::vector<double> MirroredPoles(const Eigen::MatrixXd& A) {
+  const Eigen::Index n = A.rows();
+  std::vector<double> rates(static_cast<std::size_t>(n), 0.0);
+  if (A.allFinite()) {
+    const Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+    if (es.info() == Eigen::Success)
+      for (Eigen::Index i = 0; i < n; ++i) rates[static_cast<std::size_t>(i)] = std::abs(es.eigenvalues()(i).real());
+  }
+  std::sort(rates.begin(), rates.end());
+  std::vector<double> poles(rates.size());
+  for (std::size_t i = 0; i < rates.size(); ++i) poles[i] = -(rates[i] + static_cast<double>(i + 1));
+  return poles;
 }
 
 // Algorithm RT (docs/learning.md): data of the frozen model once per request, then a few
@@ -420,18 +453,21 @@ class RealTimeIrlController final : public Controller {
         m_(model.num_inputs),
         model_free_(spec.learner == IrlLearner::kModelFree),
         distance_(n_, m_) {
-    if (spec_.initial_poles.empty())
-      for (int i = 1; i <= n_; ++i) spec_.initial_poles.push_back(-static_cast<double>(i));
+    automatic_poles_ = spec_.initial_poles.empty();
     const int n1 = n_ * (n_ + 1) / 2;
     const int rollouts = spec.rt.rollouts > 0 ? spec.rt.rollouts : n1 + (model_free_ ? n_ * m_ : 0);
     starts_ = RolloutStarts(n_, rollouts);
-    data_options_.window = spec.rt.window > 0.0 ? spec.rt.window : (model_free_ ? 0.02 : 0.01);
+    // known_b's automatic window follows the closed loop of each request (DataWindowRule);
+    // model_free keeps 0.02 s (its exploration's frequencies are in rad/s of the window's time).
+    automatic_window_ = spec.rt.window == 0.0 && !model_free_;
+    data_options_.window = spec.rt.window > 0.0 ? spec.rt.window : (model_free_ ? 0.02 : window_rule_.max_window);
     data_options_.steps = spec.rt.steps > 0 ? spec.rt.steps : (model_free_ ? 4 : 2);
     if (model_free_)
       exploration_ = Exploration::SumOfSinusoids(m_, spec.rt.exploration, spec.rt.frequencies, spec.rt.max_frequency,
                                                  spec.seed);
     else if (fixed_size)
-      fast_ = MakeFastKnownB(n_, m_, starts_, data_options_, WarmOptions(spec.rt), ColdOptions(spec.rt));
+      fast_ = MakeFastKnownB(n_, m_, starts_, data_options_, automatic_window_, window_rule_, WarmOptions(spec.rt),
+                             ColdOptions(spec.rt));
     if (!fast_) general_ = std::make_unique<General>(n_, m_, spec.rt);  // (its allocations only when used)
   }
 
@@ -459,8 +495,11 @@ class RealTimeIrlController final : public Controller {
       r = Learn(s, committed_K_, false);
       if (r != nullptr && !r->usable()) {
         ++restarts_;
+        const std::string hint = Hint(s, committed_K_);
+        if (first_hint_.empty()) first_hint_ = hint;
         if (warnings_.size() < 5)
-          warnings_.push_back("the warm gain failed (" + r->message + ") at x = " + ShowVector(x) + "; restarted from " +
+          warnings_.push_back("the warm gain failed (" + r->message + (hint.empty() ? "" : "; " + hint) + ") at x = " +
+                              ShowVector(x) + "; restarted from " +
                               (spec_.initial_gain.size() > 0 ? "initial_gain" : "pole placement"));
         r = nullptr;
       }
@@ -468,17 +507,18 @@ class RealTimeIrlController final : public Controller {
     if (r == nullptr) {
       ++cold_starts_;
       if (spec_.initial_gain.size() > 0) {
-        r = Learn(s, spec_.initial_gain, true);
+        cold_K_ = spec_.initial_gain;
       } else {
-        const PlaceResult k0 = Place(s.A, s.B, spec_.initial_poles);
+        const PlaceResult k0 = Place(s.A, s.B, automatic_poles_ ? MirroredPoles(s.A) : spec_.initial_poles);
         if (k0.status != PlaceStatus::kPlaced) return out.Fail(k0.status, k0.message, x);
-        r = Learn(s, k0.K, true);
+        cold_K_ = k0.K;
       }
-      if (r == nullptr) return out.Fail(LearnStatus::kNonFinite, "the frozen model's rollouts are not finite", x);
+      r = Learn(s, cold_K_, true);
+      if (r == nullptr) return Fail(s, "the frozen model's rollouts are not finite", LearnStatus::kNonFinite, x, out);
     }
     iterations_ += r->iterations;
     max_condition_ = std::max(max_condition_, r->condition);
-    if (!r->usable()) return out.Fail(r->status, r->message, x);
+    if (!r->usable()) return Fail(s, r->message, r->status, x, out);
     if (r->status == LearnStatus::kStalled) ++stalled_;
     out.K = r->K;
     if (want_P_) {
@@ -522,7 +562,8 @@ class RealTimeIrlController final : public Controller {
     distance_.AddTo(r);
     if (restarts_ > 0)
       r.warnings.insert(r.warnings.begin(), std::to_string(restarts_) + " of " + std::to_string(calls_) +
-                                                " requests restarted from the first gain after the warm gain failed");
+                                                " requests restarted from the first gain after the warm gain failed" +
+                                                (first_hint_.empty() ? "" : " (first: " + first_hint_ + ")"));
     return r;
   }
 
@@ -546,11 +587,29 @@ class RealTimeIrlController final : public Controller {
     return o;
   }
 
+  // The window of data collected under K0 at these matrices (DataWindowRule when automatic).
+  double WindowOf(const SdcMatrices& s, const Eigen::MatrixXd& K0) const {
+    return automatic_window_ ? window_rule_.WindowFor(s.A - s.B * K0) : data_options_.window;
+  }
+  // The data window as the cause of a failure under K0, or "" (WindowHint; failures only).
+  std::string Hint(const SdcMatrices& s, const Eigen::MatrixXd& K0) const {
+    const Eigen::MatrixXd Acl = s.A - s.B * K0;
+    return WindowHint(WindowOf(s, K0), FastestRate(Acl));
+  }
+  // A request that failed from the first gain cold_K_: the learner's message with its cause
+  // when the window is long for the loop.
+  void Fail(const SdcMatrices& s, const std::string& message, LearnStatus status, const Eigen::Ref<const Eigen::VectorXd>& x,
+            GainOutput& out) const {
+    const std::string hint = Hint(s, cold_K_);
+    out.Fail(status, message + (hint.empty() ? "" : "; " + hint), x);
+  }
+
   // Data from the frozen model under K0 (plus exploration for model_free), then the learner.
   // Null when the rollouts are not finite.
   const LearnResult* Learn(const SdcMatrices& s, const Eigen::MatrixXd& K0, bool cold) {
     if (fast_loaded_) return fast_->Learn(K0, cold);  // at the matrices Load took
     General& g = *general_;
+    if (automatic_window_) data_options_.window = WindowOf(s, K0);
     if (!g.source.Rollouts(K0, starts_, exploration_, data_options_, g.data)) return nullptr;
     if (model_free_) return &(cold ? g.cold_free : g.warm_free).Learn(g.data, s.Q, s.R, K0);
     return &(cold ? g.cold : g.warm).Learn(g.data, s.B, s.Q, s.R, K0);
@@ -580,7 +639,12 @@ class RealTimeIrlController final : public Controller {
   bool fast_loaded_ = false;           // this request runs on the fixed path
   Eigen::MatrixXd kept_A_, kept_B_, kept_Q_, kept_R_;  // a committed request's matrices
   Eigen::MatrixXd starts_;
-  DataOptions data_options_;
+  bool automatic_poles_ = false;  // initial_poles not given: MirroredPoles at each cold start
+  DataOptions data_options_;  // the general path's window is set per request when automatic
+  bool automatic_window_ = false;
+  DataWindowRule window_rule_;
+  Eigen::MatrixXd cold_K_;   // the first gain of the last cold start
+  std::string first_hint_;   // the window hint of the first restart, if any
   Exploration exploration_;
   Eigen::MatrixXd committed_K_;
   bool has_committed_ = false;

@@ -23,23 +23,51 @@ IrlSdreSpec IrlSdreSpec::Rk4Variant() {
   return s;
 }
 
-IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
+IrlSdreSpec IrlSdreSpec::ScenarioDefaults() {
   IrlSdreSpec s;
+  s.learner = IrlLearner::kKnownB;
+  return s;
+}
+
+namespace {
+
+std::string Join(const std::vector<std::string>& words) {
+  std::string out;
+  for (const std::string& w : words) out += (out.empty() ? "" : ", ") + w;
+  return out;
+}
+
+// The learner a table asks for: its `learner`, else the paper's when it sets a key of the
+// paper's learner alone, else the scenario default.
+IrlLearner LearnerOf(const SettingsTable& t) {
   if (t.Has("learner")) {
     const std::string name = t.String("learner");
     const auto learner = EnumFromName<IrlLearner>(name);
-    if (!learner)
-      t.Fail("learner", "unknown learner \"" + name + "\"; known: " + EnumNameList<IrlLearner>());
-    s.learner = *learner;
+    if (!learner) t.Fail("learner", "unknown learner \"" + name + "\"; known: " + EnumNameList<IrlLearner>());
+    return *learner;
   }
+  for (const std::string& key : IrlSdreSpec::PaperOnlyKeys())
+    if (t.Has(key)) return IrlLearner::kPaper;
+  return IrlSdreSpec::ScenarioDefaults().learner;
+}
+
+}  // namespace
+
+IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
+  IrlSdreSpec s;
+  s.learner = LearnerOf(t);
   const bool paper = s.learner == IrlLearner::kPaper;
-  // Keys of one kind of learner only: named when given to the other.
-  for (const char* key : {"variant", "sample_time", "noise"})
+  // Keys of one kind of learner only: named when given to the other (only with an explicit
+  // learner: a paper-only key without one asks for the paper's learner).
+  for (const std::string& key : PaperOnlyKeys())
     if (!paper && t.Has(key))
       t.Fail(key, std::string("is a setting of learner = \"paper\" only (this is \"") + NameOf(s.learner).data() + "\")");
   for (const char* key : {"iterations", "steps", "exploration", "initial_gain"})
     if (paper && t.Has(key))
-      t.Fail(key, "is a setting of the learners \"known_b\" and \"model_free\" (the paper's learner iterates to its tolerance; see max_iterations)");
+      t.Fail(key, std::string("is a setting of the learners \"known_b\" and \"model_free\" (the paper's learner iterates to "
+                              "its tolerance; see max_iterations)") +
+                      (t.Has("learner") ? "" : "; this table asks for the paper's learner by setting one of " +
+                                                   Join(PaperOnlyKeys())));
   if (t.Has("variant")) {
     const std::string variant = t.String("variant");
     if (variant == "rk4")
@@ -70,10 +98,7 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
     number("tolerance", s.rt.tolerance);
     number("exploration", s.rt.exploration);
   }
-  if (t.Has("max_rollout_samples")) {
-    if (!paper) t.Fail("max_rollout_samples", "is a setting of learner = \"paper\" only");
-    s.max_rollout_samples = t.Number("max_rollout_samples");
-  }
+  if (t.Has("max_rollout_samples")) s.max_rollout_samples = t.Number("max_rollout_samples");
   if (t.Has("seed")) s.seed = static_cast<std::uint64_t>(t.Integer("seed", 0, LLONG_MAX));
   if (t.Has("initial_poles")) {
     s.initial_poles = t.Numbers("initial_poles");
@@ -158,6 +183,13 @@ bool IrlSdreSpec::IsValid(int n, std::string* why) const {
 
 namespace {
 
+// What a user whose system the paper's learner fails on should try: the paper's learner was
+// tuned on the paper's system (its window, sample time, noise and K0 by placement at every
+// request), and nothing else told them.
+constexpr const char* kOtherLearner =
+    "; the paper's learner was tuned on the paper's system: learner = \"known_b\" (the default of a scenario "
+    "table) learns from the same frozen model without exploration, its window scaled to the closed loop";
+
 class IrlSdreController final : public Controller {
  public:
   IrlSdreController(const Model& model, const IrlSdreSpec& spec)
@@ -188,7 +220,7 @@ class IrlSdreController final : public Controller {
     if (samples_ >= spec_.max_rollout_samples) {
       std::ostringstream os;
       os << "the learning budget of " << spec_.max_rollout_samples << " rollout samples is spent after " << calls_
-         << " requests (max_rollout_samples in [controllers.irl_sdre]; raise it for a longer run)";
+         << " requests (max_rollout_samples in [controllers.irl_sdre]; raise it for a longer run)" << kOtherLearner;
       return out.Fail(IrlStatus::kLearningBudget, os.str(), x);
     }
     NormalRng rng(SeedAt(spec_.seed, t, x));
@@ -200,7 +232,7 @@ class IrlSdreController final : public Controller {
     samples_ += static_cast<double>(irl.iterations) * samples_per_iteration_;
     min_rank_ = calls_ == 1 ? irl.rank : std::min(min_rank_, irl.rank);
     max_condition_ = std::max(max_condition_, irl.condition_number);
-    if (!irl.usable()) return out.Fail(irl.status, irl.message, x);
+    if (!irl.usable()) return out.Fail(irl.status, irl.message + kOtherLearner, x);
     if (irl.status != IrlStatus::kConverged) {
       ++not_converged_;
       if (warnings_.size() < 5) warnings_.push_back(irl.message + " at x = " + detail::ShowVector(x));

@@ -369,6 +369,22 @@ LearnResult LearnModelFree(const IntervalData& data, const Eigen::MatrixXd& Q, c
   return learner.Learn(data, Q, R, K0);
 }
 
+double DataWindowRule::Window(double rate) const {
+  if (!(rate > 0.0) || !std::isfinite(rate)) return max_window;
+  return std::min(max_window, time_constants / rate);
+}
+
+std::string WindowHint(double window, double rate) {
+  if (!(window > 0.0) || !(rate > 0.0) || !std::isfinite(rate) || !(window * rate > kLongWindow)) return "";
+  const double tau = 1.0 / rate;
+  const DataWindowRule rule;
+  return "the data window " + detail::FormatG(window, 3) + " s is " + detail::FormatG(window * rate, 3) +
+         "x the closed loop's time constant " + detail::FormatG(tau, 3) + " s (fastest eigenvalue modulus " +
+         detail::FormatG(rate, 4) + " rad/s of A - B K): RK4 data over it are inaccurate or diverge; leave window "
+         "automatic (" + detail::FormatG(rule.time_constants, 3) + " time constants) or set window <= " +
+         detail::FormatG(rule.time_constants * tau, 3);
+}
+
 KleinmanIterates Kleinman(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                           const Eigen::MatrixXd& R, const Eigen::MatrixXd& K0, int count) {
   const Eigen::Index n = A.rows(), m = B.cols();

@@ -8,9 +8,20 @@ ControllerSpec ReadAs(const SettingsTable& table, int num_states) {
   return Spec::Read(table, num_states);
 }
 
+// What an empty scenario table gives: Spec::ScenarioDefaults() where a spec has one (irl_sdre's
+// learner), else the struct's defaults. The command line's --controller and Python go through it.
+template <typename Spec>
+ControllerSpec DefaultsOf() {
+  if constexpr (requires { Spec::ScenarioDefaults(); })
+    return Spec::ScenarioDefaults();
+  else
+    return Spec{};
+}
+
 template <typename Spec>
 ControllerEntry EntryOf() {
-  return {std::string(Spec::kName), std::string(Spec::kSummary), Spec::Keys(), Spec::kHasP, Spec{}, &ReadAs<Spec>};
+  return {std::string(Spec::kName), std::string(Spec::kSummary), Spec::Keys(), Spec::kHasP, DefaultsOf<Spec>(),
+          &ReadAs<Spec>};
 }
 
 template <std::size_t... I>

@@ -57,7 +57,7 @@ TEST(SpecOptions, EveryScenarioKeyShowsUp) {
       {"sdre", "residual_tolerance = 1e-9", "residual_tolerance", ""},
       {"sdre", "care_method = \"schur\"", "care_method", "method"},
       {"sdre", "warm_start = true", "warm_start", ""},
-      {"irl_sdre", "learner = \"known_b\"", "learner", ""},
+      {"irl_sdre", "learner = \"paper\"", "learner", ""},  // an empty table is known_b
       {"irl_sdre", "variant = \"rk4\"", "variant", "source"},
       {"irl_sdre", "max_iterations = 7", "max_iterations", ""},
       {"irl_sdre", "rollouts = 20", "rollouts", ""},

@@ -47,7 +47,9 @@ struct RealTimeIrlOptions {
   int iterations = 3;        ///< per request; ignored in tolerance mode
   double tolerance = 0.0;    ///< > 0: iterate until ||dK||_F <= tolerance max(1, ||K||_F) instead (e.g. 1e-9)
   int max_iterations = 30;   ///< cap of the tolerance mode and of a converged (first or restarted) request
-  double window = 0.0;       ///< T; 0: 0.01 s (known_b), 0.02 s (model_free)
+  /// T; 0 (automatic): known_b per request DataWindowRule (learning.hpp), min(0.01 s, 0.05 /
+  /// rho(A - B K_start)), so the window follows the closed loop's time scale; model_free 0.02 s.
+  double window = 0.0;
   int steps = 0;             ///< RK4 steps per window; 0: 2 (known_b), 4 (model_free)
   int rollouts = 0;          ///< 0: n(n+1)/2 (known_b), n(n+1)/2 + mn (model_free)
   double exploration = 1.0;  ///< model_free: peak of the sum of sinusoids (the starts have unit norm)
@@ -55,9 +57,12 @@ struct RealTimeIrlOptions {
   double max_frequency = 50.0;  ///< model_free: rad/s, frequencies from U(-w, w)
 };
 
-/// IRL-based SDRE. The defaults are the paper's variant, which behaves as the reference code:
-/// Euler rollouts of the frozen model, trapz leaving out the last interval, K0 by pole placement
-/// at every call (docs/paper-reproduction.md).
+/// IRL-based SDRE. The struct's defaults are the paper's variant, which behaves as the reference
+/// code: Euler rollouts of the frozen model, trapz leaving out the last interval, K0 by pole
+/// placement at every call (docs/paper-reproduction.md). A scenario table or a Python dict that
+/// names no learner gets ScenarioDefaults() instead: the paper's learner was tuned on the paper's
+/// system and fails on others (non-finite rollouts, rank deficiency, its budget spent), while
+/// known_b converges wherever the frozen model's B is known, which it always is here.
 struct IrlSdreSpec {
   static constexpr std::string_view kName = "irl_sdre";
   static constexpr std::string_view kSummary = "IRL-based SDRE: P learned by policy iteration at every gain request";
@@ -68,7 +73,15 @@ struct IrlSdreSpec {
             "steps",   "noise",    "exploration",   "tolerance",      "initial_poles", "initial_gain",
             "seed",    "max_rollout_samples"};
   }
+  /// Reads a [controllers.irl_sdre] table. Without `learner`: known_b, unless the table sets a
+  /// key only the paper's learner has (PaperOnlyKeys), which asks for it (so files written for
+  /// the paper's learner keep it).
   static IrlSdreSpec Read(const SettingsTable& table, int num_states);
+  /// What an empty table gives (the registry's defaults): learner known_b, everything else the
+  /// struct's defaults.
+  static IrlSdreSpec ScenarioDefaults();
+  /// The keys of the paper's learner alone.
+  static std::vector<std::string> PaperOnlyKeys() { return {"variant", "sample_time", "noise", "max_rollout_samples"}; }
   bool IsValid(int num_states, std::string* why) const;
   static IrlOptions AutomaticRollouts() {
     IrlOptions o;

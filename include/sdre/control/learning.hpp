@@ -17,6 +17,8 @@
 #include <sdre/util/enum_names.hpp>
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -170,6 +172,61 @@ LearnResult LearnKnownB(const IntervalData& data, const Eigen::MatrixXd& B, cons
                         const Eigen::MatrixXd& R, const Eigen::MatrixXd& K0, const LearnOptions& options = {});
 LearnResult LearnModelFree(const IntervalData& data, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
                            const Eigen::MatrixXd& K0, const LearnOptions& options = {});
+
+/// rho(M) = max |lambda_i(M)| of a square matrix, the fastest rate of x' = M x (1/s). A closed
+/// form for n <= 2, the eigenvalues of the real Schur form beyond (no eigenvectors; fixed-size
+/// storage for a fixed-size M, so the known_b fast path allocates nothing). NaN when M is not
+/// finite; the bound max_i sum_j |m_ij| >= rho if the Schur iteration fails.
+template <typename Derived>
+double FastestRate(const Eigen::MatrixBase<Derived>& M_in) {
+  using Mat = Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
+  const Mat M(M_in);
+  if (!M.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  if (M.rows() == 1) return std::abs(M(0, 0));
+  if (M.rows() == 2) {
+    const double half = 0.5 * (M(0, 0) + M(1, 1)), det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
+    const double disc = half * half - det;
+    return disc >= 0.0 ? std::abs(half) + std::sqrt(disc) : std::sqrt(det);  // complex pair: |lambda|^2 = det
+  }
+  const Eigen::EigenSolver<Mat> es(M, false);
+  if (es.info() != Eigen::Success) return M.cwiseAbs().rowwise().sum().maxCoeff();
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+/// The data window of a request of the real-time known_b learner (docs/learning.md, "The data
+/// window"): a fixed fraction of the fastest time constant of the closed loop the data are
+/// collected under, x' = Acl x with Acl = A - B K_start, capped at the window of a slow loop:
+///     T = min(max_window, time_constants / rho(Acl)),   rho = max |lambda_i(Acl)|.
+/// Why: the data are RK4 steps of h = T / steps, whose relative error is about (h rho)^4 / 120
+/// and which diverge beyond h rho = 2.8; with 2 steps and 0.05 time constants h rho = 0.025
+/// (error about 3e-9) whatever the loop's speed. A fixed 0.01 s gave h rho = 10 on a maglev's
+/// -2000 rad/s electrical pole: every warm request failed. Shorter windows cost no accuracy
+/// down to the rounding of x(T) - x(0), eps / (T rho_slow), far below the RK4 error here.
+struct DataWindowRule {
+  double max_window = 0.01;     ///< s; the window of a loop slower than time_constants / max_window (5 rad/s)
+  double time_constants = 0.05; ///< T rho(Acl) of a fast loop
+  /// The window for a closed loop whose fastest eigenvalue has modulus `rate` (1/s); max_window
+  /// for rate <= 0 or not finite (no time scale to follow).
+  double Window(double rate) const;
+  /// The window for data collected under x' = Acl x. The bound max_i sum_j |a_ij| >= rho decides
+  /// a slow loop without eigenvalues (most requests of a slow system).
+  template <typename Derived>
+  double WindowFor(const Eigen::MatrixBase<Derived>& Acl_in) const {
+    using Mat = Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
+    const Mat Acl(Acl_in);
+    const double bound = Acl.cwiseAbs().rowwise().sum().maxCoeff();
+    if (!(bound * max_window > time_constants)) return max_window;  // slow, or not finite
+    return Window(FastestRate(Acl));
+  }
+};
+
+/// Why a learner may have failed on data of a window `window` long, when that window is long for
+/// the loop: "the data window 0.01 s is 20x the closed loop's time constant 0.0005 s (fastest
+/// eigenvalue modulus 2000 rad/s of A - B K): RK4 data over it are inaccurate or diverge; leave
+/// window automatic (0.05 time constants) or set window <= 2.5e-05". Empty when window * rate <=
+/// kLongWindow (10 times the rule's 0.05: accurate enough not to be the cause).
+std::string WindowHint(double window, double rate);
+constexpr double kLongWindow = 0.5;
 
 /// Kleinman's model-based iteration from K0 (the reference the learners reproduce with exact
 /// data): K_1 .. K_count and the P_0 .. P_{count-1} they come from.

@@ -31,7 +31,7 @@ struct ControllerEntry {
   std::string summary;
   std::vector<std::string> keys;  ///< the keys of its scenario table
   bool has_P = false;             ///< its gains come with a P (the lyapunov trigger needs one)
-  ControllerSpec defaults;
+  ControllerSpec defaults;  ///< what an empty scenario table gives (irl_sdre: IrlSdreSpec::ScenarioDefaults())
   /// Reads its scenario table (the keys are already checked against `keys`).
   ControllerSpec (*read)(const SettingsTable& table, int num_states);
 };
