@@ -515,6 +515,7 @@ class RealTimeIrlController final : public Controller {
       }
       r = Learn(s, cold_K_, true);
       if (r == nullptr) return Fail(s, "the frozen model's rollouts are not finite", LearnStatus::kNonFinite, x, out);
+      r = Relearn(s, r);
     }
     iterations_ += r->iterations;
     max_condition_ = std::max(max_condition_, r->condition);
@@ -587,6 +588,19 @@ class RealTimeIrlController final : public Controller {
     return o;
   }
 
+  // A cold start learns twice: to convergence on the data of the first gain, then again from
+  // the learned gain on that gain's own data, the closed loop the warm requests will see. The
+  // first gain is a guess whose loop can be far from the optimum's, and the floor of its data is
+  // then the run's gain error (the cart-pole's first gain, the pendulum pole mirrored: 4.7e-7,
+  // against 1.3e-8 with the second pass). The second result is taken only when usable.
+  const LearnResult* Relearn(const SdcMatrices& s, const LearnResult* first) {
+    if (!first->usable()) return first;
+    first_ = *first;  // the learner's storage is reused by the next call
+    iterations_ += first_.iterations;
+    const LearnResult* second = Learn(s, first_.K, true);
+    return second != nullptr && second->usable() ? second : &first_;
+  }
+
   // The window of data collected under K0 at these matrices (DataWindowRule when automatic).
   double WindowOf(const SdcMatrices& s, const Eigen::MatrixXd& K0) const {
     return automatic_window_ ? window_rule_.WindowFor(s.A - s.B * K0) : data_options_.window;
@@ -644,6 +658,7 @@ class RealTimeIrlController final : public Controller {
   bool automatic_window_ = false;
   DataWindowRule window_rule_;
   Eigen::MatrixXd cold_K_;   // the first gain of the last cold start
+  LearnResult first_;        // the first pass of the last cold start (Relearn)
   std::string first_hint_;   // the window hint of the first restart, if any
   Exploration exploration_;
   Eigen::MatrixXd committed_K_;

@@ -204,23 +204,24 @@ INSTANTIATE_TEST_SUITE_P(LearnerSystems, NewSystems,
                          ::testing::Values("maglev_fast_coil", "ball_and_beam", "planar_quadrotor"));
 
 // The maglev's closed loop keeps the coil's -2000 rad/s pole: with the automatic window no warm
-// request restarts; with the old fixed 0.01 s almost all did, and the warning says why.
+// request restarts; with the old fixed 0.01 s (h rho = 10, RK4 diverges) the first request
+// fails, and the message says that the window is the cause and what to set.
 TEST(DataWindow, AFastLoopNeedsNoRestartsAndALongWindowIsNamed) {
   Scenario s = LoadScenario(System("maglev_fast_coil"));
-  auto& irl = std::get<IrlSdreSpec>(s.controllers[1]);
+  auto irl = std::get<IrlSdreSpec>(s.controllers[1]);
   s.controllers = {irl};
   const Run automatic = RunScenario(s, 1).at(0);
   ASSERT_EQ(automatic.status, RunStatus::kRegulated) << automatic.message;
   EXPECT_EQ(Diagnostic(automatic, "irl_restarts"), 0.0);
+  EXPECT_EQ(Diagnostic(automatic, "irl_cold_starts"), 1.0);
   irl.rt.window = 0.01;
   s.controllers = {irl};
   const Run fixed = RunScenario(s, 1).at(0);
-  ASSERT_GT(Diagnostic(fixed, "irl_restarts"), 0.5 * Diagnostic(fixed, "irl_calls"));
-  ASSERT_FALSE(fixed.warnings.empty());
-  const std::string& first = fixed.warnings.front();
-  EXPECT_NE(first.find("requests restarted"), std::string::npos) << first;
-  EXPECT_NE(first.find("the data window 0.01 s is"), std::string::npos) << first;
-  EXPECT_NE(first.find("time constant"), std::string::npos) << first;
+  ASSERT_EQ(fixed.status, RunStatus::kControllerFailed) << fixed.message;
+  EXPECT_NE(fixed.message.find("the data window 0.01 s is 20x the closed loop's time constant"), std::string::npos)
+      << fixed.message;
+  EXPECT_NE(fixed.message.find("set window <= 2.5e-05"), std::string::npos) << fixed.message;
+  EXPECT_EQ(fixed.message.find('\n'), std::string::npos);
 }
 
 // The paper's learner on the maglev fails at once; its message says what to use instead.
