@@ -42,13 +42,13 @@ IrlSdreSpec IrlOf(const std::string& table) {
   return std::get<IrlSdreSpec>(s.controllers.at(0));
 }
 
-std::string Label(const Run& run, const std::string& key) {
+std::string Label(const sdre::Run& run, const std::string& key) {
   for (const auto& [k, v] : run.labels)
     if (k == key) return v;
   return "";
 }
 
-double Diagnostic(const Run& run, const std::string& key) {
+double Diagnostic(const sdre::Run& run, const std::string& key) {
   for (const auto& d : run.diagnostics)
     if (d.name == key) return d.value;
   return std::nan("");
@@ -186,17 +186,17 @@ TEST_P(NewSystems, TheDefaultLearnerRegulatesAsSdre) {
   const Scenario s = LoadScenario(System(GetParam()));
   ASSERT_EQ(s.controllers.size(), 2u);
   ASSERT_EQ(std::get<IrlSdreSpec>(s.controllers[1]).learner, IrlLearner::kKnownB);
-  const std::vector<Run> runs = RunScenario(s, 1);
-  const Run& sdre = runs[0];
-  const Run& irl = runs[1];
-  ASSERT_EQ(sdre.status, RunStatus::kRegulated) << sdre.message;
+  const std::vector<sdre::Run> runs = RunScenario(s, 1);
+  const sdre::Run& care = runs[0];
+  const sdre::Run& irl = runs[1];
+  ASSERT_EQ(care.status, RunStatus::kRegulated) << care.message;
   ASSERT_EQ(irl.status, RunStatus::kRegulated) << irl.message;
   EXPECT_EQ(Label(irl, "learner"), "known_b");
-  ASSERT_TRUE(std::isfinite(sdre.cost) && sdre.cost > 0.0);
-  const double relative = std::abs(irl.cost - sdre.cost) / sdre.cost;
-  EXPECT_LE(relative, 1e-5) << "cost " << irl.cost << " against SDRE's " << sdre.cost;
+  ASSERT_TRUE(std::isfinite(care.cost) && care.cost > 0.0);
+  const double relative = std::abs(irl.cost - care.cost) / care.cost;
+  EXPECT_LE(relative, 1e-5) << "cost " << irl.cost << " against SDRE's " << care.cost;
   std::printf("%s: cost sdre %.10g irl_sdre %.10g (relative %.2e), gain_error_max %.2e, restarts %g of %g\n",
-              GetParam().c_str(), sdre.cost, irl.cost, relative, Diagnostic(irl, "gain_error_max"),
+              GetParam().c_str(), care.cost, irl.cost, relative, Diagnostic(irl, "gain_error_max"),
               Diagnostic(irl, "irl_restarts"), Diagnostic(irl, "irl_calls"));
 }
 
@@ -210,13 +210,13 @@ TEST(DataWindow, AFastLoopNeedsNoRestartsAndALongWindowIsNamed) {
   Scenario s = LoadScenario(System("maglev_fast_coil"));
   auto irl = std::get<IrlSdreSpec>(s.controllers[1]);
   s.controllers = {irl};
-  const Run automatic = RunScenario(s, 1).at(0);
+  const sdre::Run automatic = RunScenario(s, 1).at(0);
   ASSERT_EQ(automatic.status, RunStatus::kRegulated) << automatic.message;
   EXPECT_EQ(Diagnostic(automatic, "irl_restarts"), 0.0);
   EXPECT_EQ(Diagnostic(automatic, "irl_cold_starts"), 1.0);
   irl.rt.window = 0.01;
   s.controllers = {irl};
-  const Run fixed = RunScenario(s, 1).at(0);
+  const sdre::Run fixed = RunScenario(s, 1).at(0);
   ASSERT_EQ(fixed.status, RunStatus::kControllerFailed) << fixed.message;
   EXPECT_NE(fixed.message.find("the data window 0.01 s is 20x the closed loop's time constant"), std::string::npos)
       << fixed.message;
@@ -229,7 +229,7 @@ TEST(LearnerDefault, ThePapersLearnerFailingPointsToKnownB) {
   Scenario s = LoadScenario(System("maglev_fast_coil"));
   IrlSdreSpec paper;  // the struct's defaults are the paper's learner
   s.controllers = {paper};
-  const Run run = RunScenario(s, 1).at(0);
+  const sdre::Run run = RunScenario(s, 1).at(0);
   ASSERT_EQ(run.status, RunStatus::kControllerFailed) << run.message;
   EXPECT_NE(run.message.find("learner = \"known_b\""), std::string::npos) << run.message;
   EXPECT_EQ(run.message.find('\n'), std::string::npos);
