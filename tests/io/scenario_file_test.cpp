@@ -355,7 +355,8 @@ TEST(ScenarioFileErrors, NegativeTolerances) {
   e = ErrorOf(With("t_final = 10.0\n", "t_final = 10.0\nregulation_tolerance = -1\n"));
   EXPECT_THAT(e, HasSubstr("[simulation].regulation_tolerance: regulation_tolerance must be > 0"));
   e = ErrorOf(With("[controllers.sdre]\n", "[controllers.irl_sdre]\ntolerance = -1e-4\n"));
-  EXPECT_THAT(e, HasSubstr("bad.toml:14:13: [controllers.irl_sdre].tolerance: tolerance must be finite and > 0"));
+  // (the default learner, known_b, has its own tolerance: 0 means a fixed number of iterations)
+  EXPECT_THAT(e, HasSubstr("bad.toml:14:13: [controllers.irl_sdre].tolerance: tolerance must be >= 0"));
   e = ErrorOf(With("[controllers.sdre]\n", "[controllers.sdre]\nresidual_tolerance = -1\n"));
   EXPECT_THAT(e, HasSubstr("[controllers.sdre].residual_tolerance: residual_tolerance must be finite and > 0"));
 }
