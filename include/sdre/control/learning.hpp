@@ -200,7 +200,7 @@ double FastestRate(const Eigen::MatrixBase<Derived>& M_in) {
 /// Why: the data are RK4 steps of h = T / steps, whose relative error is about (h rho)^4 / 120
 /// and which diverge beyond h rho = 2.8; with 2 steps and 0.05 time constants h rho = 0.025
 /// (error about 3e-9) whatever the loop's speed. A fixed 0.01 s gave h rho = 10 on a maglev's
-/// -2000 rad/s electrical pole: every warm request failed. Shorter windows cost no accuracy
+/// -2000 rad/s electrical pole: its requests failed (P not positive definite). Shorter windows cost no accuracy
 /// down to the rounding of x(T) - x(0), eps / (T rho_slow), far below the RK4 error here.
 struct DataWindowRule {
   double max_window = 0.01;     ///< s; the window of a loop slower than time_constants / max_window (5 rad/s)
