@@ -160,6 +160,7 @@ struct RunData {
   std::vector<std::size_t> rows;  ///< detail::PlotRows()
   std::vector<double> update_marks;  ///< detail::UpdateMarks()
   bool diverged = false;
+  bool regulated = false;  ///< status regulated: never cut, and sets the states' scales
   /// The rows from `cut` on do not set y ranges: a diverged run's from where it leaves the
   /// plot (CutDiverged()), the run's size otherwise.
   std::size_t cut = 0;
@@ -233,6 +234,7 @@ RunData Prepare(const Model& model, const Run& run, std::size_t index) {
   d.update_marks = detail::UpdateMarks(run);
   if (!d.update_marks.empty()) d.updates = fmt::format("$upd{}", index);
   d.diverged = run.status == RunStatus::kDiverged;
+  d.regulated = run.status == RunStatus::kRegulated;
   d.cut = points;
   d.all = DataRanges(n, m);
   for (std::size_t k = 0; k < points; ++k) {
@@ -243,9 +245,9 @@ RunData Prepare(const Model& model, const Run& run, std::size_t index) {
   return d;
 }
 
-/// The magnitude of each state against which a diverged run is cut: the largest |x_i| of the
-/// runs that did not diverge and of every run's start (0: the state decides no cut). Per state,
-/// in its own unit: a norm of x would add millimetres to amperes.
+/// The magnitude of each state against which a run that leaves is cut: the largest |x_i| of the
+/// regulated runs and of every run's start (0: the state decides no cut). Per state, in its own
+/// unit: a norm of x would add millimetres to amperes.
 std::vector<double> StateScales(const std::vector<RunData>& runs, int n) {
   std::vector<double> scale(static_cast<std::size_t>(n), 0.0);
   for (const RunData& d : runs) {
@@ -255,20 +257,36 @@ std::vector<double> StateScales(const std::vector<RunData>& runs, int n) {
       const double x0 = std::abs(d.run->x.front()(i));
       if (std::isfinite(x0)) s = std::max(s, x0);
       const Range& r = d.all.state[static_cast<std::size_t>(i)];
-      if (!d.diverged && !r.empty()) s = std::max(s, std::max(std::abs(r.lo), std::abs(r.hi)));
+      if (d.regulated && !r.empty()) s = std::max(s, std::max(std::abs(r.lo), std::abs(r.hi)));
     }
   }
   return scale;
 }
 
-/// Cuts each diverged run where it leaves the plot: from the first row where a state exceeds
-/// kViewRatio times its scale (StateScales()) or is not finite, its rows no longer set y ranges
-/// (they are still drawn, off the panel, to the run's end). Runs that did not diverge are never
-/// cut: whatever their transient, all of it is in range.
+/// Whether a run that is not regulated ends off the plot: its last state beyond kViewRatio times
+/// a state's scale, or not finite (a ball that has fallen metres below a magnet whose set point
+/// is millimetres away: not_regulated by the simulator's bound, which is in ||x0||, but leaving).
+/// A bounded wandering (a limit cycle, a forced oscillation) ends inside and is not cut.
+bool EndsOffThePlot(const Run& run, const std::vector<double>& scale) {
+  if (run.x.empty()) return false;
+  const Eigen::VectorXd& last = run.x.back();
+  if (!last.allFinite()) return true;
+  for (Eigen::Index i = 0; i < last.size(); ++i) {
+    const double s = scale[static_cast<std::size_t>(i)];
+    if (s > 0.0 && std::abs(last(i)) > kViewRatio * s) return true;
+  }
+  return false;
+}
+
+/// Cuts each run that leaves the plot (diverged, or not regulated and ending off it:
+/// EndsOffThePlot()) where it leaves: from the first row where a state exceeds kViewRatio times
+/// its scale (StateScales()) or is not finite, its rows no longer set y ranges (they are still
+/// drawn, off the panel, to the run's end). Regulated runs are never cut: whatever their
+/// transient, all of it is in range.
 void CutDiverged(const Model& model, std::vector<RunData>* runs) {
   const std::vector<double> scale = StateScales(*runs, model.num_states);
   for (RunData& d : *runs) {
-    if (!d.diverged) continue;
+    if (d.regulated || !(d.diverged || EndsOffThePlot(*d.run, scale))) continue;
     const Run& run = *d.run;
     std::size_t k = 0;
     for (; k < run.t.size(); ++k) {
@@ -579,11 +597,15 @@ Range OverlayRange(const std::vector<RunData>& runs, Select select) {
   return r;
 }
 
-/// Dotted vertical lines where diverged runs end, and a note for the title on them.
+/// Dotted vertical lines where diverged runs end, and a note for the title on them and on the runs
+/// that leave the plot without diverging.
 std::string DivergedMarks(const std::vector<RunData>& runs, std::string* note) {
   std::string s;
   std::vector<std::string> notes;
   for (std::size_t r = 0; r < runs.size(); ++r) {
+    if (!runs[r].diverged && runs[r].cut_short())  // not regulated, and ending off the plot
+      notes.push_back(fmt::format("{} leaves the plot at t = {:.4g}", runs[r].run->controller,
+                                  runs[r].run->t[runs[r].cut]));
     if (!runs[r].diverged || runs[r].t.empty()) continue;
     s += fmt::format("set arrow from {:.10g}, graph 0 to {:.10g}, graph 1 nohead lw 1.5 dt 3 lc rgb '{}'\n",
                      runs[r].t.hi, runs[r].t.hi, Color(r));
@@ -667,7 +689,7 @@ std::string PhaseFigure(const Model& model, const std::vector<RunData>& runs, co
   const std::vector<std::string> labels = model.StateLabels();
   std::vector<std::string> notes;
   for (const RunData& d : runs)
-    if (d.cut_short()) notes.push_back(d.run->controller + " diverges and leaves the plot");
+    if (d.cut_short()) notes.push_back(d.run->controller + (d.diverged ? " diverges and leaves the plot" : " leaves the plot"));
   std::string s = Multiplot(1, "phase portrait" + (notes.empty() ? std::string() : "\n" + Join(notes, ", ")), options);
   const Range x = OverlayRange(runs, [](const DataRanges& r) { return r.state[0]; });
   const Range y = OverlayRange(runs, [](const DataRanges& r) { return r.state[1]; });

@@ -823,6 +823,39 @@ TEST(PlotFiguresTest, DivergedRunIsCutPerStateAndOthersNever) {
   EXPECT_THAT(states, HasSubstr("uncontrolled diverged at t = 1 (dotted line)"));
 }
 
+// A run that is not regulated is cut too when it ends off the plot (an uncontrolled maglev ball
+// falls metres while the regulated one moves millimetres: not_regulated by the simulator's bound,
+// which is in ||x0||), and never when it wanders within bounds (a limit cycle at 5 times the scale).
+TEST(PlotFiguresTest, NotRegulatedRunIsCutOnlyWhenItEndsOffThePlot) {
+  const Model model = MixedUnitsModel();
+  const sdre::Run regulated = TransientRun();
+  sdre::Run falling = regulated;
+  falling.controller = "uncontrolled";
+  falling.status = RunStatus::kNotRegulated;
+  for (std::size_t k = 0; k < falling.t.size(); ++k) {
+    const double t = falling.t[k];
+    falling.x[k] << 4.0 + 5000.0 * t * t, 10000.0 * t, 0.0;
+  }
+  const auto figures = detail::RunFigures(model, {regulated, falling}, {});
+  std::size_t first_out = 0;
+  while (std::abs(falling.x[first_out](0)) <= 40.0) ++first_out;
+  const std::string& states = Find(figures, "states")->body;
+  const auto p = YRangeAfter(states, "position p [mm]");
+  EXPECT_LT(p.second, falling.x[first_out](0) * 1.05);  // the regulated run's millimetres stay readable
+  EXPECT_THAT(states, HasSubstr(fmt::format("uncontrolled leaves the plot at t = {:.4g}", falling.t[first_out])));
+  EXPECT_THAT(states, Not(HasSubstr("uncontrolled diverged")));
+
+  sdre::Run cycling = falling;  // bounded: 5 times the position's scale (x0 = 4), ends inside
+  for (std::size_t k = 0; k < cycling.t.size(); ++k) {
+    const double t = cycling.t[k];
+    cycling.x[k] << 20.0 * std::cos(10.0 * t), 200.0 * std::sin(10.0 * t), 0.0;
+  }
+  cycling.x[cycling.x.size() - 1] << 20.0, 0.0, 0.0;
+  const std::string& bounded = Find(detail::RunFigures(model, {regulated, cycling}, {}), "states")->body;
+  EXPECT_GE(YRangeAfter(bounded, "position p [mm]").second, 20.0);  // all of it in range
+  EXPECT_THAT(bounded, Not(HasSubstr("leaves the plot")));
+}
+
 // No limit line outside its panel: a limit within one data span of the inputs extends the range,
 // a farther one is not drawn and the legend says so.
 TEST(PlotFiguresTest, LimitsAreDrawnInsideTheirPanelsOnly) {
