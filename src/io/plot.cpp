@@ -116,12 +116,14 @@ struct Range {
     Add(r.hi);
   }
   bool empty() const { return lo > hi; }
-  /// The drawn axis: the range padded by 5 % of its span; a constant v by 10 % of |v| (1 around
+  /// The drawn axis: the range padded by 5 % of its span; a constant v (flat to 1e-9 of |v|) by 10 % of |v| (1 around
   /// 0, so that a signal in small units is not flattened by a pad of 1 in them); [-1, 1] when empty.
   std::pair<double, double> Bounds() const {
     if (empty()) return {-1.0, 1.0};
     const double span = hi - lo, size = std::max(std::abs(lo), std::abs(hi));
-    if (span <= 1e-12 * size || size == 0.0) {
+    // Flat to 1e-9 of its size counts as constant: a pad of 5 % of a smaller span would not
+    // survive the 10 digits the range is printed with (gnuplot then sees an empty range).
+    if (span <= 1e-9 * size || size == 0.0) {
       const double pad = size > 0.0 ? 0.1 * size : 1.0;
       return {lo - pad, hi + pad};
     }

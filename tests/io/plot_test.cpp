@@ -856,6 +856,20 @@ TEST(PlotFiguresTest, NotRegulatedRunIsCutOnlyWhenItEndsOffThePlot) {
   EXPECT_THAT(bounded, Not(HasSubstr("leaves the plot")));
 }
 
+// A state flat to a part in 1e10 at 1e-300 (reproducer scenario-slow-07's x0) gets a range whose
+// printed ends differ and hold it: a 5 % pad of its span printed to 10 digits was
+// "[1e-300:1e-300]", an empty range on which gnuplot refused the whole figure.
+TEST(PlotFiguresTest, NearlyConstantTinyStateGetsANonEmptyPrintedRange) {
+  const Model model = MixedUnitsModel();
+  sdre::Run run = TransientRun();
+  for (std::size_t k = 0; k < run.t.size(); ++k) run.x[k](0) = 1e-300 * (1.0 + 1e-10 * static_cast<double>(k) / 200.0);
+  const std::string& states = Find(detail::RunFigures(model, {run}, {}), "states")->body;
+  const auto p = YRangeAfter(states, "position p [mm]");
+  EXPECT_LT(p.first, 1e-300);
+  EXPECT_GT(p.second, 1e-300 * (1.0 + 1e-10));
+  for (const Panel& panel : Panels(states)) EXPECT_LT(panel.lo, panel.hi) << panel.text;
+}
+
 // No limit line outside its panel: a limit within one data span of the inputs extends the range,
 // a farther one is not drawn and the legend says so.
 TEST(PlotFiguresTest, LimitsAreDrawnInsideTheirPanelsOnly) {
