@@ -1,11 +1,15 @@
 #pragma once
 // The subcommands of the sdre tool. Each registers its options on the app and returns the
 // function that runs it; that function returns the process exit code (0 done, 1 the numerical
-// problem has no acceptable answer, 2 bad input, 3 a file could not be written; main adds 4, an
-// internal error). The function owns the values the options are parsed into: keep it until
+// problem has no acceptable answer, 2 bad input, 3 a file could not be written, 4 a run that
+// failed under --strict; main adds 70, an internal error: ExitCodeOf()). The function owns the values the options are parsed into: keep it until
 // app.parse() is done (the fuzz target fuzz/cli.cpp read freed memory when it dropped them).
 
 #include <CLI/CLI.hpp>
+#include <exception>
+#include <new>
+#include <sdre/io/report.hpp>
+#include <stdexcept>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -13,6 +17,30 @@
 #include <string>
 
 namespace sdre::cli {
+
+/// The exit codes of every command and of every MPI rank (README, "Statuses and exit codes"). An
+/// exception nobody expected is a bug, told apart from every documented outcome by the code of
+/// sysexits.h's EX_SOFTWARE.
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitUnwritable = 3;
+inline constexpr int kExitRunFailed = 4;  ///< `--strict`: a controller's run did not end `regulated`
+inline constexpr int kExitInternalError = 70;
+
+/// The exit code of an exception escaping a command: main() prints it and returns this; sweep
+/// ranks other than 0 return it silently, so that an error is said once.
+inline int ExitCodeOf(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::invalid_argument&) {
+    return kExitBadInput;
+  } catch (const WriteError&) {
+    return kExitUnwritable;
+  } catch (const std::bad_alloc&) {
+    return kExitBadInput;  // the input asks for more memory than the process has
+  } catch (...) {
+    return kExitInternalError;
+  }
+}
 
 using Command = std::function<int()>;
 

@@ -11,11 +11,6 @@
 
 #include "commands.hpp"
 
-// An exception nobody expected is a bug, told apart from every documented outcome (0 ok, 2 bad
-// input, 3 unwritable output, 4 a run that failed under --strict) by the code of sysexits.h's
-// EX_SOFTWARE.
-constexpr int kExitInternalError = 70;
-
 int main(int argc, char** argv) {
   CLI::App app{"sdre: SDRE and IRL-based SDRE control of nonlinear input-affine systems"};
   app.set_version_flag("--version", std::string("sdre ") + sdre::kVersion, "Print the version and exit");
@@ -35,9 +30,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {  // one line, as every other input error
     fmt::print(stderr, "sdre: error: {} (sdre --help, sdre COMMAND --help)\n", sdre::cli::OneLine(e.what()));
-    return 2;
+    return sdre::cli::kExitBadInput;
   }
-  // Exit codes (README): 2 bad input, 3 a file could not be written, 4 an internal error.
+  // Exit codes (README, and sdre::cli::ExitCodeOf, which the sweep's other ranks return).
   try {
     if (app.got_subcommand("paper")) return paper();
     if (app.got_subcommand("run")) return run();
@@ -46,23 +41,23 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("sweep")) return sweep();
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "sdre: error: {}\n", sdre::cli::OneLine(e.what()));
-    return 2;
+    return sdre::cli::kExitBadInput;
   } catch (const sdre::WriteError& e) {
     fmt::print(stderr, "sdre: error: {}\n", sdre::cli::OneLine(e.what()));
-    return 3;
+    return sdre::cli::kExitUnwritable;
   } catch (const std::bad_alloc&) {
     fmt::print(stderr,
                "sdre: error: out of memory: the input asks for more memory than this machine gives the process "
                "(a smaller problem, fewer output points or a shorter horizon)\n");
-    return 2;
+    return sdre::cli::kExitBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "sdre: internal error: {} (please report it with the command line and the input)\n",
                sdre::cli::OneLine(e.what()));
-    return kExitInternalError;
+    return sdre::cli::kExitInternalError;
   } catch (...) {
     fmt::print(stderr, "sdre: internal error: an unknown exception (please report it with the command line and the "
                        "input)\n");
-    return kExitInternalError;
+    return sdre::cli::kExitInternalError;
   }
-  return 2;
+  return sdre::cli::kExitBadInput;
 }

@@ -34,9 +34,6 @@ struct ScenarioArgs {
   bool no_title = false;                 // --no-title
 };
 
-/// The exit code of `--strict` when a controller's run did not end `regulated`.
-inline constexpr int kExitRunFailed = 4;
-
 /// Registers the options shared by `run` and `paper` on sub.
 void AddScenarioOptions(CLI::App* sub, ScenarioArgs& args);
 

@@ -47,22 +47,6 @@ struct SweepArgs {
   bool no_title = false;                   // --no-title
 };
 
-/// The exit code main() gives an exception (commands.hpp), for ranks other than 0, which stay
-/// silent so that an error is said once.
-int ExitCode(const std::exception_ptr& e) {
-  try {
-    std::rethrow_exception(e);
-  } catch (const std::invalid_argument&) {
-    return 2;
-  } catch (const WriteError&) {
-    return 3;
-  } catch (const std::bad_alloc&) {
-    return 2;
-  } catch (...) {
-    return 4;
-  }
-}
-
 int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
   const PlotOptions plot = FigureOptions(a.figure_size, a.no_title);  // a bad flag is refused before any run
   const std::string text = ReadInputFile(a.file, "scenario file");  // each point's scenario is this text re-read
@@ -202,7 +186,7 @@ int RunSweepRanked(const SweepArgs& a) {
     return RunSweepCommand(a, ranks);
   } catch (...) {
     if (rank == 0) throw;  // main says it once
-    return ExitCode(std::current_exception());
+    return ExitCodeOf(std::current_exception());  // 70 for an internal error, as main()
   }
 }
 

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -36,10 +38,12 @@ void ExpectSameRun(const sdre::Run& a, const sdre::Run& b) {
   EXPECT_TRUE(std::equal(a.x.data(), a.x.data() + a.x.size() * a.x.stride(), b.x.data())) << a.controller;
   EXPECT_TRUE(std::equal(a.u.data(), a.u.data() + a.u.size() * a.u.stride(), b.u.data())) << a.controller;
   EXPECT_TRUE(std::equal(a.K.data(), a.K.data() + a.K.size() * a.K.stride(), b.K.data())) << a.controller;
-  // NaN != NaN: compare the costs' bits through their text.
-  EXPECT_EQ(std::to_string(a.cost_trapz), std::to_string(b.cost_trapz));
-  EXPECT_EQ(std::to_string(a.cost), std::to_string(b.cost));
-  EXPECT_EQ(std::to_string(a.cost_check), std::to_string(b.cost_check));
+  // NaN != NaN, and text rounds: compare the costs' bits as bits.
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.cost_trapz), std::bit_cast<std::uint64_t>(b.cost_trapz)) << a.controller;
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.cost), std::bit_cast<std::uint64_t>(b.cost)) << a.controller;
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.cost_check), std::bit_cast<std::uint64_t>(b.cost_check)) << a.controller;
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.cost_error_estimate), std::bit_cast<std::uint64_t>(b.cost_error_estimate))
+      << a.controller;
   EXPECT_EQ(a.stats.rhs_evaluations, b.stats.rhs_evaluations);
   EXPECT_EQ(a.stats.gain_updates, b.stats.gain_updates);
   ASSERT_EQ(a.diagnostics.size(), b.diagnostics.size());
