@@ -6,8 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <string>
 #include <vector>
 
 namespace sdre {
@@ -17,6 +21,28 @@ std::vector<double> Draw(NormalRng& rng, int count) {
   std::vector<double> out(count);
   for (double& v : out) v = rng();
   return out;
+}
+
+// The streams are the project's own (written by hand so that they are the same on every machine,
+// compiler and thread count): their first 1000 draws for seeds 1 and 2 are pinned, bit for bit,
+// by tests/data/normal_rng_golden.csv (generated once; see its header). A change to the generator,
+// its seeding or its exp/log fails here before it silently moves every IRL and noise result.
+TEST(NormalRng, GoldenStreams) {
+  std::ifstream in(std::string(SDRE_TEST_DATA_DIR) + "/normal_rng_golden.csv");
+  ASSERT_TRUE(in) << "tests/data/normal_rng_golden.csv";
+  std::string line;
+  int checked = 0;
+  NormalRng rng1(1), rng2(2);
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("seed,", 0) == 0) continue;
+    const std::size_t a = line.find(','), b = line.find(',', a + 1);
+    const int seed = std::stoi(line.substr(0, a));
+    const double golden = std::strtod(line.c_str() + b + 1, nullptr);  // C99 hex float: exact
+    const double drawn = seed == 1 ? rng1() : rng2();
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(drawn), std::bit_cast<std::uint64_t>(golden)) << line;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2000);
 }
 
 TEST(NormalRng, SameSeedSameStream) {
