@@ -783,7 +783,7 @@ TEST(PlotFiguresTest, StatesOfDifferentUnitsHaveTheirOwnPanelsAndRanges) {
   // States of one unit share a panel ("state [rad]"); states without units too (the paper's).
   Model same = model;
   same.state_labels = {"a [rad]", "b [rad]", "w [rad/s]"};
-  const std::string& grouped = Find(detail::RunFigures(same, {run}, {}), "sdre")->body;
+  const std::string grouped = Find(detail::RunFigures(same, {run}, {}), "sdre")->body;
   EXPECT_THAT(grouped, HasSubstr("set multiplot layout 4,1"));
   EXPECT_THAT(grouped, HasSubstr("set ylabel \"state [rad]\""));
   EXPECT_THAT(grouped, HasSubstr("set ylabel \"w [rad/s]\""));
@@ -851,7 +851,7 @@ TEST(PlotFiguresTest, NotRegulatedRunIsCutOnlyWhenItEndsOffThePlot) {
     cycling.x[k] << 20.0 * std::cos(10.0 * t), 200.0 * std::sin(10.0 * t), 0.0;
   }
   cycling.x[cycling.x.size() - 1] << 20.0, 0.0, 0.0;
-  const std::string& bounded = Find(detail::RunFigures(model, {regulated, cycling}, {}), "states")->body;
+  const std::string bounded = Find(detail::RunFigures(model, {regulated, cycling}, {}), "states")->body;
   EXPECT_GE(YRangeAfter(bounded, "position p [mm]").second, 20.0);  // all of it in range
   EXPECT_THAT(bounded, Not(HasSubstr("leaves the plot")));
 }
@@ -863,7 +863,7 @@ TEST(PlotFiguresTest, NearlyConstantTinyStateGetsANonEmptyPrintedRange) {
   const Model model = MixedUnitsModel();
   sdre::Run run = TransientRun();
   for (std::size_t k = 0; k < run.t.size(); ++k) run.x[k](0) = 1e-300 * (1.0 + 1e-10 * static_cast<double>(k) / 200.0);
-  const std::string& states = Find(detail::RunFigures(model, {run}, {}), "states")->body;
+  const std::string states = Find(detail::RunFigures(model, {run}, {}), "states")->body;
   const auto p = YRangeAfter(states, "position p [mm]");
   EXPECT_LT(p.first, 1e-300);
   EXPECT_GT(p.second, 1e-300 * (1.0 + 1e-10));
@@ -876,7 +876,7 @@ TEST(PlotFiguresTest, LimitsAreDrawnInsideTheirPanelsOnly) {
   Model model = MixedUnitsModel();
   model.u_min = Eigen::VectorXd::Constant(1, -100.0);  // far below u in [0, 2]
   model.u_max = Eigen::VectorXd::Constant(1, 3.0);     // within a span above
-  const std::string& own = Find(detail::RunFigures(model, {TransientRun()}, {}), "sdre")->body;
+  const std::string own = Find(detail::RunFigures(model, {TransientRun()}, {}), "sdre")->body;
   for (const Panel& panel : Panels(own)) {
     const std::regex arrow("set arrow from graph 0, first ([-0-9.e+]+) to");
     for (auto it = std::sregex_iterator(panel.text.begin(), panel.text.end(), arrow); it != std::sregex_iterator(); ++it) {

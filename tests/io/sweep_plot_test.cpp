@@ -82,7 +82,7 @@ TEST(SweepPlotTest, MapsOfDifferentUnitsFillASquareWithTheScenariosLabels) {
 TEST(SweepPlotTest, StatesOfOneUnitAndSimilarSpansAreScaledEqually) {
   const Scenario paper = PaperScenario();
   const Sweep square = Grid(StateAxis("x1", 0, -5, 5, 5), StateAxis("x2", 1, -5, 5, 5));
-  const std::string& body = Figure(detail::SweepFigures(square.result, square.plan, paper, {}), "roa_sdre").body;
+  const std::string body = Figure(detail::SweepFigures(square.result, square.plan, paper, {}), "roa_sdre").body;
   EXPECT_THAT(body, HasSubstr("set size ratio -1"));
   EXPECT_THAT(body, HasSubstr("set xlabel \"initial x1\""));
   // The same unit over spans 100 times apart would be a sliver again: square.
