@@ -67,3 +67,16 @@ if(EXISTS /usr/bin/python3 AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
                    --max-n 12 ${_external}/scipy ${_external}/others ${_external}/converted)
   set_tests_properties(ExternalCare.EveryMethodJudged PROPERTIES TIMEOUT 300)
 endif()
+
+# Every shipped scenario's results, Table I and every shipped sweep, bit for bit against the
+# digest generated from main before issue 24 (scripts/golden_outputs.py says what is kept). Bits
+# depend on the compiler and its flags: the digest is GCC's Release build, so the test exists
+# only there (the sanitizer trees are clang).
+if(Python3_FOUND AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE STREQUAL "Release"
+   AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  add_test(NAME Golden.ShippedOutputsBitForBit
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/golden_outputs.py check
+                   $<TARGET_FILE:sdre_cli> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/golden_outputs.json)
+  set_tests_properties(Golden.ShippedOutputsBitForBit PROPERTIES TIMEOUT 1800)
+endif()
