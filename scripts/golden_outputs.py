@@ -14,6 +14,14 @@ note that lists what moved and why.
 """
 import hashlib, json, os, subprocess, sys, tempfile
 
+# The maglev sweeps cost minutes of CPU time (stiff coil dynamics, 289 and 441 points): the digest
+# keeps a 5 x 5 sub-grid of each shipped grid (every 4th and 5th point, the corners included).
+SWEEP_ARGS = {
+    "maglev.toml": ["--no-table", "--axis", "p=-4:4:5", "--axis", "v=-200:200:5"],
+    "maglev_coil.toml": ["--no-table", "--controller", "sdre",
+                         "--axis", "p=-9:9:5", "--axis", "v=-400:400:5"],
+}
+
 VOLATILE = {"time_s", "date", "time_s_median", "wall_time_s", "timing", "elapsed_s",
             "points_per_second", "cpu_time_s", "threads", "ranks"}
 
@@ -65,7 +73,7 @@ def generate(binary, root):
             if has_sweep:
                 out = os.path.join(tmp, "sweep-" + name)
                 code, _ = run([binary, "sweep", path, "--out", out, "--no-figures", "--quiet",
-                               "--threads", "2"])
+                               "--threads", "2"] + SWEEP_ARGS.get(name, []))
                 result["sweep " + name] = {"exit": code, "files": digest_dir(out)}
     return result
 
