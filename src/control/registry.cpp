@@ -1,5 +1,7 @@
 #include <sdre/control/registry.hpp>
 
+#include <algorithm>
+
 namespace sdre {
 namespace {
 
@@ -18,10 +20,23 @@ ControllerSpec DefaultsOf() {
     return Spec{};
 }
 
+// ControllerEntry::tighter: a learner's rollout budget three times the samples this run used,
+// plus 1e5 (as the check's evaluations: three times the run's, plus a little).
+template <typename Spec>
+ControllerSpec TighterOf(const ControllerSpec& spec, const std::vector<Diagnostic>& report) {
+  Spec s = std::get<Spec>(spec);
+  if constexpr (requires { s.max_rollout_samples; })
+    for (const Diagnostic& d : report)
+      if (d.name == "irl_rollout_samples") s.max_rollout_samples = std::min(s.max_rollout_samples, 3.0 * d.value + 1e5);
+  return s;
+}
+
 template <typename Spec>
 ControllerEntry EntryOf() {
-  return {std::string(Spec::kName), std::string(Spec::kSummary), Spec::Keys(), Spec::kHasP, DefaultsOf<Spec>(),
-          &ReadAs<Spec>};
+  ControllerEntry entry{std::string(Spec::kName), std::string(Spec::kSummary), Spec::Keys(), Spec::kHasP,
+                        DefaultsOf<Spec>(), &ReadAs<Spec>};
+  entry.tighter = &TighterOf<Spec>;
+  return entry;
 }
 
 template <std::size_t... I>

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cctype>
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -995,7 +996,11 @@ std::vector<double> AccumulatedCost(const Model& model, const Run& run) {
                                             run.controller, points, run.x.size(), run.u.size()));
   std::vector<double> cost(points, kNaN);
   double previous_rate = kNaN;
-  ModelEvaluator evaluator(model);
+  // A simulated run carries its running cost (Run::running, evaluated in the loop); only a run
+  // built by hand without it is evaluated here.
+  const bool kept = run.running.size() == points;
+  std::optional<ModelEvaluator> evaluator;
+  if (!kept) evaluator.emplace(model);
   for (std::size_t k = 0; k < points; ++k) {
     const auto x = run.x[k];
     const auto u = run.u[k];
@@ -1003,8 +1008,10 @@ std::vector<double> AccumulatedCost(const Model& model, const Run& run) {
     if (x.size() != model.num_states)
       throw std::invalid_argument(fmt::format("AccumulatedCost: run '{}' point {}: x has {} entries, the model {}",
                                               run.controller, k, x.size(), model.num_states));
-    if (x.allFinite() && u.allFinite()) {
-      const SdcMatrices& s = evaluator.Sdc(run.t[k], x);
+    if (kept) {
+      if (x.allFinite() && u.allFinite()) rate = run.running[k];
+    } else if (x.allFinite() && u.allFinite()) {
+      const SdcMatrices& s = evaluator->Sdc(run.t[k], x);
       if (u.size() != s.R.rows())
         throw std::invalid_argument(fmt::format("AccumulatedCost: run '{}' point {}: u has {} entries, R(x) is {}x{}",
                                                 run.controller, k, u.size(), s.R.rows(), s.R.cols()));

@@ -61,10 +61,6 @@ double Uniform(std::uint64_t seed, std::uint64_t point, std::uint64_t axis) {
   return static_cast<double>(z >> 11) * 0x1.0p-53;
 }
 
-/// A run not regulated at t_final is "converging" when the peak of ||x|| over the last fifth of
-/// the horizon is below this fraction of its peak over the fifth before.
-constexpr double kConvergingRatio = 0.9;
-
 int AxisRank(SweepAxis::Kind k) { return k == SweepAxis::Kind::kState ? 0 : k == SweepAxis::Kind::kConstant ? 1 : 2; }
 
 std::string JoinNames(const std::vector<std::string>& names) {
@@ -212,30 +208,8 @@ void ResolveSweep(SweepPlan& plan, const Scenario& sc, const std::string& what, 
 }
 
 std::string SweepOutcome(const Run& run) {
-  if (run.status != RunStatus::kNotRegulated) return ToString(run.status);
-  const std::size_t k = run.t.size();
-  if (k < 4 || run.x.size() != k) return ToString(run.status);
-  // The envelope of ||x||: its peak over the last fifth of the horizon against its peak over the
-  // fifth before. A decaying oscillation (a spiral into the origin) falls this way although ||x||
-  // itself rises and falls within each period.
-  const double t0 = run.t.front(), t1 = run.t.back();
-  const double a = t0 + 0.6 * (t1 - t0), b = t0 + 0.8 * (t1 - t0);
-  double before = 0.0, last = 0.0;
-  std::size_t n_before = 0, n_last = 0;
-  for (std::size_t j = 0; j < k; ++j) {
-    if (run.t[j] < a) continue;
-    const double nj = run.x[j].norm();
-    if (!std::isfinite(nj)) return ToString(run.status);
-    if (run.t[j] < b) {
-      before = std::max(before, nj);
-      ++n_before;
-    } else {
-      last = std::max(last, nj);
-      ++n_last;
-    }
-  }
-  if (n_before < 2 || n_last < 2) return ToString(run.status);
-  return last < kConvergingRatio * before ? "converging" : ToString(run.status);
+  // The run's own rule decides (sdre/sim/regulation.hpp), so the outcome never contradicts its verdict.
+  return run.status == RunStatus::kNotRegulated && run.converging ? "converging" : ToString(run.status);
 }
 
 SweepResult RunSweep(const Scenario& base, const SweepPlan& plan,

@@ -103,6 +103,35 @@ double LocateCrossing(const std::function<double(double)>& g, double a, double g
   return b;
 }
 
+// The crossings of the event functions between the output points (t_before, g_prev) and
+// (tk, x_k), each located on the last step's extension and appended to `events`; g_prev becomes
+// the values at tk. True when one of them is terminal, with the earliest terminal one in t_stop.
+static bool ScanEvents(const Stepper& stepper, const OdeHooks& hooks, double t_before, double tk, const Eigen::VectorXd& x_k,
+                       std::vector<double>& g_prev, std::vector<LocatedEvent>& events, double& t_stop) {
+  bool stop = false;
+  for (std::size_t e = 0; e < hooks.events.size(); ++e) {
+    const EventFunction& ev = hooks.events[e];
+    const double gk = ev.g(tk, x_k);
+    if (Crossed(ev.direction, g_prev[e], gk)) {
+      Eigen::VectorXd xs(x_k.size());
+      auto g_of_t = [&](double s) {
+        stepper.Interpolate(s, xs);
+        return ev.g(s, xs);
+      };
+      const double tol = hooks.event_tolerance * std::max(std::abs(tk), stepper.t() - stepper.t_previous());
+      const double te = LocateCrossing(g_of_t, t_before, g_prev[e], tk, gk, tol);
+      stepper.Interpolate(te, xs);
+      events.push_back({e, te, xs});
+      if (ev.terminal && (!stop || te < t_stop)) {
+        stop = true;
+        t_stop = te;
+      }
+    }
+    g_prev[e] = gk;
+  }
+  return stop;
+}
+
 IntegrationResult IntegrateWith(Stepper& stepper, const OdeRhs& rhs, double t0, double t_final,
                                 const Eigen::VectorXd& x0, const OdeHooks& hooks, const char* who) {
   if (!(hooks.event_tolerance > 0.0) || !std::isfinite(hooks.event_tolerance))
@@ -146,29 +175,8 @@ IntegrationResult IntegrateWith(Stepper& stepper, const OdeRhs& rhs, double t0, 
         tk = stepper.t();
         point = stepper.x();
       }
-      // The earliest terminal crossing in (t_before, tk], if any.
       double t_stop = tk;
-      bool stop = false;
-      for (std::size_t e = 0; e < hooks.events.size(); ++e) {
-        const EventFunction& ev = hooks.events[e];
-        const double gk = ev.g(tk, point);
-        if (Crossed(ev.direction, g_prev[e], gk)) {
-          Eigen::VectorXd xs(x0.size());
-          auto g_of_t = [&](double s) {
-            stepper.Interpolate(s, xs);
-            return ev.g(s, xs);
-          };
-          const double tol = hooks.event_tolerance * std::max(std::abs(tk), stepper.t() - stepper.t_previous());
-          const double te = LocateCrossing(g_of_t, t_before, g_prev[e], tk, gk, tol);
-          stepper.Interpolate(te, xs);
-          result.events.push_back({e, te, xs});
-          if (ev.terminal && (!stop || te < t_stop)) {
-            stop = true;
-            t_stop = te;
-          }
-        }
-        g_prev[e] = gk;
-      }
+      const bool stop = ScanEvents(stepper, hooks, t_before, tk, point, g_prev, result.events, t_stop);
       if (stop) {
         std::stable_sort(result.events.begin(), result.events.end(),
                          [](const LocatedEvent& a, const LocatedEvent& b) { return a.t < b.t; });

@@ -1,11 +1,13 @@
 #pragma once
-// The integration part of Simulate(): closing the loop in the continuous, sampled or triggered
-// mode, and the raw output that post-processing and classification turn into a Run.
+// The integration part of Simulate(): the driver that closes the loop in the continuous, sampled
+// or triggered mode and hands its steps, points and updates to observers (loop_observer.hpp),
+// and the raw output that classification turns into a Run.
 
 #include <sdre/control/controller.hpp>
 #include <sdre/model/model.hpp>
 #include <sdre/sim/simulate.hpp>
 
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -50,14 +52,16 @@ struct LoopOutput {
   std::vector<double> input_saturation_time;
   double saturation_time = 0.0;
   /// The maxima of ||x|| over the six windows of the last half of [t0, t_final]
-  /// (SimOptions::regulation_tolerance); -inf for a window the run did not reach.
-  double trend_max[6] = {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                         -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                         -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  /// (RegulationTrend); -inf for a window the run did not reach.
+  std::array<double, 6> trend_max{};
 };
 
-/// Integrates the closed loop of `model` under `controller` as options.control says. The
-/// controller is fresh (nothing committed yet); options are valid for the model.
-LoopOutput RunClosedLoop(const Model& model, Controller& controller, const SimOptions& options);
+class LoopObserver;
+
+/// Integrates the closed loop of `model` under `controller` as options.control says, with the
+/// standard observers (loop_observers.hpp) and then `extra` ones (called after them, in order).
+/// The controller is fresh (nothing committed yet); options are valid for the model.
+LoopOutput RunClosedLoop(const Model& model, Controller& controller, const SimOptions& options,
+                         const std::vector<LoopObserver*>& extra = {});
 
 }  // namespace sdre::detail

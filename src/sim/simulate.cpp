@@ -3,6 +3,7 @@
 #include <sdre/sim/simulate.hpp>
 
 #include <sdre/sim/cost.hpp>
+#include <sdre/sim/regulation.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -166,67 +167,16 @@ std::string Where(double t, const Eigen::VectorXd& x) {
 
 std::string G(double v) { return detail::FormatG(v, 3); }
 
-// How SimOptions::RegulationTolerance() is formed, for the messages.
-constexpr const char* kToleranceRule = "regulation_tolerance x min(max(1, ||x0||), regulation_scale_max)";
-
-// The maxima of the trend's windows as "a, b, c, d, e, f".
-std::string ShowMaxima(const double (&e)[6]) {
-  std::string s;
-  for (int k = 0; k < 6; ++k) s += (k ? ", " : "") + G(e[k]);
-  return s;
-}
-
 // The state beyond which a run that stops early has diverged (SimOptions::divergence_ratio).
 double DivergenceBound(const SimOptions& o) { return o.divergence_ratio * std::max(1.0, o.x0.norm()); }
 
-// Regulated or not for a run that reached t_final (SimOptions::regulation_tolerance has the rule).
+// Regulated or not for a run that reached t_final: the one rule (regulation.hpp).
 void ClassifyEnd(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
-  const double tol = o.RegulationTolerance();
-  const double end = run.x_end.norm();
-  if (end <= tol) {
-    run.status = RunStatus::kRegulated;
-    return;
-  }
-  const double(&e)[6] = lo.trend_max;
-  const double d = o.regulation_trend_decay, F = o.regulation_trend_multiple;
-  std::ostringstream why;
-  why.precision(3);
-  why << "the state is not near the origin at the end: " << Where(run.t_end, run.x_end) << ": ||x(T)|| = " << G(end)
-      << " is " << G(end / tol) << "x the tolerance " << G(tol) << " (" << kToleranceRule << ")";
-  const std::string maxima = "the maxima of ||x|| over six equal windows of the last half of the run are " + ShowMaxima(e);
-  bool reached = true;
-  for (double v : e) reached = reached && std::isfinite(v);
-  int rise = -1;
-  for (int k = 1; k < 6 && rise < 0; ++k)
-    if (e[k] > e[k - 1]) rise = k;
-  if (!reached) {
-    why << "; the trend was not sampled";
-  } else if (!(e[5] <= F * tol)) {
-    why << ", and ||x|| is " << G(e[5] / tol) << "x it over the last twelfth of the run (max " << G(e[5])
-        << "): more than regulation_trend_multiple = " << G(F) << "x, so no trend counts";
-  } else if (rise >= 0) {
-    why << ", and ||x|| is not decaying steadily: " << maxima << " (window " << rise + 1
-        << " rises): an oscillation that does not die out, a limit cycle or a drift";
-  } else if (!(e[3] <= d * e[0] && e[5] <= d * e[3])) {
-    why << ", and ||x|| is not decaying clearly: " << maxima << " (the fourth is " << G(e[3] / e[0])
-        << "x the first, the sixth " << G(e[5] / e[3]) << "x the fourth; a trend needs both <= regulation_trend_decay = "
-        << G(d) << "): a steady offset or a slow drift";
-  } else {
-    run.status = RunStatus::kRegulated;
-    const double rate = std::log(e[3] / e[5]) / (2.0 * (o.t_final - o.t0) / 12.0);
-    std::ostringstream os;
-    os << "converging: ||x(T)|| = " << G(end) << " is " << G(end / tol) << "x the tolerance " << G(tol)
-       << ", and ||x|| is decaying: " << maxima << " (never rising, falling at about " << G(rate)
-       << " /s over the last quarter), so the run counts as regulated by its trend";
-    run.message = os.str();
-    std::ostringstream w;
-    w << "regulated by its trend, not by its final state: ||x(T)|| = " << G(end) << " is " << G(end / tol)
-      << "x the tolerance, decaying at about " << G(rate) << " /s (the message has the numbers)";
-    run.warnings.push_back(w.str());
-    return;
-  }
-  run.status = RunStatus::kNotRegulated;
-  run.message = why.str();
+  RegulationVerdict verdict = JudgeRegulation(lo.trend_max, run.t_end, run.x_end, o);
+  run.status = verdict.regulated ? RunStatus::kRegulated : RunStatus::kNotRegulated;
+  run.converging = verdict.converging;
+  run.message = std::move(verdict.message);
+  if (!verdict.warning.empty()) run.warnings.push_back(std::move(verdict.warning));
 }
 
 // A run that stopped early whose state had grown past the divergence bound: diverged, whatever
@@ -450,14 +400,9 @@ bool CheckTolerances(Run& run, const Run& check, const SimOptions& o) {
   return false;
 }
 
-}  // namespace
-
-Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& options) {
-  model.Validate();
-  std::string why;
-  if (!options.IsValid(model.num_states, &why)) throw std::invalid_argument("Simulate: " + why);
-
-  const auto t_start = Clock::now();
+// One run of the driver under a fresh controller, its output classified: everything Simulate()
+// does but the tolerance check. The options are valid for the model.
+Run RunOnce(const Model& model, const ControllerSpec& spec, const SimOptions& options) {
   Run run;
   run.controller = ControllerName(spec);
   run.control = options.control;
@@ -468,12 +413,12 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
 
   detail::LoopOutput lo = detail::RunClosedLoop(model, *controller, options);
 
-  // Post-processing: the paper's trapz cost over the output points.
-  run.cost_trapz = Trapz(lo.t, lo.running);
+  run.cost_trapz = Trapz(lo.t, lo.running);  // the paper's figure over the rows
   run.t = std::move(lo.t);
   run.x = std::move(lo.x);
   run.u = std::move(lo.u);
   run.K = std::move(lo.K);
+  run.running = std::move(lo.running);
   run.t_end = lo.t_end;
   run.x_end = lo.x_end;
   run.stats.rhs_evaluations = lo.evaluations;
@@ -497,32 +442,47 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   run.warnings.insert(run.warnings.end(), report.warnings.begin(), report.warnings.end());
   run.warnings.insert(run.warnings.end(), lo.warnings.begin(), lo.warnings.end());
   SaturationWarning(run, model, options);
-  run.time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
-  run.cost_check = kNaN;
+  return run;
+}
+
+// The tolerance check as a step of its own: the driver once more, with the integrator 100 times
+// more accurate (Tighter) and the same controller as its registry entry makes it for a check
+// (ControllerEntry::tighter), compared with the run. Returns whether the two costs were compared.
+bool ToleranceCheck(Run& run, const Model& model, const ControllerSpec& spec, const SimOptions& options,
+                    Clock::time_point t_start) {
   // A run stopped by a budget is not checked: the tighter run needs more work than the budget
   // allowed this one, so it would stop there too (having spent the same again) and tell nothing.
   const bool budget_stopped =
       run.cause == Cause(IntegrationStatus::kMaxEvaluations) || run.cause == Cause(IntegrationStatus::kMaxTime) ||
       run.cause == Cause(IrlStatus::kLearningBudget);
-  bool checked = false;  // the tolerance check compared the costs
-  if (options.tolerance_check && !budget_stopped) {
-    SimOptions tighter = Tighter(options, run.stats.rhs_evaluations);
-    if (options.max_time > 0.0) {  // the check spends what is left of the budget
-      const double left = options.max_time - std::chrono::duration<double>(Clock::now() - t_start).count();
-      tighter.max_time = std::max(left, 1e-9);
-    }
-    // The learner's budget as the evaluations': three times this run's work, plus a little.
-    ControllerSpec check_spec = spec;
-    if (auto* irl = std::get_if<IrlSdreSpec>(&check_spec))
-      if (const Diagnostic* used = run.Find("irl_rollout_samples"))
-        irl->max_rollout_samples = std::min(irl->max_rollout_samples, 3.0 * used->value + 1e5);
-    const Run check = Simulate(model, check_spec, tighter);
-    if (check.cause == Cause(IntegrationStatus::kMaxTime))
-      run.warnings.push_back("the tolerance check (" + Tightened(options) +
-                             ") stopped at the wall-clock budget max_time: the cost's accuracy is not checked");
-    else
-      checked = CheckTolerances(run, check, options);
+  if (budget_stopped) return false;
+  SimOptions tighter = Tighter(options, run.stats.rhs_evaluations);
+  if (options.max_time > 0.0) {  // the check spends what is left of the budget
+    const double left = options.max_time - std::chrono::duration<double>(Clock::now() - t_start).count();
+    tighter.max_time = std::max(left, 1e-9);
   }
+  const ControllerSpec check_spec = FindController(ControllerName(spec))->tighter(spec, run.diagnostics);
+  const Run check = RunOnce(model, check_spec, tighter);
+  if (check.cause == Cause(IntegrationStatus::kMaxTime)) {
+    run.warnings.push_back("the tolerance check (" + Tightened(options) +
+                           ") stopped at the wall-clock budget max_time: the cost's accuracy is not checked");
+    return false;
+  }
+  return CheckTolerances(run, check, options);
+}
+
+}  // namespace
+
+Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& options) {
+  model.Validate();
+  std::string why;
+  if (!options.IsValid(model.num_states, &why)) throw std::invalid_argument("Simulate: " + why);
+
+  const auto t_start = Clock::now();
+  Run run = RunOnce(model, spec, options);
+  run.time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  run.cost_check = kNaN;
+  const bool checked = options.tolerance_check && ToleranceCheck(run, model, spec, options, t_start);
   CompareTrapz(run, checked);
   return run;
 }

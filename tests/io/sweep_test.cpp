@@ -168,33 +168,16 @@ TEST(SweepTable, ReadFromTheFileWithPlaces) {
 }
 
 TEST(SweepOutcome, StillConvergingIsNotAFailure) {
+  // The outcome is the run's own verdict (Run::converging, the rule for regulated computes it:
+  // tests/sim/regulation_test.cpp), never a second rule over the rows.
   sdre::Run run;
   run.status = RunStatus::kNotRegulated;
-  for (int i = 0; i <= 10; ++i) {
-    run.t.push_back(i);
-    run.x.push_back(Eigen::VectorXd::Constant(2, std::exp(-0.2 * i)));
-  }
+  run.converging = true;
   EXPECT_EQ(SweepOutcome(run), "converging");
-  run.x[run.x.size() - 1] = Eigen::VectorXd::Constant(2, 1.0);  // rises at the end
+  run.converging = false;
   EXPECT_EQ(SweepOutcome(run), "not_regulated");
   run.status = RunStatus::kDiverged;
   EXPECT_EQ(SweepOutcome(run), "diverged");
-  // A spiral into the origin: ||x|| rises and falls in each turn, its envelope falls.
-  const auto spiral = [](double decay) {
-    sdre::Run r;
-    r.status = RunStatus::kNotRegulated;
-    for (int i = 0; i <= 2000; ++i) {
-      const double t = 0.01 * i;
-      Eigen::VectorXd x(2);
-      x << std::exp(-decay * t) * std::cos(3.0 * t), 0.3 * std::exp(-decay * t) * std::sin(3.0 * t);
-      r.t.push_back(t);
-      r.x.push_back(x);
-    }
-    return r;
-  };
-  EXPECT_EQ(SweepOutcome(spiral(0.1)), "converging");
-  EXPECT_EQ(SweepOutcome(spiral(0.0)), "not_regulated") << "a limit cycle is not converging";
-  EXPECT_EQ(SweepOutcome(spiral(-0.05)), "not_regulated");
 }
 
 TEST(Sweep, TimeBudgetMarksPointsNotRun) {

@@ -5,11 +5,14 @@
 #include <sdre/sim/simulate.hpp>
 
 #include <sdre/io/scenario.hpp>
+#include <sdre/io/sweep.hpp>
+#include <sdre/sim/regulation.hpp>
 #include <sdre/model/model.hpp>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -274,6 +277,89 @@ tolerance_check = false
   EXPECT_EQ(run.status, RunStatus::kControllerFailed) << run.message;
   EXPECT_EQ(run.cause.Name().rfind("care.", 0), 0u) << run.cause.Name();
   EXPECT_LE(run.x_end.norm(), 2.0 * sc.sim.divergence_ratio);
+}
+
+// ---- one rule: Simulate's verdict, --strict (status) and the sweep's outcome -----------------
+
+// x1' = -a x1 + x2, x2' = -a x2 from (0, 1): x = e^{-a t} (t, 1), a transient that peaks at
+// t = 1 / a and then decays, slowly at first.
+Model Transient(double a) {
+  Model m;
+  m.num_states = 2;
+  m.num_inputs = 1;
+  Eigen::Matrix2d A;
+  A << -a, 1.0, 0.0, -a;
+  m.A = MatrixFunction::Constant(A);
+  m.B = MatrixFunction::Constant(Eigen::Vector2d(0.0, 1.0));
+  m.Q = MatrixFunction::Constant(Eigen::MatrixXd::Identity(2, 2));
+  m.R = MatrixFunction::Constant(Eigen::MatrixXd::Ones(1, 1));
+  return m;
+}
+
+TEST(SimulateRegulation, TheSweepsConvergingIsTheRunsOwnVerdict) {
+  // ||x|| = e^{-t/5} sqrt(1 + t^2) on [0, 10]. The sweep's former rule (the peak over the last
+  // fifth below 0.9 x the peak over the fifth before: ||x(8)|| / ||x(6)|| = 0.889) called this
+  // run "converging", while its own verdict is that ||x|| does not decay clearly: the maxima of
+  // the last half's windows fall by ||x(7.5)|| / ||x(5)|| = 0.90 > regulation_trend_decay.
+  SimOptions o;
+  o.x0 = Eigen::Vector2d(0.0, 1.0);
+  o.t_final = 10.0;
+  o.ode45.rel_tol = 1e-10;
+  o.ode45.abs_tol = Eigen::Vector2d::Constant(1e-12);
+  o.tolerance_check = false;
+  const sdre::Run run = Simulate(Transient(0.2), UncontrolledSpec{}, o);
+  ASSERT_EQ(run.status, RunStatus::kNotRegulated) << run.message;
+  // The former rule, computed here from the rows, said converging.
+  double before = 0.0, last = 0.0;
+  for (std::size_t j = 0; j < run.t.size(); ++j) {
+    if (run.t[j] >= 6.0 && run.t[j] < 8.0) before = std::max(before, run.x[j].norm());
+    if (run.t[j] >= 8.0) last = std::max(last, run.x[j].norm());
+  }
+  ASSERT_LT(last, 0.9 * before);
+  EXPECT_FALSE(run.converging);
+  EXPECT_EQ(SweepOutcome(run), "not_regulated");
+
+  // A decay stopped while still above the trend's multiple: converging, by the run and the sweep.
+  const double lambda = std::log(1.0 / 0.012) / 10.0;
+  const sdre::Run early = Simulate(Decay(lambda), UncontrolledSpec{}, Tight(1.0, std::log(1.0 / 0.03) / lambda));
+  ASSERT_EQ(early.status, RunStatus::kNotRegulated) << early.message;
+  EXPECT_TRUE(early.converging);
+  EXPECT_EQ(SweepOutcome(early), "converging");
+  // And a regulated run is never converging.
+  const sdre::Run done = Simulate(Decay(lambda), UncontrolledSpec{}, Tight(1.0, 10.0));
+  EXPECT_EQ(done.status, RunStatus::kRegulated);
+  EXPECT_FALSE(done.converging);
+}
+
+// The rule on a spiral into the origin, a limit cycle and a growing spiral: ||x|| rises and falls
+// in each turn, the envelope decides.
+TEST(RegulationRule, SpiralsAreJudgedByTheirEnvelope) {
+  const auto verdict = [](double decay) {
+    SimOptions o;
+    o.x0 = Eigen::Vector2d(1.0, 0.0);
+    o.t0 = 0.0;
+    o.t_final = 20.0;
+    RegulationTrend trend(o.t0, o.t_final);
+    Eigen::Vector2d x;
+    for (int i = 0; i <= 2000; ++i) {
+      const double t = 0.01 * i;
+      x << std::exp(-decay * t) * std::cos(3.0 * t), 0.3 * std::exp(-decay * t) * std::sin(3.0 * t);
+      trend.Add(t, x.data(), 2);
+    }
+    return JudgeRegulation(trend.maxima(), o.t_final, x, o);
+  };
+  const RegulationVerdict in = verdict(0.15);
+  EXPECT_FALSE(in.regulated);
+  EXPECT_TRUE(in.converging) << in.message;
+  const RegulationVerdict cycle = verdict(0.0);
+  EXPECT_FALSE(cycle.regulated);
+  EXPECT_FALSE(cycle.converging) << "a limit cycle is not converging";
+  EXPECT_THAT(cycle.message, HasSubstr("more than regulation_trend_multiple"));
+  EXPECT_FALSE(verdict(-0.05).converging);
+  // Fast enough to end within the tolerance's multiple: regulated by the trend.
+  const RegulationVerdict fast = verdict(0.22);
+  EXPECT_TRUE(fast.regulated && fast.by_trend) << fast.message;
+  EXPECT_FALSE(fast.converging);
 }
 
 }  // namespace

@@ -34,6 +34,10 @@ struct ControllerEntry {
   ControllerSpec defaults;  ///< what an empty scenario table gives (irl_sdre: IrlSdreSpec::ScenarioDefaults())
   /// Reads its scenario table (the keys are already checked against `keys`).
   ControllerSpec (*read)(const SettingsTable& table, int num_states);
+  /// The same controller for the tolerance check (SimOptions::tolerance_check), given what the
+  /// checked run reported (Controller::Report): a budget of its own is bounded as the check's
+  /// integrator is, by three times the run's work (irl_sdre: max_rollout_samples); else itself.
+  ControllerSpec (*tighter)(const ControllerSpec& spec, const std::vector<Diagnostic>& report) = nullptr;
 };
 
 /// All controllers, in ControllerSpec's order.

@@ -26,9 +26,10 @@ inline void ResolveSweep(SweepPlan& plan, const Scenario& scenario, const std::s
 }
 
 /// How a run ended, as a sweep reports it: the run's status, except that a not_regulated run
-/// still converging at t_final is "converging": the peak of ||x|| over the last fifth of the
-/// horizon is below 0.9 times its peak over the fifth before (an envelope, so that a spiral into
-/// the origin counts although ||x|| rises and falls within each turn).
+/// still converging at t_final is "converging" (Run::converging: the rule for regulated finds the
+/// maxima of ||x|| over the last half never rising and falling clearly, but the last window still
+/// above regulation_trend_multiple x the tolerance; an envelope, so that a spiral into the origin
+/// counts although ||x|| rises and falls within each turn).
 std::string SweepOutcome(const Run& run);
 
 /// One row: one point and one controller.

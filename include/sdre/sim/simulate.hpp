@@ -35,7 +35,7 @@
 /// trajectory reported, with the u applied at every stage. With ode45 each step's Dormand-Prince
 /// increment is checked against its embedded 4th-order one and replaced by the trapezoid over the
 /// step's output points when it is negative, or off by more than rel_tol of the cost and by more
-/// than the trapezoid's own estimate (src/sim/closed_loop.cpp, CostQuadrature), so cost is >= 0
+/// than the trapezoid's own estimate (src/sim/loop_observers.cpp, CostQuadrature), so cost is >= 0
 /// (for x'Qx + u'Ru >= 0) and comes with an error estimate (Run::cost_error_estimate); cost_status
 /// says in_doubt when that estimate, the tolerance check or the trapz comparison puts it more than
 /// 1 % off.
@@ -298,12 +298,18 @@ struct Run {
   std::string controller;            ///< "sdre", "irl_sdre", "uncontrolled", ...
   ControlOptions control;            ///< how the loop was closed
   RunStatus status = RunStatus::kNotRun;
+  /// not_regulated, but decaying clearly by the rule for regulated (RegulationVerdict::converging):
+  /// a sweep's outcome "converging".
+  bool converging = false;
   Cause cause;                       ///< what stopped it, when it did not end regulated or not_regulated
   std::string message;               ///< one line: what happened, when, where
   std::vector<double> t;             ///< output times, non-decreasing (equal at gain updates)
   VectorSeries x;                    ///< states at t
   VectorSeries u;                    ///< inputs applied to the plant at t (clamped to the actuator limits)
   MatrixSeries K;                    ///< the controller's gains at t (before any clamping of its u)
+  /// The running cost x'Q(x)x + u'R(x)u at each row, with the row's applied u: what cost_trapz
+  /// integrates and the figures accumulate (AccumulatedCost), evaluated once, in the loop.
+  std::vector<double> running;
   /// Sampled and triggered modes: the instants of the gain updates, t0's included, in order
   /// (RunStats::gain_updates of them); empty in the continuous mode, where the gain is computed at
   /// every evaluation. Kept apart from t because output_times may leave the update rows out; the

@@ -1,0 +1,78 @@
+#pragma once
+// What the closed-loop driver (closed_loop.cpp) hands out: every accepted step, every point of
+// the trajectory with the law applied there, every gain update, and the end of the run. Whatever
+// a run reports besides the integration itself (the rows, the cost, the saturation times, the
+// regulation trend, the wall-clock deadline) is an observer of these; adding one does not touch
+// the driver (docs/architecture.md, "The loop").
+
+#include <sdre/ode/stepper.hpp>
+
+#include <Eigen/Core>
+
+namespace sdre {
+class Ode45Stepper;
+}
+
+namespace sdre::detail {
+
+struct LoopOutput;
+
+/// A point of the trajectory. With the law (has_law()): the controller's u (v, before the
+/// actuator limits), the applied u, the gain and the running cost x'Qx + u'Ru with the applied u.
+/// Interior points of a continuous step come without it when no observer asks for it
+/// (LoopObserver::WantsLaw).
+struct LoopPoint {
+  double t = 0.0;
+  const double* x = nullptr;  ///< n entries
+  const double* v = nullptr;  ///< m entries, or null: no law here
+  const double* u = nullptr;  ///< m entries, or null
+  const Eigen::MatrixXd* K = nullptr;
+  double running = 0.0;
+  /// The run has reached this point with this law: a run that stops early ends its rows here.
+  bool reached = false;
+  bool has_law() const { return u != nullptr; }
+};
+
+/// What the driver lets an observer see and ask during a run.
+class LoopView {
+ public:
+  virtual ~LoopView() = default;
+  /// The integrator: the last step (t_previous(), t()], its continuous extension.
+  virtual const Stepper& stepper() const = 0;
+  /// The ode45 stepper when the run integrates with it, else null (its stages: the cost's check).
+  virtual const Ode45Stepper* ode45() const = 0;
+  /// The state at t in the last step (at its start, exactly), n + 1 entries (the cost last).
+  virtual const Eigen::VectorXd& StateAt(double t) = 0;
+  /// The law the mode applies at (t, x) inside the last step, not committed: false when the
+  /// controller has no gain there (the run then ends, the driver says why).
+  virtual bool LawAt(double t, const double* x, LoopPoint& point) = 0;
+  virtual int num_states() const = 0;
+};
+
+/// An observer of the closed loop. Every call has a default that does nothing, so an observer
+/// implements what it needs. Calls come in time order: for each step BeforeStep, Accepted, its
+/// points (and, at the end of a continuous step or at a gain update, Committed), Requested and
+/// StepDone; Finish once at the end.
+class LoopObserver {
+ public:
+  virtual ~LoopObserver() = default;
+  /// Whether it needs the law at the interior points of a continuous step (an evaluation each).
+  virtual bool WantsLaw() const { return false; }
+  /// Before each step; false stops the run, with out.status and out.message set by the observer.
+  virtual bool BeforeStep(const LoopView& /*view*/, LoopOutput& /*out*/) { return true; }
+  /// The step (t_previous(), t()] was accepted, before any of its points.
+  virtual void Accepted(const LoopView& /*view*/) {}
+  /// A point of the trajectory: t0, each step's interior points and end, each gain update.
+  virtual void Point(const LoopPoint& /*point*/) {}
+  /// The law at t was committed (t0 and each step's end in the continuous mode, each gain update).
+  virtual void Committed(double /*t*/) {}
+  /// The part of the last step before t_hi is final: what lies in it may be read (LawAt, StateAt).
+  /// False stops the run (LawAt failed).
+  virtual bool Settled(LoopView& /*view*/, double /*t_hi*/) { return true; }
+  /// All of the last step's points are in.
+  virtual void StepDone(LoopView& /*view*/) {}
+  /// The run ended (status set): the observer's results into out.
+  virtual void Finish(const LoopView& /*view*/, LoopOutput& /*out*/) {}
+};
+
+}  // namespace sdre::detail
