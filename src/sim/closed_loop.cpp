@@ -332,7 +332,16 @@ class Loop final : public LoopView {
     }
     for (const auto& o : owned_) observers_.push_back(o.get());
     observers_.insert(observers_.end(), extra.begin(), extra.end());
-    for (const LoopObserver* o : observers_) wants_law_ = wants_law_ || o->WantsLaw();
+    for (LoopObserver* o : observers_) {
+      wants_law_ = wants_law_ || o->WantsLaw();
+      const unsigned hooks = o->Hooks();
+      if (hooks & LoopObserver::kBeforeStep) before_step_.push_back(o);
+      if (hooks & LoopObserver::kAccepted) accepted_.push_back(o);
+      if (hooks & LoopObserver::kPoint) point_observers_.push_back(o);
+      if (hooks & LoopObserver::kCommitted) committed_.push_back(o);
+      if (hooks & LoopObserver::kSettled) settled_.push_back(o);
+      if (hooks & LoopObserver::kStepDone) step_done_.push_back(o);
+    }
     z_ = Eigen::VectorXd::Zero(n_ + 1);
     z_.head(n_) = o_.x0;
     point_ = Eigen::VectorXd::Zero(n_ + 1);
@@ -407,9 +416,9 @@ class Loop final : public LoopView {
         p.reached = true;
         Notify(p);
         plant_.ctrl.Commit(point);
-        for (LoopObserver* o : observers_) o->Committed(t);
+        for (LoopObserver* o : committed_) o->Committed(t);
       }
-      for (LoopObserver* o : observers_) o->StepDone(*this);
+      for (LoopObserver* o : step_done_) o->StepDone(*this);
     }
     if (out_.status == IntegrationStatus::kNotRun) out_.status = IntegrationStatus::kSuccess;
   }
@@ -420,7 +429,7 @@ class Loop final : public LoopView {
     const double* v = plant_.limits ? Unclamped(sys.gain.K, x) : sys.u.data();
     Notify({t, x, v, sys.u.data(), &sys.gain.K, sys.running, true});
     plant_.ctrl.Commit(sys.gain);
-    for (LoopObserver* o : observers_) o->Committed(t);
+    for (LoopObserver* o : committed_) o->Committed(t);
   }
 
   // The gain at t_j = t0 + j h_c from x(t_j); the input or the gain held in between.
@@ -440,7 +449,7 @@ class Loop final : public LoopView {
         if (!Stepped(sys, t_next)) return;
         HeldStep(stepper_->InteriorPoints());
         Settled(stepper_->t());
-        for (LoopObserver* o : observers_) o->StepDone(*this);
+        for (LoopObserver* o : step_done_) o->StepDone(*this);
       }
       z_ = stepper_->x();
       if (t_next >= o_.t_final) break;
@@ -475,12 +484,12 @@ class Loop final : public LoopView {
         stepper_->CutAt(te);
         RecordHeld(te, stepper_->x().head(n_));
         Settled(te);
-        for (LoopObserver* o : observers_) o->StepDone(*this);
+        for (LoopObserver* o : step_done_) o->StepDone(*this);
         if (!UpdateAndRestart(sys, fired)) return;
         continue;
       }
       Settled(stepper_->t());
-      for (LoopObserver* o : observers_) o->StepDone(*this);
+      for (LoopObserver* o : step_done_) o->StepDone(*this);
       if (stepper_->t() >= o_.t_final) break;
       if (!AtTimedUpdate(sys)) return;
     }
@@ -576,7 +585,7 @@ class Loop final : public LoopView {
     if (plant_.limits) plant_.Clamp(held_.u.data());
     const double running = plant_.Cost(s.Q, s.R, x.data(), held_.u.data());
     Notify({t, x.data(), held_.v.data(), held_.u.data(), &g.K, running, true});
-    for (LoopObserver* o : observers_) o->Committed(t);
+    for (LoopObserver* o : committed_) o->Committed(t);
     return true;
   }
 
@@ -616,11 +625,11 @@ class Loop final : public LoopView {
   // ---- the integrator and the observers ---------------------------------------------------
 
   void Notify(const LoopPoint& p) {
-    for (LoopObserver* o : observers_) o->Point(p);
+    for (LoopObserver* o : point_observers_) o->Point(p);
   }
 
   bool Settled(double t_hi) {
-    for (LoopObserver* o : observers_)
+    for (LoopObserver* o : settled_)
       if (!o->Settled(*this, t_hi)) return false;
     return true;
   }
@@ -636,14 +645,14 @@ class Loop final : public LoopView {
   // through the OdeSystem interface.
   template <typename System>
   bool Stepped(System& sys, double t_stop) {
-    for (LoopObserver* o : observers_)
+    for (LoopObserver* o : before_step_)
       if (!o->BeforeStep(*this, out_)) return false;
     const IntegrationStatus st = ode45_ != nullptr ? Ode45Access::Step(*ode45_, sys, t_stop) : stepper_->Step(sys, t_stop);
     if (st != IntegrationStatus::kSuccess) {
       Finish(st);
       return false;
     }
-    for (LoopObserver* o : observers_) o->Accepted(*this);
+    for (LoopObserver* o : accepted_) o->Accepted(*this);
     return true;
   }
 
@@ -667,6 +676,8 @@ class Loop final : public LoopView {
   double t_j_ = 0.0;               // and its time
   std::vector<std::unique_ptr<LoopObserver>> owned_;
   std::vector<LoopObserver*> observers_;  // owned_, then the caller's
+  // Those that implement each call (LoopObserver::Hooks), in the same order.
+  std::vector<LoopObserver*> before_step_, accepted_, point_observers_, committed_, settled_, step_done_;
   bool wants_law_ = false;                // some observer needs the law at a continuous step's interior points
   LoopOutput out_;
   Eigen::VectorXd z_;      // the state with the cost quadrature at the current point

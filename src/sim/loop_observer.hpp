@@ -55,7 +55,20 @@ class LoopView {
 /// StepDone; Finish once at the end.
 class LoopObserver {
  public:
+  /// The calls below, as bits of Hooks().
+  enum Hook : unsigned {
+    kBeforeStep = 1u << 0,
+    kAccepted = 1u << 1,
+    kPoint = 1u << 2,
+    kCommitted = 1u << 3,
+    kSettled = 1u << 4,
+    kStepDone = 1u << 5,
+    kAllHooks = (1u << 6) - 1,
+  };
   virtual ~LoopObserver() = default;
+  /// The calls it implements (Finish always comes): the driver makes only those, which keeps the
+  /// paper rows' hundreds of points from paying for calls that do nothing. All by default.
+  virtual unsigned Hooks() const { return kAllHooks; }
   /// Whether it needs the law at the interior points of a continuous step (an evaluation each).
   virtual bool WantsLaw() const { return false; }
   /// Before each step; false stops the run, with out.status and out.message set by the observer.

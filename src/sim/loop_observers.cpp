@@ -17,6 +17,7 @@ namespace {
 /// time from the continuous extension, with the law there.
 class RowRecorder final : public LoopObserver {
  public:
+  unsigned Hooks() const override { return kPoint | kCommitted | kSettled; }
   RowRecorder(int n, int m, const SimOptions& o) : o_(o), n_(n), m_(m), selected_(!o.output_times.empty()) {
     rows_.x = VectorSeries(n);
     rows_.u = VectorSeries(m);
@@ -150,6 +151,7 @@ class RowRecorder final : public LoopObserver {
 /// the stepper's component as it is, and the tolerance check is its only test.
 class CostQuadrature final : public LoopObserver {
  public:
+  unsigned Hooks() const override { return kBeforeStep | kAccepted | kPoint; }
   CostQuadrature(int n, double rel_tol) : n_(n), rel_tol_(rel_tol) { points_.reserve(16); }
 
   bool BeforeStep(const LoopView& view, LoopOutput&) override {
@@ -243,6 +245,7 @@ class CostQuadrature final : public LoopObserver {
 /// the controller's u is taken as linear, and the instants where it crosses a limit located on it.
 class SaturationMeter final : public LoopObserver {
  public:
+  unsigned Hooks() const override { return kPoint; }
   explicit SaturationMeter(const Model& model)
       : m_(model.num_inputs),
         lo_(Eigen::VectorXd::Constant(m_, -std::numeric_limits<double>::infinity())),
@@ -310,6 +313,7 @@ class SaturationMeter final : public LoopObserver {
 /// extension.
 class TrendObserver final : public LoopObserver {
  public:
+  unsigned Hooks() const override { return kPoint | kStepDone; }
   TrendObserver(int n, const SimOptions& o) : n_(n), trend_(o.t0, o.t_final), x_(Eigen::VectorXd::Zero(n + 1)) {}
 
   void Point(const LoopPoint& p) override { trend_.Add(p.t, p.x, n_); }
@@ -343,6 +347,7 @@ class TrendObserver final : public LoopObserver {
 /// The wall-clock budget (SimOptions::max_time), checked before each step.
 class Deadline final : public LoopObserver {
  public:
+  unsigned Hooks() const override { return kBeforeStep; }
   explicit Deadline(double max_time)
       : max_time_(max_time),
         at_(std::chrono::steady_clock::now() +
