@@ -33,11 +33,10 @@ struct Plant {
         n(model.num_states),
         m(model.num_inputs),
         kernels(KernelsFor(n, m)),
-        limits(model.HasInputLimits()),
-        lo(Eigen::VectorXd::Constant(m, -kInf)),
-        hi(Eigen::VectorXd::Constant(m, kInf)) {
-    if (model.u_min.size() != 0) lo = model.u_min;
-    if (model.u_max.size() != 0) hi = model.u_max;
+        limits(model.HasInputLimits()) {
+    if (!limits) return;
+    lo = model.u_min.size() != 0 ? Eigen::VectorXd(model.u_min) : Eigen::VectorXd::Constant(m, -kInf);
+    hi = model.u_max.size() != 0 ? Eigen::VectorXd(model.u_max) : Eigen::VectorXd::Constant(m, kInf);
   }
   // u clamped entry-wise to [u_min, u_max] (NaN stays NaN, so the integrator sees it).
   void Clamp(double* u) const {
@@ -316,7 +315,7 @@ class TriggerScan {
 class Loop final : public LoopView {
  public:
   Loop(const Model& model, Controller& controller, const SimOptions& options, const std::vector<LoopObserver*>& extra)
-      : o_(options), plant_(model, controller), n_(plant_.n), m_(plant_.m), held_(m_, n_), owned_(StandardObservers(model, options)) {
+      : o_(options), plant_(model, controller), n_(plant_.n), m_(plant_.m), held_(0, 0), owned_(StandardObservers(model, options)) {
     if (o_.integrator == IntegratorKind::kOde45) {
       Ode45Options ode = o_.ode45;
       ode.max_evaluations = o_.EvaluationBudget();
@@ -330,22 +329,27 @@ class Loop final : public LoopView {
       fixed.max_evaluations = o_.EvaluationBudget();
       stepper_ = std::make_unique<FixedStepper>(fixed, n_ + 1, n_);
     }
+    observers_.reserve(owned_.size() + extra.size());
     for (const auto& o : owned_) observers_.push_back(o.get());
     observers_.insert(observers_.end(), extra.begin(), extra.end());
-    for (LoopObserver* o : observers_) {
-      wants_law_ = wants_law_ || o->WantsLaw();
-      const unsigned hooks = o->Hooks();
-      if (hooks & LoopObserver::kBeforeStep) before_step_.push_back(o);
-      if (hooks & LoopObserver::kAccepted) accepted_.push_back(o);
-      if (hooks & LoopObserver::kPoint) point_observers_.push_back(o);
-      if (hooks & LoopObserver::kCommitted) committed_.push_back(o);
-      if (hooks & LoopObserver::kSettled) settled_.push_back(o);
-      if (hooks & LoopObserver::kStepDone) step_done_.push_back(o);
+    for (const LoopObserver* o : observers_) wants_law_ = wants_law_ || o->WantsLaw();
+    // One table, a row per call: the observers that implement it, in order (LoopObserver::Hooks).
+    table_.reserve(observers_.size() * kHooks);
+    const unsigned bits[kHooks] = {LoopObserver::kBeforeStep, LoopObserver::kAccepted, LoopObserver::kPoint,
+                                   LoopObserver::kCommitted,  LoopObserver::kSettled,  LoopObserver::kStepDone};
+    std::size_t from[kHooks];
+    for (int h = 0; h < kHooks; ++h) {
+      from[h] = table_.size();
+      for (LoopObserver* o : observers_)
+        if (o->Hooks() & bits[h]) table_.push_back(o);
+    }
+    for (int h = 0; h < kHooks; ++h) {
+      const std::size_t to = h + 1 < kHooks ? from[h + 1] : table_.size();
+      hooked_[h] = {table_.data() + from[h], table_.data() + to};
     }
     z_ = Eigen::VectorXd::Zero(n_ + 1);
     z_.head(n_) = o_.x0;
     point_ = Eigen::VectorXd::Zero(n_ + 1);
-    at_ = Eigen::VectorXd::Zero(n_ + 1);
     v_ = Eigen::VectorXd::Zero(m_);
     ua_ = Eigen::VectorXd::Zero(m_);
   }
@@ -374,9 +378,10 @@ class Loop final : public LoopView {
   const Ode45Stepper* ode45() const override { return ode45_; }
   int num_states() const override { return n_; }
   const Eigen::VectorXd& StateAt(double t) override {
-    if (t == stepper_->t_previous()) at_ = stepper_->x_previous();
-    else stepper_->Interpolate(t, at_);
-    return at_;
+    // point_ is free here: the step's own points are all handed out before Settled.
+    if (t == stepper_->t_previous()) point_ = stepper_->x_previous();
+    else stepper_->Interpolate(t, point_);
+    return point_;
   }
   bool LawAt(double t, const double* x, LoopPoint& p) override { return (this->*law_)(t, x, p); }
 
@@ -416,9 +421,9 @@ class Loop final : public LoopView {
         p.reached = true;
         Notify(p);
         plant_.ctrl.Commit(point);
-        for (LoopObserver* o : committed_) o->Committed(t);
+        for (LoopObserver* o : hooked_[kCommittedRow]) o->Committed(t);
       }
-      for (LoopObserver* o : step_done_) o->StepDone(*this);
+      for (LoopObserver* o : hooked_[kStepDoneRow]) o->StepDone(*this);
     }
     if (out_.status == IntegrationStatus::kNotRun) out_.status = IntegrationStatus::kSuccess;
   }
@@ -429,12 +434,13 @@ class Loop final : public LoopView {
     const double* v = plant_.limits ? Unclamped(sys.gain.K, x) : sys.u.data();
     Notify({t, x, v, sys.u.data(), &sys.gain.K, sys.running, true});
     plant_.ctrl.Commit(sys.gain);
-    for (LoopObserver* o : committed_) o->Committed(t);
+    for (LoopObserver* o : hooked_[kCommittedRow]) o->Committed(t);
   }
 
   // The gain at t_j = t0 + j h_c from x(t_j); the input or the gain held in between.
   void RunSampled() {
     const double h = o_.control.period;
+    held_ = HeldGain(m_, n_);
     HeldSystem sys(plant_, held_, o_.control.hold == Hold::kInput);
     held_sys_ = &sys;
     law_ = &Loop::HeldLaw;
@@ -449,7 +455,7 @@ class Loop final : public LoopView {
         if (!Stepped(sys, t_next)) return;
         HeldStep(stepper_->InteriorPoints());
         Settled(stepper_->t());
-        for (LoopObserver* o : step_done_) o->StepDone(*this);
+        for (LoopObserver* o : hooked_[kStepDoneRow]) o->StepDone(*this);
       }
       z_ = stepper_->x();
       if (t_next >= o_.t_final) break;
@@ -460,6 +466,7 @@ class Loop final : public LoopView {
   // The gain held until a trigger fires; events located on the continuous extension.
   void RunTriggered() {
     const Triggers& tr = o_.control.triggers;
+    held_ = HeldGain(m_, n_);
     HeldSystem sys(plant_, held_, false);
     TriggerScan scan(plant_, held_, tr, o_.x0);
     held_sys_ = &sys;
@@ -484,12 +491,12 @@ class Loop final : public LoopView {
         stepper_->CutAt(te);
         RecordHeld(te, stepper_->x().head(n_));
         Settled(te);
-        for (LoopObserver* o : step_done_) o->StepDone(*this);
+        for (LoopObserver* o : hooked_[kStepDoneRow]) o->StepDone(*this);
         if (!UpdateAndRestart(sys, fired)) return;
         continue;
       }
       Settled(stepper_->t());
-      for (LoopObserver* o : step_done_) o->StepDone(*this);
+      for (LoopObserver* o : hooked_[kStepDoneRow]) o->StepDone(*this);
       if (stepper_->t() >= o_.t_final) break;
       if (!AtTimedUpdate(sys)) return;
     }
@@ -585,7 +592,7 @@ class Loop final : public LoopView {
     if (plant_.limits) plant_.Clamp(held_.u.data());
     const double running = plant_.Cost(s.Q, s.R, x.data(), held_.u.data());
     Notify({t, x.data(), held_.v.data(), held_.u.data(), &g.K, running, true});
-    for (LoopObserver* o : committed_) o->Committed(t);
+    for (LoopObserver* o : hooked_[kCommittedRow]) o->Committed(t);
     return true;
   }
 
@@ -625,11 +632,11 @@ class Loop final : public LoopView {
   // ---- the integrator and the observers ---------------------------------------------------
 
   void Notify(const LoopPoint& p) {
-    for (LoopObserver* o : point_observers_) o->Point(p);
+    for (LoopObserver* o : hooked_[kPointRow]) o->Point(p);
   }
 
   bool Settled(double t_hi) {
-    for (LoopObserver* o : settled_)
+    for (LoopObserver* o : hooked_[kSettledRow])
       if (!o->Settled(*this, t_hi)) return false;
     return true;
   }
@@ -645,14 +652,14 @@ class Loop final : public LoopView {
   // through the OdeSystem interface.
   template <typename System>
   bool Stepped(System& sys, double t_stop) {
-    for (LoopObserver* o : before_step_)
+    for (LoopObserver* o : hooked_[kBeforeStepRow])
       if (!o->BeforeStep(*this, out_)) return false;
     const IntegrationStatus st = ode45_ != nullptr ? Ode45Access::Step(*ode45_, sys, t_stop) : stepper_->Step(sys, t_stop);
     if (st != IntegrationStatus::kSuccess) {
       Finish(st);
       return false;
     }
-    for (LoopObserver* o : accepted_) o->Accepted(*this);
+    for (LoopObserver* o : hooked_[kAcceptedRow]) o->Accepted(*this);
     return true;
   }
 
@@ -676,13 +683,20 @@ class Loop final : public LoopView {
   double t_j_ = 0.0;               // and its time
   std::vector<std::unique_ptr<LoopObserver>> owned_;
   std::vector<LoopObserver*> observers_;  // owned_, then the caller's
-  // Those that implement each call (LoopObserver::Hooks), in the same order.
-  std::vector<LoopObserver*> before_step_, accepted_, point_observers_, committed_, settled_, step_done_;
+  // Those that implement each call (LoopObserver::Hooks), in the same order: rows of table_.
+  struct Row {
+    LoopObserver** first = nullptr;
+    LoopObserver** last = nullptr;
+    LoopObserver** begin() const { return first; }
+    LoopObserver** end() const { return last; }
+  };
+  enum { kBeforeStepRow, kAcceptedRow, kPointRow, kCommittedRow, kSettledRow, kStepDoneRow, kHooks };
+  std::vector<LoopObserver*> table_;
+  Row hooked_[kHooks];
   bool wants_law_ = false;                // some observer needs the law at a continuous step's interior points
   LoopOutput out_;
   Eigen::VectorXd z_;      // the state with the cost quadrature at the current point
   Eigen::VectorXd point_;  // an output point (state and quadrature)
-  Eigen::VectorXd at_;     // StateAt's
   Eigen::VectorXd v_, ua_; // the law at a point: the controller's u, the applied one
   // The mode's law at an output point (LawAt) and what it needs.
   bool (Loop::*law_)(double, const double*, LoopPoint&) = nullptr;

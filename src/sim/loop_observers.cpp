@@ -372,6 +372,7 @@ class Deadline final : public LoopObserver {
 
 std::vector<std::unique_ptr<LoopObserver>> StandardObservers(const Model& model, const SimOptions& o) {
   std::vector<std::unique_ptr<LoopObserver>> all;
+  all.reserve(5);
   if (o.max_time > 0.0) all.push_back(std::make_unique<Deadline>(o.max_time));
   all.push_back(std::make_unique<CostQuadrature>(model.num_states, o.ode45.rel_tol));
   all.push_back(std::make_unique<RowRecorder>(model.num_states, model.num_inputs, o));
