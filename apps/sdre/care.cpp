@@ -144,7 +144,7 @@ int Solve(const CareArgs& args) {
     out["K"] = nullptr;
   }
   fmt::print("{}\n", out.dump(2));
-  return r.ok() ? 0 : 1;
+  return r.ok() ? kExitOk : kExitNoAnswer;
 }
 
 }  // namespace

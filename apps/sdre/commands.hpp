@@ -21,6 +21,8 @@ namespace sdre::cli {
 /// The exit codes of every command and of every MPI rank (README, "Statuses and exit codes"). An
 /// exception nobody expected is a bug, told apart from every documented outcome by the code of
 /// sysexits.h's EX_SOFTWARE.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitNoAnswer = 1;  ///< the numerical problem has no acceptable answer (care, learn)
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitUnwritable = 3;
 inline constexpr int kExitRunFailed = 4;  ///< `--strict`: a controller's run did not end `regulated`
@@ -42,6 +44,9 @@ inline int ExitCodeOf(const std::exception_ptr& e) {
   }
 }
 
+/// The one line main() prints for an exception escaping a command (with ExitCodeOf()'s code).
+inline std::string ErrorLine(const std::exception_ptr& e);
+
 using Command = std::function<int()>;
 
 /// A message as one line: line breaks (from an input's text quoted in it) shown as "\n".
@@ -54,6 +59,21 @@ inline std::string OneLine(const std::string& text) {
   }
   while (!out.empty() && (out.back() == ' ')) out.pop_back();
   return out;
+}
+
+inline std::string ErrorLine(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::bad_alloc&) {
+    return "sdre: error: out of memory: the input asks for more memory than this machine gives the process "
+           "(a smaller problem, fewer output points or a shorter horizon)";
+  } catch (const std::exception& x) {
+    if (ExitCodeOf(e) == kExitInternalError)
+      return "sdre: internal error: " + OneLine(x.what()) + " (please report it with the command line and the input)";
+    return "sdre: error: " + OneLine(x.what());
+  } catch (...) {
+    return "sdre: internal error: an unknown exception (please report it with the command line and the input)";
+  }
 }
 
 /// A flag's value that must be a finite number > 0 (and < `below`, when given). CLI11's

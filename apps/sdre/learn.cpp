@@ -430,7 +430,7 @@ Command RegisterLearn(CLI::App& app) {
     } else {
       PrintText(*a, s, l);
     }
-    return l.r.usable() ? 0 : 1;
+    return l.r.usable() ? kExitOk : kExitNoAnswer;
   };
 }
 

@@ -32,32 +32,16 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "sdre: error: {} (sdre --help, sdre COMMAND --help)\n", sdre::cli::OneLine(e.what()));
     return sdre::cli::kExitBadInput;
   }
-  // Exit codes (README, and sdre::cli::ExitCodeOf, which the sweep's other ranks return).
+  // Exit codes (README): one table, sdre::cli::ExitCodeOf, which the sweep's other ranks return too.
   try {
     if (app.got_subcommand("paper")) return paper();
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("care")) return care();
     if (app.got_subcommand("learn")) return learn();
     if (app.got_subcommand("sweep")) return sweep();
-  } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "sdre: error: {}\n", sdre::cli::OneLine(e.what()));
-    return sdre::cli::kExitBadInput;
-  } catch (const sdre::WriteError& e) {
-    fmt::print(stderr, "sdre: error: {}\n", sdre::cli::OneLine(e.what()));
-    return sdre::cli::kExitUnwritable;
-  } catch (const std::bad_alloc&) {
-    fmt::print(stderr,
-               "sdre: error: out of memory: the input asks for more memory than this machine gives the process "
-               "(a smaller problem, fewer output points or a shorter horizon)\n");
-    return sdre::cli::kExitBadInput;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "sdre: internal error: {} (please report it with the command line and the input)\n",
-               sdre::cli::OneLine(e.what()));
-    return sdre::cli::kExitInternalError;
   } catch (...) {
-    fmt::print(stderr, "sdre: internal error: an unknown exception (please report it with the command line and the "
-                       "input)\n");
-    return sdre::cli::kExitInternalError;
+    fmt::print(stderr, "{}\n", sdre::cli::ErrorLine(std::current_exception()));
+    return sdre::cli::ExitCodeOf(std::current_exception());
   }
   return sdre::cli::kExitBadInput;
 }

@@ -294,7 +294,7 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
                                                          written.removed.size()));
     } catch (const WriteError& e) {
       fmt::print(stderr, "sdre: error: {}\n", OneLine(e.what()));
-      return 3;
+      return kExitUnwritable;
     }
   }
   if (a.strict) {

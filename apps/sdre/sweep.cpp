@@ -157,21 +157,15 @@ int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
                show(s["cost_std"]), show(s["cost_min"]), show(s["cost_max"]));
   }
   if (!a.out.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(a.out, ec);
-    if (ec) throw WriteError("cannot create the output directory " + a.out + ": " + ec.message());
-    WriteFileAtomically(std::filesystem::path(a.out) / "sweep.csv", SweepCsv(result));
-    WriteFileAtomically(std::filesystem::path(a.out) / "timing.csv", SweepTimingCsv(result));
-    WriteFileAtomically(std::filesystem::path(a.out) / "summary.json", summary);
-    WriteFileAtomically(std::filesystem::path(a.out) / "run.json", SweepRunJson(result, ranks.size()));
+    const SweepFilesResult written =
+        WriteSweepFiles(a.out, result, plan, base, ranks.size(), a.no_figures ? std::nullopt : std::optional(plot));
     std::string figures;
-    if (!a.no_figures) {
-      const PlotResult plots = WriteSweepFigures(a.out, result, plan, base, plot);
-      for (const auto& f : plots.files)
-        if (f.extension() == ".png") figures += ", " + f.filename().string();
-      if (!plots.warning.empty()) fmt::print(stderr, "sdre: warning: {}\n", OneLine(plots.warning));
-    }
-    fmt::print("wrote {}: sweep.csv, timing.csv, summary.json, run.json{}\n", a.out, figures);
+    for (const auto& f : written.plots.files)
+      if (f.extension() == ".png") figures += ", " + f.filename().string();
+    if (!written.plots.warning.empty()) fmt::print(stderr, "sdre: warning: {}\n", OneLine(written.plots.warning));
+    fmt::print("wrote {}: sweep.csv, timing.csv, summary.json, run.json{}{}\n", a.out, figures,
+               written.removed.empty() ? std::string()
+                                       : fmt::format(" (removed {} file(s) of the earlier run there)", written.removed.size()));
   }
   return 0;
 }

@@ -104,11 +104,11 @@ constexpr Ziggurat MakeZiggurat() {
 constexpr Ziggurat kZig = MakeZiggurat();
 static_assert(kZig.x[kLayers - 1] > 0.0 && kZig.x[kLayers - 1] < 0.5, "the ziggurat's layers close at the top");
 
+// The splitmix64 generator's step: its output for the state, and the state advanced.
 std::uint64_t SplitMix(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
+  const std::uint64_t out = SplitMix64(state);
+  state += 0x9e3779b97f4a7c15ULL;
+  return out;
 }
 
 // A uniform in (0, 1] from 53 bits (never 0, so its log is finite).
@@ -164,13 +164,6 @@ double NormalRng::Rare(int i, double u) {
 
 namespace {
 
-std::uint64_t Mix(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 std::uint64_t Bits(double v) {
   std::uint64_t b;
   std::memcpy(&b, &v, sizeof b);
@@ -180,9 +173,9 @@ std::uint64_t Bits(double v) {
 }  // namespace
 
 std::uint64_t SeedAt(std::uint64_t seed, double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  std::uint64_t h = Mix(seed);
-  h = Mix(h ^ Bits(t));
-  for (Eigen::Index i = 0; i < x.size(); ++i) h = Mix(h ^ Bits(x(i)));
+  std::uint64_t h = SplitMix64(seed);
+  h = SplitMix64(h ^ Bits(t));
+  for (Eigen::Index i = 0; i < x.size(); ++i) h = SplitMix64(h ^ Bits(x(i)));
   return h;
 }
 

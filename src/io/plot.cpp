@@ -1,23 +1,23 @@
 #include <sdre/io/plot.hpp>
-#include <sdre/io/report.hpp>
+
+#include <sdre/io/number_format.hpp>
+#include <sdre/io/output.hpp>
 
 #include <fmt/format.h>
 
-#include <sys/wait.h>
+#include "parallel.hpp"
+#include "process.hpp"
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
-#include <cstdio>
-#include <exception>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <set>
 #include <stdexcept>
-#include <thread>
 
 namespace sdre {
 namespace {
@@ -69,38 +69,21 @@ std::string PathLiteral(const fs::path& p) {
   return out + "'";
 }
 
-std::string ShellQuoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 /// Appends a data value; gnuplot reads NaN as undefined and leaves the point out (breaking the line).
 void AppendValue(std::string* out, double v, char separator = '\0') {
   if (separator != '\0') *out += separator;
-  if (std::isfinite(v)) {
-    fmt::format_to(std::back_inserter(*out), "{:.10g}", v);
-  } else {
-    *out += "NaN";
-  }
+  AppendNumber(*out, v, number_format::kPlot);
 }
 
-struct CommandOutput {
-  int exit_code = -1;  ///< -1 when the command could not be started or did not exit normally
-  std::string text;    ///< stdout and stderr
-};
+/// A number as the scripts' commands write it (a range's end, a position).
+std::string PlotNumber(double v) { return FormatNumber(v, number_format::kPlotCommand); }
 
-CommandOutput RunCommand(const std::string& command) {
-  CommandOutput result;
-  // "e": close-on-exec, so that a gnuplot started by another thread does not hold this pipe open.
-  FILE* pipe = popen((command + " 2>&1").c_str(), "re");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  std::size_t got = 0;
-  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.text.append(buffer.data(), got);
-  const int status = pclose(pipe);
-  if (status != -1 && WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-  return result;
+/// "[lo:hi]" of a gnuplot range.
+std::string RangeText(double lo, double hi) { return "[" + PlotNumber(lo) + ":" + PlotNumber(hi) + "]"; }
+
+/// One run of gnuplot with `arguments`, never through a shell, killed after the time limit.
+detail::ProgramResult RunGnuplot(const PlotOptions& options, std::vector<std::string> arguments) {
+  return detail::RunProgram({options.gnuplot, std::move(arguments), options.time_limit_s});
 }
 
 /// Range of finite values.
@@ -132,12 +115,12 @@ struct Range {
   /// Bounds() as gnuplot's "[lo:hi]".
   std::string Padded() const {
     const auto [a, b] = Bounds();
-    return fmt::format("[{:.10g}:{:.10g}]", a, b);
+    return RangeText(a, b);
   }
   /// "[lo:hi]" exactly (a single point is widened by 1).
   std::string Exact() const {
     if (empty()) return "[0:1]";
-    return hi > lo ? fmt::format("[{:.10g}:{:.10g}]", lo, hi) : fmt::format("[{:.10g}:{:.10g}]", lo, lo + 1.0);
+    return hi > lo ? RangeText(lo, hi) : RangeText(lo, lo + 1.0);
   }
 };
 
@@ -478,7 +461,7 @@ std::string CutNote(const Model& model, const RunData& d) {
                      model.StateLabels()[static_cast<std::size_t>(d.cut_state)], d.cut_bound);
 }
 
-std::string LimitText(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : (v > 0 ? "inf" : "-inf"); }
+std::string LimitText(double v) { return FormatNumber(v, number_format::kShort); }
 
 /// A panel's y label for the signals `group` (of one unit) among `labels`: the signal's own label
 /// when it is alone, else `what` and the unit.
@@ -493,8 +476,8 @@ std::string GroupLabel(const std::vector<std::string>& labels, const std::vector
 void UpdateTicks(const RunData& d, std::pair<double, double> y, std::vector<std::string>* items,
                  std::vector<std::string>* keys) {
   if (d.updates.empty()) return;
-  items->push_back(fmt::format("{} using 1:({:.10g}):(0):({:.10g}) with vectors nohead lw 1.5 lc rgb '#444444' notitle",
-                               d.updates, y.first, 0.06 * (y.second - y.first)));
+  items->push_back(fmt::format("{} using 1:({}):(0):({}) with vectors nohead lw 1.5 lc rgb '#444444' notitle",
+                               d.updates, PlotNumber(y.first), PlotNumber(0.06 * (y.second - y.first))));
   keys->push_back(fmt::format("keyentry with impulses lw 1.5 lc rgb '#444444' title {}",
                               Quoted(fmt::format("gain updates ({})", d.run->update_times.size()))));
 }
@@ -559,8 +542,8 @@ std::string InputPanel(const Model& model, const RunData& d, const std::vector<i
     for (const double v : {lo, hi}) {
       if (!std::isfinite(v)) continue;
       if (v >= bounds.first && v <= bounds.second) {
-        s += fmt::format("set arrow from graph 0, first {0:.10g} to graph 1, first {0:.10g} nohead lw 1 dt 2 lc rgb '{1}' front\n",
-                         v, style.color);
+        s += fmt::format("set arrow from graph 0, first {0} to graph 1, first {0} nohead lw 1 dt 2 lc rgb '{1}' front\n",
+                         PlotNumber(v), style.color);
       } else {
         off.push_back(LimitText(v));
       }
@@ -609,8 +592,8 @@ std::string DivergedMarks(const std::vector<RunData>& runs, std::string* note) {
       notes.push_back(fmt::format("{} leaves the plot at t = {:.4g}", runs[r].run->controller,
                                   runs[r].run->t[runs[r].cut]));
     if (!runs[r].diverged || runs[r].t.empty()) continue;
-    s += fmt::format("set arrow from {:.10g}, graph 0 to {:.10g}, graph 1 nohead lw 1.5 dt 3 lc rgb '{}'\n",
-                     runs[r].t.hi, runs[r].t.hi, Color(r));
+    s += fmt::format("set arrow from {0}, graph 0 to {0}, graph 1 nohead lw 1.5 dt 3 lc rgb '{1}'\n",
+                     PlotNumber(runs[r].t.hi), Color(r));
     notes.push_back(fmt::format("{} diverged at t = {:.4g} (dotted line)", runs[r].run->controller, runs[r].t.hi));
   }
   if (!notes.empty()) *note = "\n" + Join(notes, ", ");
@@ -643,7 +626,7 @@ std::string NormPanel(const Model& model, const std::vector<RunData>& runs) {
     double least = y.lo;
     for (const RunData& d : runs) least = std::min(least, d.all.norms.lo);
     const double lo = std::max(least, y.hi * std::pow(10.0, -kNormDecades));
-    s += fmt::format("set yrange [{:.10g}:{:.10g}]\n", lo / 2.0, y.hi * 2.0);
+    s += "set yrange " + RangeText(lo / 2.0, y.hi * 2.0) + "\n";
   }
   std::vector<Curve> curves;
   for (std::size_t r = 0; r < runs.size(); ++r) curves.push_back(OverlayCurve(runs, r, fmt::format("1:{}", NormColumn(model))));
@@ -738,12 +721,13 @@ std::string Terminal(const std::string& extension, int width, int height, double
       width, height, font, scale);
 }
 
-void WriteText(const fs::path& path, const std::string& text) {
+/// The script of a figure, for gnuplot to read: a scratch file (removed after the run), so a
+/// plain write; the figures themselves are put in place atomically.
+void WriteScript(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw WriteError("cannot write " + path.string());
   out << text;
   out.close();
-  if (!out) throw WriteError("cannot write " + path.string());
+  if (!out) throw WriteError("cannot write " + path.string() + ": " + std::strerror(errno));
 }
 
 void RemoveQuietly(const fs::path& path) {
@@ -751,8 +735,21 @@ void RemoveQuietly(const fs::path& path) {
   fs::remove(path, ec);
 }
 
+/// Why a gnuplot run drew no figure, for the warning; empty when it did.
+std::string Failure(const detail::ProgramResult& run, const std::string& stem, const PlotOptions& options) {
+  using End = detail::ProgramResult::End;
+  if (run.ok()) return {};
+  if (run.end == End::kTimedOut)
+    return fmt::format("figure {} not drawn: gnuplot did not finish within the time limit of {} s and was stopped",
+                       stem, FormatNumber(options.time_limit_s, number_format::kShort));
+  std::string why = run.output;
+  std::replace(why.begin(), why.end(), '\n', ' ');
+  if (why.size() > 300) why = why.substr(0, 300) + "...";
+  return fmt::format("figure {} not drawn: gnuplot failed (exit code {}): {}", stem, run.exit_code, why);
+}
+
 /// Draws one figure in every format: one gnuplot run on a script in dir, outputs under temporary
-/// names, renamed when gnuplot succeeded. Returns why it failed, or nothing.
+/// names, put in place when gnuplot succeeded. Returns why it failed, or nothing.
 std::string Draw(const fs::path& dir, const detail::GnuplotFigure& figure, const std::vector<std::string>& extensions,
                  const PlotOptions& options, std::vector<fs::path>* files) {
   const int height = std::max(100, figure.height_px);
@@ -767,24 +764,18 @@ std::string Draw(const fs::path& dir, const detail::GnuplotFigure& figure, const
     script += "set output " + PathLiteral(tmp) + "\n" + figure.body + "set output\n";
   }
   const fs::path script_path = dir / (figure.stem + ".gp.tmp");
-  WriteText(script_path, script);
-  const CommandOutput run = RunCommand(ShellQuoted(options.gnuplot) + " " + ShellQuoted(script_path.string()));
-  if (run.exit_code != 0) {
-    for (const auto& [tmp, final_path] : outputs) RemoveQuietly(tmp);
-    RemoveQuietly(script_path);
-    std::string why = run.text;
-    std::replace(why.begin(), why.end(), '\n', ' ');
-    if (why.size() > 300) why = why.substr(0, 300) + "...";
-    return fmt::format("figure {} not drawn: gnuplot failed (exit code {}): {}", figure.stem, run.exit_code, why);
-  }
+  WriteScript(script_path, script);
+  const detail::ProgramResult run = RunGnuplot(options, {script_path.string()});
   RemoveQuietly(script_path);
+  if (std::string why = Failure(run, figure.stem, options); !why.empty()) {
+    for (const auto& [tmp, final_path] : outputs) RemoveQuietly(tmp);
+    return why;
+  }
   for (const auto& [tmp, final_path] : outputs) {
     std::error_code ec;
     if (!fs::is_regular_file(tmp, ec) || fs::file_size(tmp, ec) == 0)
       throw WriteError("gnuplot wrote no figure to " + tmp.string());
-    fs::rename(tmp, final_path, ec);
-    if (ec)
-      throw WriteError("cannot rename " + tmp.string() + " to " + final_path.string() + ": " + ec.message());
+    ReplaceFileAtomically(tmp, final_path);
     files->push_back(final_path);
   }
   return {};
@@ -792,11 +783,11 @@ std::string Draw(const fs::path& dir, const detail::GnuplotFigure& figure, const
 
 /// Whether `gnuplot` has the terminal `name` (its GPVAL_TERMINALS, a list of words); false when
 /// gnuplot cannot say.
-bool HasTerminal(const std::string& gnuplot, const std::string& name) {
-  const CommandOutput terminals = RunCommand(ShellQuoted(gnuplot) + " -e " + ShellQuoted("print GPVAL_TERMINALS"));
-  if (terminals.exit_code != 0) return false;
+bool HasTerminal(const PlotOptions& options, const std::string& name) {
+  const detail::ProgramResult terminals = RunGnuplot(options, {"-e", "print GPVAL_TERMINALS"});
+  if (!terminals.ok()) return false;
   std::string word;
-  for (const char c : terminals.text + " ") {
+  for (const char c : terminals.output + " ") {
     if (std::isspace(static_cast<unsigned char>(c))) {
       if (word == name) return true;
       word.clear();
@@ -885,13 +876,16 @@ PlotResult DrawGnuplotFigures(const fs::path& dir, const std::vector<GnuplotFigu
   if (options.width_px < 100 || options.height_px < 100)
     throw std::invalid_argument(fmt::format("figures: the size {}x{} is below 100 pixels", options.width_px,
                                             options.height_px));
+  if (!(options.time_limit_s > 0.0) || !std::isfinite(options.time_limit_s))
+    throw std::invalid_argument("figures: the gnuplot time limit " + FormatNumber(options.time_limit_s, number_format::kShort) +
+                                " s is not a finite number > 0");
   PlotResult result;
   if (!options.png && !options.svg && !options.pdf) {
     result.warning = "no figure format selected (options.png, svg and pdf are false): figures skipped";
     return result;
   }
-  const CommandOutput version = RunCommand(ShellQuoted(options.gnuplot) + " --version");
-  if (version.exit_code != 0 || version.text.find("gnuplot") == std::string::npos) {
+  const detail::ProgramResult version = RunGnuplot(options, {"--version"});
+  if (!version.ok() || version.output.find("gnuplot") == std::string::npos) {
     result.warning = fmt::format("gnuplot not found ('{} --version' failed): figures skipped; the data are in {}",
                                  options.gnuplot, dir.string());
     return result;
@@ -901,7 +895,7 @@ PlotResult DrawGnuplotFigures(const fs::path& dir, const std::vector<GnuplotFigu
   if (options.svg) extensions.push_back("svg");
   std::string skipped;  // a format gnuplot cannot write: said, not a failure
   if (options.pdf) {
-    if (HasTerminal(options.gnuplot, "pdfcairo")) {
+    if (HasTerminal(options, "pdfcairo")) {
       extensions.push_back("pdf");
     } else {
       skipped = "gnuplot lists no pdfcairo terminal: PDF figures skipped";
@@ -921,25 +915,10 @@ PlotResult DrawGnuplotFigures(const fs::path& dir, const std::vector<GnuplotFigu
   // controller); the files and warnings are collected in the figures' order.
   std::vector<std::string> why(figures.size());
   std::vector<std::vector<fs::path>> files(figures.size());
-  std::vector<std::exception_ptr> errors(figures.size());
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t k; (k = next.fetch_add(1)) < figures.size();) {
-      try {
-        why[k] = Draw(dir, figures[k], extensions, options, &files[k]);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> pool;
-  for (unsigned i = 1; i < std::min<std::size_t>(cores, figures.size()); ++i) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  detail::ParallelFor(figures.size(), detail::WorkerCount(0, figures.size()),
+                      [&](std::size_t k) { why[k] = Draw(dir, figures[k], extensions, options, &files[k]); });
   std::vector<std::string> failed;
   for (std::size_t k = 0; k < figures.size(); ++k) {
-    if (errors[k]) std::rethrow_exception(errors[k]);
     result.files.insert(result.files.end(), files[k].begin(), files[k].end());
     if (!why[k].empty()) failed.push_back(std::move(why[k]));
   }

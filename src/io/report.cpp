@@ -1,5 +1,7 @@
 #include <sdre/io/report.hpp>
 
+#include <sdre/io/number_format.hpp>
+
 #include <sdre/control/spec_options.hpp>
 #include <sdre/version.hpp>
 
@@ -7,34 +9,22 @@
 #include <nlohmann/json.hpp>
 #include <openssl/evp.h>
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <ctime>
-#include <fstream>
-#include <set>
-#include <sstream>
 #include <stdexcept>
 
 namespace sdre {
 namespace {
 
-std::string Num(double v, const char* spec = "{:.6g}") {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  if (std::isnan(v)) return "n/a";
-  return fmt::format(fmt::runtime(spec), v);
-}
+namespace nf = number_format;
 
 // A cost in its 14-character column, always leaving a space before it: fixed with 7 decimals
 // (the paper's Table I) up to 1e4, in exponent form beyond (a cost of 2.6e22 in fixed form ran
 // into the next column and the row read as one number that is not one).
 std::string Cost(double v) {
-  return std::abs(v) < 1e4 ? Num(v, "{:.7f}") : Num(v, "{:.6e}");
+  return FormatNumber(v, std::abs(v) < 1e4 ? nf::kTableCost : nf::kTableLargeCost);
 }
 
 nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -48,7 +38,7 @@ nlohmann::json DiagnosticValue(const Diagnostic& d) {
 std::string Work(const Run& r) {
   std::string out;
   for (const Diagnostic& d : r.diagnostics)
-    if (d.headline) out += (out.empty() ? "" : " ") + d.name + "=" + (d.integer ? fmt::format("{:.0f}", d.value) : Num(d.value));
+    if (d.headline) out += (out.empty() ? "" : " ") + d.name + "=" + FormatNumber(d.value, d.integer ? nf::kTableCount : nf::kTable);
   return out.empty() ? "-" : out;
 }
 
@@ -66,16 +56,16 @@ std::string ControlText(const ControlOptions& c) {
   switch (c.mode) {
     case ControlMode::kContinuous: return "continuous";
     case ControlMode::kSampled:
-      return fmt::format("sampled h_c = {:g} ({} hold)", c.period, NameOf(c.hold));
+      return "sampled h_c = " + FormatNumber(c.period, nf::kShort) + " (" + std::string(NameOf(c.hold)) + " hold)";
     case ControlMode::kTriggered: {
       std::string s = "triggered";
       const char* sep = " ";
       for (const auto& entry : EnumNames<TriggerKind>::kNames)
         if (const auto v = c.triggers.Get(entry.first)) {
-          s += fmt::format("{}{} = {:g}", sep, entry.second, *v);
+          s += sep + std::string(entry.second) + " = " + FormatNumber(*v, nf::kShort);
           sep = " + ";
         }
-      if (c.min_update_gap > 0.0) s += fmt::format(", min gap {:g}", c.min_update_gap);
+      if (c.min_update_gap > 0.0) s += ", min gap " + FormatNumber(c.min_update_gap, nf::kShort);
       return s;
     }
   }
@@ -213,24 +203,10 @@ Provenance MakeProvenance(const Scenario& sc, std::chrono::system_clock::time_po
   return p;
 }
 
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw WriteError("cannot write " + tmp.string());
-    out << text;
-    out.close();
-    if (!out) throw WriteError("cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw WriteError("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
-}
-
-
 std::string FormatTable(const ReportHeader& h, const std::vector<Run>& runs) {
-  std::string out = fmt::format("scenario {}  seed {}  RelTol {:g}  AbsTol {:g}  time: median of {} run(s)\n", h.scenario,
-                                h.seed, h.rel_tol, h.abs_tol, h.repeats);
+  std::string out = fmt::format("scenario {}  seed {}  RelTol {}  AbsTol {}  time: median of {} run(s)\n", h.scenario,
+                                h.seed, FormatNumber(h.rel_tol, nf::kShort), FormatNumber(h.abs_tol, nf::kShort),
+                                h.repeats);
   if (!runs.empty()) out += "control: " + ControlText(runs.front().control) + "\n";
   out += "\n";
   // The name with the learner when it is not the paper's ("irl_sdre[known_b]"), and the work
@@ -250,7 +226,7 @@ std::string FormatTable(const ReportHeader& h, const std::vector<Run>& runs) {
   const bool limits = std::any_of(runs.begin(), runs.end(), [](const Run& r) { return !r.stats.input_saturation_time.empty(); });
   const auto saturated = [&](const Run& r) -> std::string {
     if (!limits) return "";
-    return fmt::format("{:>10}", r.stats.input_saturation_time.empty() ? "-" : Num(r.stats.saturation_time, "{:.4g}"));
+    return fmt::format("{:>10}", r.stats.input_saturation_time.empty() ? "-" : FormatNumber(r.stats.saturation_time, nf::kTableSaturation));
   };
   out += fmt::format("{:<{}}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}{}  {:<{}}{}\n", "approach", name_width, "cost(trapz)",
                      "cost(true)", "time[s]", "points", "rhs", "updates", limits ? fmt::format("{:>10}", "sat[s]") : "",
@@ -258,7 +234,7 @@ std::string FormatTable(const ReportHeader& h, const std::vector<Run>& runs) {
   bool learned = false;
   for (const Run& r : runs) {
     out += fmt::format("{:<{}}{:>14}{:>14}{:>12}{:>8}{:>8}{:>9}{}  {:<{}}{}\n", name(r), name_width,
-                       Cost(r.cost_trapz), Cost(r.cost), Num(r.time_s, "{:.3e}"),
+                       Cost(r.cost_trapz), Cost(r.cost), FormatNumber(r.time_s, nf::kTableTime),
                        r.stats.output_points, r.stats.rhs_evaluations, r.stats.gain_updates, saturated(r), Work(r),
                        work_width, StatusText(r));
     learned = learned || r.Find("gain_error_max") != nullptr;
@@ -355,141 +331,40 @@ std::string RunCsv(const Model& model, const Run& run) {
     for (int j = 0; j < n; ++j) out += m == 1 ? fmt::format(",K{}", j + 1) : fmt::format(",K{}_{}", i + 1, j + 1);
   out += "\n";
   for (std::size_t k = 0; k < run.t.size(); ++k) {
-    out += fmt::format("{:.17g}", run.t[k]);
-    for (int i = 0; i < n; ++i) out += fmt::format(",{:.17g}", run.x[k](i));
-    for (int i = 0; i < m; ++i) out += fmt::format(",{:.17g}", run.u[k](i));
+    const auto cell = [&out](double v) {
+      out += ',';
+      AppendNumber(out, v, nf::kExact);
+    };
+    AppendNumber(out, run.t[k], nf::kExact);
+    for (int i = 0; i < n; ++i) cell(run.x[k](i));
+    for (int i = 0; i < m; ++i) cell(run.u[k](i));
     for (int i = 0; i < m; ++i)
-      for (int j = 0; j < n; ++j) out += fmt::format(",{:.17g}", run.K[k](i, j));
+      for (int j = 0; j < n; ++j) cell(run.K[k](i, j));
     out += "\n";
   }
   return out;
 }
 
-namespace {
-
-namespace fs = std::filesystem;
-
-constexpr const char* kManifest = ".sdre-manifest";
-constexpr const char* kStaging = ".sdre-staging";
-
-// A name the manifest may hold: a plain file name in the folder, nothing that leads out of it.
-bool PlainName(const std::string& name) {
-  return !name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos &&
-         name.find('\0') == std::string::npos;
-}
-
-// The earlier report's files (one name a line); none when there is no manifest.
-std::set<std::string> ReadManifest(const fs::path& dir) {
-  std::set<std::string> names;
-  std::ifstream in(dir / kManifest);
-  for (std::string line; std::getline(in, line);)
-    if (PlainName(line)) names.insert(line);
-  return names;
-}
-
-void WriteManifest(const fs::path& dir, const std::set<std::string>& names) {
-  std::string text;
-  for (const std::string& n : names) text += n + "\n";
-  WriteFileAtomically(dir / kManifest, text);
-}
-
-// flock(2) on the folder's descriptor: no file of its own, and the kernel drops it with the process.
-class FolderLock {
- public:
-  explicit FolderLock(const fs::path& dir) : fd_(open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
-    if (fd_ < 0) throw WriteError("cannot open the output directory " + dir.string() + ": " + std::strerror(errno));
-    while (flock(fd_, LOCK_EX) != 0)
-      if (errno != EINTR) {
-        const int error = errno;
-        close(fd_);
-        throw WriteError("cannot lock the output directory " + dir.string() + ": " + std::strerror(error));
-      }
-  }
-  ~FolderLock() { close(fd_); }
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-
- private:
-  int fd_;
-};
-
-void Remove(const fs::path& path) {
-  std::error_code ec;
-  fs::remove(path, ec);
-  if (ec) throw WriteError("cannot remove " + path.string() + ": " + ec.message());
-}
-
-}  // namespace
-
-ReportResult WriteReport(const fs::path& dir, const ReportHeader& header, const Model& model,
+ReportResult WriteReport(const std::filesystem::path& dir, const ReportHeader& header, const Model& model,
                          const std::vector<Run>& runs, const ReportOptions& options) {
   for (const Run& r : runs)
-    if (!PlainName(r.controller + ".csv") || r.controller.empty() || r.controller == "..")
+    if (!OutputFolder::PlainFileName(r.controller + ".csv") || r.controller.empty() || r.controller == "..")
       throw std::invalid_argument("WriteReport: the controller name '" + r.controller + "' cannot name a file in " +
                                   dir.string());
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw WriteError("cannot create the output directory " + dir.string() + ": " + ec.message());
-  // Two sdre writing into one folder at once take turns (a lock on the folder itself, released
-  // when the process ends, however it ends), so neither removes the other's staging folder.
-  const FolderLock lock(dir);
-  // 1. Everything but summary.json, complete, in the staging folder (a crash's leftover first
-  //    removed): until it is all there, the folder itself is untouched.
-  const fs::path staging = dir / kStaging;
-  fs::remove_all(staging, ec);
-  if (ec) throw WriteError("cannot remove " + staging.string() + ": " + ec.message());
-  fs::create_directory(staging, ec);
-  if (ec) throw WriteError("cannot create " + staging.string() + ": " + ec.message());
+  OutputFolder folder(dir);
   ReportResult result;
-  try {
-    for (const Run& r : runs) WriteFileAtomically(staging / (r.controller + ".csv"), RunCsv(model, r));
-    if (options.figures) result.plots = WriteFigures(staging, model, runs, *options.figures);
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
-  }
-  std::set<std::string> written;
-  for (const fs::directory_entry& e : fs::directory_iterator(staging, ec))
-    if (e.is_regular_file()) written.insert(e.path().filename().string());
-  if (ec) throw WriteError("cannot list " + staging.string() + ": " + ec.message());
-  for (fs::path& f : result.plots.files) f = dir / f.filename();
-  // The figures' warning names the folder they were drawn in; the files end up in dir, and the
-  // staging folder is gone when this returns ("the data are in DIR").
-  std::string& warning = result.plots.warning;
-  for (std::size_t at = 0; (at = warning.find(staging.string(), at)) != std::string::npos; at += dir.string().size())
-    warning.replace(at, staging.string().size(), dir.string());
-
-  // 2. No summary.json while the files change; the manifest names both reports' files, so a
-  //    later run can finish the clean-up after a crash from here on.
-  const std::set<std::string> earlier = ReadManifest(dir);
-  if (fs::exists(dir / "summary.json", ec)) Remove(dir / "summary.json");
-  std::set<std::string> both = earlier;
-  both.insert(written.begin(), written.end());
-  both.insert("summary.json");
-  WriteManifest(dir, both);
-
-  // 3. The new files in, the earlier report's others out.
-  for (const std::string& name : written) {
-    fs::rename(staging / name, dir / name, ec);
-    if (ec) throw WriteError("cannot rename " + (staging / name).string() + " to " + (dir / name).string() + ": " + ec.message());
-  }
-  for (const std::string& name : earlier) {
-    if (written.count(name) != 0 || name == "summary.json" || name == kManifest) continue;
-    const fs::path old = dir / name;
-    if (fs::is_regular_file(fs::symlink_status(old, ec))) {
-      Remove(old);
-      result.removed.push_back(name);
-    }
-  }
-
-  // 4. summary.json last: when it is there, it describes the files that are.
-  nlohmann::json summary = SummaryObject(header, runs);
-  summary["files"] = std::vector<std::string>(written.begin(), written.end());
-  WriteFileAtomically(dir / "summary.json", summary.dump(2) + "\n");
-  written.insert("summary.json");
-  WriteManifest(dir, written);
-  fs::remove_all(staging, ec);
-  result.files.assign(written.begin(), written.end());
+  for (const Run& r : runs) folder.Write(r.controller + ".csv", RunCsv(model, r));
+  if (options.figures) result.plots = WriteFigures(folder.staging(), model, runs, *options.figures);
+  for (std::filesystem::path& f : result.plots.files) f = dir / f.filename();
+  // "the data are in DIR", not in the staging folder that is gone when this returns.
+  result.plots.warning = folder.Unstaged(result.plots.warning);
+  const OutputFolder::Committed committed = folder.Commit("summary.json", [&](const std::vector<std::string>& files) {
+    nlohmann::json summary = SummaryObject(header, runs);
+    summary["files"] = files;
+    return summary.dump(2) + "\n";
+  });
+  result.files = committed.files;
+  result.removed = committed.removed;
   return result;
 }
 

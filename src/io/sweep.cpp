@@ -1,6 +1,9 @@
 #include <sdre/io/sweep.hpp>
 
+#include <sdre/control/random.hpp>
 #include <sdre/control/registry.hpp>
+#include <sdre/io/number_format.hpp>
+#include <sdre/io/output.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -9,24 +12,19 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <map>
 #include <mutex>
 #include <numeric>
 #include <sstream>
-#include <thread>
+#include <optional>
+
+#include "parallel.hpp"
 
 namespace sdre {
 namespace {
 
-std::string Num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17);
-  return ec == std::errc() ? std::string(buf, ptr) : std::to_string(v);
-}
+std::string Num(double v) { return FormatNumber(v, number_format::kExactUnsignedNan); }
 
 bool ParseDouble(const std::string& text, double& v) {
   const char* end = text.data() + text.size();
@@ -51,13 +49,7 @@ std::vector<std::string> Split(const std::string& s, char c) {
 
 // A uniform double in [0, 1) from (seed, point, axis): splitmix64 steps over the three words.
 double Uniform(std::uint64_t seed, std::uint64_t point, std::uint64_t axis) {
-  auto mix = [](std::uint64_t z) {
-    z += 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  };
-  const std::uint64_t z = mix(mix(mix(seed) ^ point) ^ axis);
+  const std::uint64_t z = SplitMix64(SplitMix64(SplitMix64(seed) ^ point) ^ axis);
   return static_cast<double>(z >> 11) * 0x1.0p-53;
 }
 
@@ -238,149 +230,187 @@ std::string SweepOutcome(const Run& run) {
   return last < kConvergingRatio * before ? "converging" : ToString(run.status);
 }
 
-SweepResult RunSweep(const Scenario& base, const SweepPlan& plan,
-                     const std::function<Scenario(const std::vector<std::pair<std::string, double>>&)>& make_point,
+namespace {
+
+using MakePoint = std::function<Scenario(const std::vector<std::pair<std::string, double>>&)>;
+
+/// The plan's controllers, with a scenario's own settings of them (the registry's defaults for
+/// one the scenario does not list); a constant's point takes them from its re-read file.
+std::vector<ControllerSpec> SelectControllers(const SweepPlan& plan, const std::vector<ControllerSpec>& own) {
+  if (plan.controllers.empty()) return own;
+  std::vector<ControllerSpec> out;
+  for (const std::string& name : plan.controllers) {
+    bool found = false;
+    for (const ControllerSpec& s : own)
+      if (ControllerName(s) == name) {
+        out.push_back(s);
+        found = true;
+      }
+    if (!found) out.push_back(FindController(name)->defaults);
+  }
+  return out;
+}
+
+/// A run's row of sweep.csv.
+void FillRow(const Run& run, SweepRow& row) {
+  row.status = ToString(run.status);
+  row.outcome = SweepOutcome(run);
+  row.cause = ToString(run.cause);
+  row.cost_trapz = run.cost_trapz;
+  row.cost = run.cost;
+  row.cost_status = NameOf(run.cost_status);
+  row.t_end = run.t_end;
+  row.x_end_norm = run.x_end.size() ? run.x_end.norm() : std::numeric_limits<double>::quiet_NaN();
+  row.rhs_evaluations = run.stats.rhs_evaluations;
+  row.accepted_steps = run.stats.accepted_steps;
+  row.rejected_steps = run.stats.rejected_steps;
+  row.gain_updates = run.stats.gain_updates;
+  row.time_s = run.time_s;
+  if (run.status != RunStatus::kRegulated) row.message = run.message;
+}
+
+/// What every point of one sweep shares: the plan, the scenario, the controllers, the clock.
+/// Run(j) runs the rank's j-th point into its own slots of the result (threads write disjoint
+/// rows, so the files do not depend on which thread ran a point).
+class PointRunner {
+ public:
+  PointRunner(const Scenario& base, const SweepPlan& plan, const MakePoint& make_point, const SweepOptions& options,
+              SweepResult* result)
+      : base_(base), plan_(plan), make_point_(make_point), options_(options), result_(result),
+        specs_(SelectControllers(plan, base.controllers)),
+        by_constant_(std::any_of(plan.axes.begin(), plan.axes.end(),
+                                 [](const SweepAxis& a) { return a.kind == SweepAxis::Kind::kConstant; })),
+        start_(std::chrono::steady_clock::now()) {}
+
+  const std::vector<ControllerSpec>& specs() const { return specs_; }
+  std::chrono::steady_clock::time_point start() const { return start_; }
+  /// The points of this rank (p = offset, offset + stride, ...).
+  std::size_t Mine(std::size_t points) const {
+    return points > options_.offset ? (points - options_.offset + options_.stride - 1) / options_.stride : 0;
+  }
+  /// Runs point p (its rows stay not_run when the time budget is spent); false when it did not run.
+  bool Run(std::size_t p) const;
+
+ private:
+  double Elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  void MarkRows(SweepRow* rows, const std::string& status, const std::string& cause, const std::string& message) const;
+  std::optional<Scenario> PointScenario(const std::vector<double>& values, SweepRow* rows) const;
+  void ApplyAxes(const std::vector<double>& values, Scenario& sc) const;
+
+  const Scenario& base_;
+  const SweepPlan& plan_;
+  const MakePoint& make_point_;
+  const SweepOptions& options_;
+  SweepResult* result_;
+  std::vector<ControllerSpec> specs_;
+  bool by_constant_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+void PointRunner::MarkRows(SweepRow* rows, const std::string& status, const std::string& cause,
+                           const std::string& message) const {
+  for (std::size_t c = 0; c < specs_.size(); ++c) {
+    rows[c].status = rows[c].outcome = status;
+    rows[c].cause = cause;
+    rows[c].message = message;
+  }
+}
+
+/// The point's scenario: the base, or for a constant's point the file read again with that value
+/// (nothing when the file refuses it: the rows are invalid_point).
+std::optional<Scenario> PointRunner::PointScenario(const std::vector<double>& values, SweepRow* rows) const {
+  if (!by_constant_) {
+    Scenario sc = base_;
+    sc.controllers = specs_;
+    return sc;
+  }
+  std::vector<std::pair<std::string, double>> constants;
+  for (std::size_t i = 0; i < plan_.axes.size(); ++i)
+    if (plan_.axes[i].kind == SweepAxis::Kind::kConstant) constants.emplace_back(plan_.axes[i].name, values[i]);
+  try {
+    Scenario sc = make_point_(constants);
+    sc.controllers = SelectControllers(plan_, sc.controllers);
+    return sc;
+  } catch (const std::invalid_argument& e) {
+    MarkRows(rows, "invalid_point", "scenario", e.what());
+    return std::nullopt;
+  }
+}
+
+/// The point's x0 components and seed, and what is left of the time budget.
+void PointRunner::ApplyAxes(const std::vector<double>& values, Scenario& sc) const {
+  for (std::size_t i = 0; i < plan_.axes.size(); ++i) {
+    const SweepAxis& a = plan_.axes[i];
+    if (a.kind == SweepAxis::Kind::kState) sc.sim.x0(a.state) = values[i];
+    if (a.kind == SweepAxis::Kind::kSeed)
+      for (ControllerSpec& s : sc.controllers)
+        if (auto* irl = std::get_if<IrlSdreSpec>(&s)) irl->seed = static_cast<std::uint64_t>(values[i]);
+  }
+  if (options_.max_time > 0.0) {
+    const double budget = std::max(options_.max_time - Elapsed(), 1e-3);
+    sc.sim.max_time = sc.sim.max_time > 0.0 ? std::min(sc.sim.max_time, budget) : budget;
+  }
+}
+
+bool PointRunner::Run(std::size_t p) const {
+  const std::size_t nc = specs_.size();
+  const std::vector<double> values = plan_.PointValues(p);
+  result_->points[p] = values;
+  SweepRow* rows = &result_->rows[p * nc];
+  for (std::size_t c = 0; c < nc; ++c) {
+    rows[c].point = p;
+    rows[c].controller = result_->controllers[c];
+  }
+  if (options_.max_time > 0.0 && Elapsed() >= options_.max_time) {
+    MarkRows(rows, "not_run", "", "");
+    return false;
+  }
+  std::optional<Scenario> sc = PointScenario(values, rows);
+  if (!sc) return true;
+  ApplyAxes(values, *sc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    try {
+      FillRow(Simulate(sc->model, sc->controllers[c], sc->sim), rows[c]);
+    } catch (const std::invalid_argument& e) {
+      // Settings that do not fit this point (an x0 outside the state limit, ...).
+      rows[c].status = rows[c].outcome = "invalid_point";
+      rows[c].cause = "settings";
+      rows[c].message = e.what();
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+SweepResult RunSweep(const Scenario& base, const SweepPlan& plan, const MakePoint& make_point,
                      const SweepOptions& options) {
   if (options.threads < 0) throw std::invalid_argument("sweep: threads must be >= 0, got " + std::to_string(options.threads));
   if (!(options.max_time >= 0.0)) throw std::invalid_argument("sweep: max_time must be >= 0");
   if (options.stride < 1 || options.offset >= options.stride) throw std::invalid_argument("sweep: offset must be < stride");
-  const auto start = std::chrono::steady_clock::now();
   SweepResult result;
+  const PointRunner runner(base, plan, make_point, options, &result);
   for (const SweepAxis& a : plan.axes) result.axis_names.push_back(a.name);
-  // The plan's controllers, with a scenario's own settings of them (the registry's defaults for
-  // one the scenario does not list); a constant's point takes them from its re-read file.
-  const auto select = [&plan](const std::vector<ControllerSpec>& own) {
-    if (plan.controllers.empty()) return own;
-    std::vector<ControllerSpec> out;
-    for (const std::string& name : plan.controllers) {
-      bool found = false;
-      for (const ControllerSpec& s : own)
-        if (ControllerName(s) == name) {
-          out.push_back(s);
-          found = true;
-        }
-      if (!found) out.push_back(FindController(name)->defaults);
-    }
-    return out;
-  };
-  const std::vector<ControllerSpec> specs = select(base.controllers);
-  for (const ControllerSpec& s : specs) result.controllers.push_back(ControllerName(s));
-  const std::size_t points = plan.Points(), nc = specs.size();
+  for (const ControllerSpec& s : runner.specs()) result.controllers.push_back(ControllerName(s));
+  const std::size_t points = plan.Points(), mine = runner.Mine(points);
   result.points.resize(points);
-  result.rows.resize(points * nc);
-  const bool by_constant = std::any_of(plan.axes.begin(), plan.axes.end(),
-                                       [](const SweepAxis& a) { return a.kind == SweepAxis::Kind::kConstant; });
-  unsigned hw = std::thread::hardware_concurrency();
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(hw > 0 ? hw : 1);
-  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(points, 1)));
-  result.threads = threads;
-
-  std::atomic<std::size_t> next{0}, done{0}, skipped{0};
+  result.rows.resize(points * runner.specs().size());
+  result.threads = detail::WorkerCount(options.threads, points);
+  std::atomic<std::size_t> done{0}, skipped{0};
   std::mutex progress_mutex;
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  const auto deadline_reached = [&] {
-    return options.max_time > 0.0 &&
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= options.max_time;
-  };
-  const std::size_t mine = points > options.offset ? (points - options.offset + options.stride - 1) / options.stride : 0;
-  auto work = [&] {
-    for (;;) {
-      const std::size_t j = next.fetch_add(1);
-      if (j >= mine) return;
-      const std::size_t p = options.offset + j * options.stride;
-      const std::vector<double> values = plan.PointValues(p);
-      result.points[p] = values;
-      SweepRow* rows = &result.rows[p * nc];
-      for (std::size_t c = 0; c < nc; ++c) {
-        rows[c].point = p;
-        rows[c].controller = result.controllers[c];
-      }
-      if (deadline_reached()) {
-        for (std::size_t c = 0; c < nc; ++c) rows[c].status = rows[c].outcome = "not_run";
-        skipped.fetch_add(1);
-        continue;
-      }
-      try {
-        Scenario sc;
-        if (by_constant) {
-          std::vector<std::pair<std::string, double>> constants;
-          for (std::size_t i = 0; i < plan.axes.size(); ++i)
-            if (plan.axes[i].kind == SweepAxis::Kind::kConstant) constants.emplace_back(plan.axes[i].name, values[i]);
-          try {
-            sc = make_point(constants);
-          } catch (const std::invalid_argument& e) {
-            for (std::size_t c = 0; c < nc; ++c) {
-              rows[c].status = rows[c].outcome = "invalid_point";
-              rows[c].cause = "scenario";
-              rows[c].message = e.what();
-            }
-            continue;
-          }
-        } else {
-          sc = base;
-        }
-        sc.controllers = by_constant ? select(sc.controllers) : specs;
-        for (std::size_t i = 0; i < plan.axes.size(); ++i) {
-          const SweepAxis& a = plan.axes[i];
-          if (a.kind == SweepAxis::Kind::kState) sc.sim.x0(a.state) = values[i];
-          if (a.kind == SweepAxis::Kind::kSeed)
-            for (ControllerSpec& s : sc.controllers)
-              if (auto* irl = std::get_if<IrlSdreSpec>(&s)) irl->seed = static_cast<std::uint64_t>(values[i]);
-        }
-        if (options.max_time > 0.0) {
-          const double left =
-              options.max_time - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          const double budget = std::max(left, 1e-3);
-          sc.sim.max_time = sc.sim.max_time > 0.0 ? std::min(sc.sim.max_time, budget) : budget;
-        }
-        for (std::size_t c = 0; c < nc; ++c) {
-          SweepRow& row = rows[c];
-          try {
-            const Run run = Simulate(sc.model, sc.controllers[c], sc.sim);
-            row.status = ToString(run.status);
-            row.outcome = SweepOutcome(run);
-            row.cause = ToString(run.cause);
-            row.cost_trapz = run.cost_trapz;
-            row.cost = run.cost;
-            row.cost_status = NameOf(run.cost_status);
-            row.t_end = run.t_end;
-            row.x_end_norm = run.x_end.size() ? run.x_end.norm() : std::numeric_limits<double>::quiet_NaN();
-            row.rhs_evaluations = run.stats.rhs_evaluations;
-            row.accepted_steps = run.stats.accepted_steps;
-            row.rejected_steps = run.stats.rejected_steps;
-            row.gain_updates = run.stats.gain_updates;
-            row.time_s = run.time_s;
-            if (run.status != RunStatus::kRegulated) row.message = run.message;
-          } catch (const std::invalid_argument& e) {
-            // Settings that do not fit this point (an x0 outside the state limit, ...).
-            row.status = row.outcome = "invalid_point";
-            row.cause = "settings";
-            row.message = e.what();
-          }
-        }
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next.store(mine);
-        return;
-      }
-      const std::size_t d = done.fetch_add(1) + 1;
-      if (options.progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        options.progress(d, mine);
-      }
+  detail::ParallelFor(mine, result.threads, [&](std::size_t j) {
+    if (!runner.Run(options.offset + j * options.stride)) {
+      skipped.fetch_add(1);
+      return;
     }
-  };
-  if (threads <= 1) work();
-  else {
-    std::vector<std::thread> pool;
-    for (int i = 0; i < threads; ++i) pool.emplace_back(work);
-    for (std::thread& t : pool) t.join();
-  }
-  if (failure) std::rethrow_exception(failure);
+    const std::size_t d = done.fetch_add(1) + 1;
+    if (options.progress) {
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      options.progress(d, mine);
+    }
+  });
   result.not_run = skipped.load();
-  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - runner.start()).count();
   return result;
 }
 
@@ -417,11 +447,13 @@ std::string SweepTimingCsv(const SweepResult& r) {
   return out;
 }
 
-std::string SweepSummaryJson(const SweepResult& r, const SweepPlan& plan, const std::string& scenario_name) {
-  using nlohmann::ordered_json;
-  auto number = [](double v) -> ordered_json { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
-  ordered_json j;
-  j["scenario"] = scenario_name;
+namespace {
+
+using nlohmann::ordered_json;
+
+ordered_json NumberOrNull(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+
+ordered_json AxesJson(const SweepPlan& plan) {
   ordered_json axes = ordered_json::array();
   for (const SweepAxis& a : plan.axes) {
     ordered_json ax;
@@ -432,7 +464,105 @@ std::string SweepSummaryJson(const SweepResult& r, const SweepPlan& plan, const 
     ax["to"] = a.to;
     axes.push_back(ax);
   }
-  j["axes"] = axes;
+  return axes;
+}
+
+/// One controller's rows that ran, by outcome, in point order.
+struct OutcomeRows {
+  std::vector<const SweepRow*> regulated, failing;
+  std::size_t ran = 0, converging = 0;
+  std::map<std::string, std::size_t> outcomes;
+};
+
+OutcomeRows RowsOf(const SweepResult& r, std::size_t c) {
+  OutcomeRows o;
+  const std::size_t nc = r.controllers.size();
+  for (std::size_t p = 0; p < r.points.size(); ++p) {
+    const SweepRow& row = r.rows[p * nc + c];
+    if (row.status.empty() || row.status == "not_run") continue;
+    ++o.ran;
+    ++o.outcomes[row.outcome];
+    if (row.outcome == "regulated") o.regulated.push_back(&row);
+    else if (row.outcome == "converging") ++o.converging;
+    else o.failing.push_back(&row);
+  }
+  return o;
+}
+
+/// The cost statistics over `costed` into s: mean, sample standard deviation (Welford, in point
+/// order), least, largest, the trapz cost's mean.
+void CostStatistics(const std::vector<const SweepRow*>& costed, ordered_json& s) {
+  double mean = 0.0, m2 = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo, tmean = 0.0;
+  std::size_t k = 0;
+  for (const SweepRow* row : costed) {
+    ++k;
+    const double d = row->cost - mean;
+    mean += d / static_cast<double>(k);
+    m2 += d * (row->cost - mean);
+    lo = std::min(lo, row->cost);
+    hi = std::max(hi, row->cost);
+    tmean += (row->cost_trapz - tmean) / static_cast<double>(k);
+  }
+  s["cost_mean"] = k ? NumberOrNull(mean) : ordered_json(nullptr);
+  s["cost_std"] = k > 1 ? NumberOrNull(std::sqrt(m2 / static_cast<double>(k - 1))) : ordered_json(nullptr);
+  s["cost_min"] = k ? NumberOrNull(lo) : ordered_json(nullptr);
+  s["cost_max"] = k ? NumberOrNull(hi) : ordered_json(nullptr);
+  s["cost_trapz_mean"] = k ? NumberOrNull(tmean) : ordered_json(nullptr);
+}
+
+ordered_json PointJson(const SweepResult& r, const SweepRow& row) {
+  ordered_json pj;
+  pj["point"] = row.point;
+  for (std::size_t i = 0; i < r.axis_names.size(); ++i) pj[r.axis_names[i]] = r.points[row.point][i];
+  pj["outcome"] = row.outcome;
+  if (!row.cause.empty()) pj["cause"] = row.cause;
+  pj["cost"] = NumberOrNull(row.cost);
+  pj["cost_status"] = row.cost_status;
+  return pj;
+}
+
+/// The first five of `rows` as points, each with `extra` added.
+template <typename Extra>
+ordered_json FirstFive(const SweepResult& r, const std::vector<const SweepRow*>& rows, Extra extra) {
+  ordered_json out = ordered_json::array();
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, rows.size()); ++i) {
+    ordered_json pj = PointJson(r, *rows[i]);
+    extra(*rows[i], pj);
+    out.push_back(pj);
+  }
+  return out;
+}
+
+ordered_json ControllerSummary(const SweepResult& r, std::size_t c) {
+  const OutcomeRows o = RowsOf(r, c);
+  ordered_json s;
+  s["points_run"] = o.ran;
+  s["regulated"] = o.regulated.size();
+  s["converging"] = o.converging;
+  s["fraction_regulated"] = o.ran ? static_cast<double>(o.regulated.size()) / static_cast<double>(o.ran) : 0.0;
+  s["outcomes"] = o.outcomes;
+  // The cost statistics are over the regulated points whose cost is not in doubt (CostStatus):
+  // a figure that may be more than 1 % off is counted and listed, not averaged in.
+  std::vector<const SweepRow*> costed, doubtful;
+  for (const SweepRow* row : o.regulated) (row->cost_status == "in_doubt" ? doubtful : costed).push_back(row);
+  s["cost_points"] = costed.size();
+  s["cost_in_doubt"] = doubtful.size();
+  CostStatistics(costed, s);
+  std::vector<const SweepRow*> costliest = costed;
+  std::stable_sort(costliest.begin(), costliest.end(), [](const SweepRow* a, const SweepRow* b) { return a->cost > b->cost; });
+  s["costliest_regulated"] = FirstFive(r, costliest, [](const SweepRow&, ordered_json&) {});
+  s["first_cost_in_doubt"] =
+      FirstFive(r, doubtful, [](const SweepRow& row, ordered_json& pj) { pj["cost_trapz"] = NumberOrNull(row.cost_trapz); });
+  s["first_not_regulated"] = FirstFive(r, o.failing, [](const SweepRow& row, ordered_json& pj) { pj["message"] = row.message; });
+  return s;
+}
+
+}  // namespace
+
+std::string SweepSummaryJson(const SweepResult& r, const SweepPlan& plan, const std::string& scenario_name) {
+  ordered_json j;
+  j["scenario"] = scenario_name;
+  j["axes"] = AxesJson(plan);
   if (plan.samples > 0) {
     j["samples"] = plan.samples;
     j["sample_seed"] = plan.sample_seed;
@@ -440,78 +570,7 @@ std::string SweepSummaryJson(const SweepResult& r, const SweepPlan& plan, const 
   j["points"] = r.points.size();
   j["not_run"] = r.not_run;
   ordered_json controllers = ordered_json::object();
-  const std::size_t nc = r.controllers.size();
-  for (std::size_t c = 0; c < nc; ++c) {
-    std::vector<const SweepRow*> regulated, failing;
-    std::size_t ran = 0, converging = 0;
-    std::map<std::string, std::size_t> outcomes;
-    for (std::size_t p = 0; p < r.points.size(); ++p) {
-      const SweepRow& row = r.rows[p * nc + c];
-      if (row.status.empty() || row.status == "not_run") continue;
-      ++ran;
-      ++outcomes[row.outcome];
-      if (row.outcome == "regulated") regulated.push_back(&row);
-      else if (row.outcome == "converging") ++converging;
-      else failing.push_back(&row);
-    }
-    ordered_json s;
-    s["points_run"] = ran;
-    s["regulated"] = regulated.size();
-    s["converging"] = converging;
-    s["fraction_regulated"] = ran ? static_cast<double>(regulated.size()) / static_cast<double>(ran) : 0.0;
-    s["outcomes"] = outcomes;
-    // The cost statistics are over the regulated points whose cost is not in doubt (CostStatus):
-    // a figure that may be more than 1 % off is counted and listed, not averaged in.
-    std::vector<const SweepRow*> costed, doubtful;
-    for (const SweepRow* row : regulated) (row->cost_status == "in_doubt" ? doubtful : costed).push_back(row);
-    s["cost_points"] = costed.size();
-    s["cost_in_doubt"] = doubtful.size();
-    double mean = 0.0, m2 = 0.0, lo = std::numeric_limits<double>::infinity(), hi = -lo, tmean = 0.0;
-    std::size_t k = 0;
-    for (const SweepRow* row : costed) {  // Welford, in point order
-      ++k;
-      const double d = row->cost - mean;
-      mean += d / static_cast<double>(k);
-      m2 += d * (row->cost - mean);
-      lo = std::min(lo, row->cost);
-      hi = std::max(hi, row->cost);
-      tmean += (row->cost_trapz - tmean) / static_cast<double>(k);
-    }
-    s["cost_mean"] = k ? number(mean) : ordered_json(nullptr);
-    s["cost_std"] = k > 1 ? number(std::sqrt(m2 / static_cast<double>(k - 1))) : ordered_json(nullptr);
-    s["cost_min"] = k ? number(lo) : ordered_json(nullptr);
-    s["cost_max"] = k ? number(hi) : ordered_json(nullptr);
-    s["cost_trapz_mean"] = k ? number(tmean) : ordered_json(nullptr);
-    auto point_json = [&](const SweepRow& row) {
-      ordered_json pj;
-      pj["point"] = row.point;
-      for (std::size_t i = 0; i < r.axis_names.size(); ++i) pj[r.axis_names[i]] = r.points[row.point][i];
-      pj["outcome"] = row.outcome;
-      if (!row.cause.empty()) pj["cause"] = row.cause;
-      pj["cost"] = number(row.cost);
-      pj["cost_status"] = row.cost_status;
-      return pj;
-    };
-    std::vector<const SweepRow*> costliest = costed;
-    std::stable_sort(costliest.begin(), costliest.end(), [](const SweepRow* a, const SweepRow* b) { return a->cost > b->cost; });
-    ordered_json worst = ordered_json::array(), fails = ordered_json::array();
-    for (std::size_t i = 0; i < std::min<std::size_t>(5, costliest.size()); ++i) worst.push_back(point_json(*costliest[i]));
-    for (std::size_t i = 0; i < std::min<std::size_t>(5, failing.size()); ++i) {
-      ordered_json pj = point_json(*failing[i]);
-      pj["message"] = failing[i]->message;
-      fails.push_back(pj);
-    }
-    ordered_json doubts = ordered_json::array();
-    for (std::size_t i = 0; i < std::min<std::size_t>(5, doubtful.size()); ++i) {
-      ordered_json pj = point_json(*doubtful[i]);
-      pj["cost_trapz"] = number(doubtful[i]->cost_trapz);
-      doubts.push_back(pj);
-    }
-    s["costliest_regulated"] = worst;
-    s["first_cost_in_doubt"] = doubts;
-    s["first_not_regulated"] = fails;
-    controllers[r.controllers[c]] = s;
-  }
+  for (std::size_t c = 0; c < r.controllers.size(); ++c) controllers[r.controllers[c]] = ControllerSummary(r, c);
   j["controllers"] = controllers;
   return j.dump(2) + "\n";
 }
@@ -532,6 +591,24 @@ std::string SweepRunJson(const SweepResult& r, int ranks) {
   j["ranks"] = ranks;
   j["not_run"] = r.not_run;
   return j.dump(2) + "\n";
+}
+
+SweepFilesResult WriteSweepFiles(const std::filesystem::path& dir, const SweepResult& result, const SweepPlan& plan,
+                                 const Scenario& base, int ranks, const std::optional<PlotOptions>& figures) {
+  OutputFolder folder(dir);
+  folder.Write("sweep.csv", SweepCsv(result));
+  folder.Write("timing.csv", SweepTimingCsv(result));
+  folder.Write("run.json", SweepRunJson(result, ranks));
+  SweepFilesResult written;
+  if (figures) written.plots = WriteSweepFigures(folder.staging(), result, plan, base, *figures);
+  for (std::filesystem::path& f : written.plots.files) f = dir / f.filename();
+  written.plots.warning = folder.Unstaged(written.plots.warning);
+  const std::string summary = SweepSummaryJson(result, plan, base.name);
+  const OutputFolder::Committed committed =
+      folder.Commit("summary.json", [&summary](const std::vector<std::string>&) { return summary; });
+  written.files = committed.files;
+  written.removed = committed.removed;
+  return written;
 }
 
 }  // namespace sdre

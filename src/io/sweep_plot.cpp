@@ -1,5 +1,6 @@
 // The figures of a sweep (WriteSweepFigures, sdre/io/sweep.hpp), drawn by gnuplot through
 // detail::DrawGnuplotFigures (plot.cpp): region-of-attraction maps, cost maps, line plots.
+#include <sdre/io/number_format.hpp>
 #include <sdre/io/plot.hpp>
 #include <sdre/io/sweep.hpp>
 
@@ -8,7 +9,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <iterator>
 #include <limits>
 #include <map>
 #include <stdexcept>
@@ -42,9 +42,11 @@ std::size_t CategoryOf(const std::string& outcome) {
   return kCategories.size() - 1;
 }
 
-void Append(std::string* out, double v) {
-  if (std::isfinite(v)) fmt::format_to(std::back_inserter(*out), "{:.10g}", v);
-  else *out += "NaN";
+void Append(std::string* out, double v) { AppendNumber(*out, v, number_format::kPlot); }
+
+/// "[lo:hi]" of a gnuplot range.
+std::string RangeText(double lo, double hi) {
+  return "[" + FormatNumber(lo, number_format::kPlotCommand) + ":" + FormatNumber(hi, number_format::kPlotCommand) + "]";
 }
 
 /// The half step of a grid axis (so that image pixels are centred on the points), 0.5 for one value.
@@ -57,7 +59,7 @@ std::string Range(const SweepAxis& a, bool image) {
   const double lo = a.values.empty() ? 0.0 : *std::min_element(a.values.begin(), a.values.end());
   const double hi = a.values.empty() ? 1.0 : *std::max_element(a.values.begin(), a.values.end());
   const double pad = image ? HalfStep(a) : (hi > lo ? 0.03 * (hi - lo) : 0.5);
-  return fmt::format("[{:.10g}:{:.10g}]", lo - pad, hi + pad);
+  return RangeText(lo - pad, hi + pad);
 }
 
 /// What the figures need of the scenario beside the plan and the rows.
@@ -136,7 +138,7 @@ std::string SliceTitle(const SweepPlan& plan, const SweepResult& r, const std::v
       fixed += (fixed.empty() ? "" : ", ") + plan.axes[k].name + " projected";
       continue;
     }
-    fixed += fmt::format("{}{} = {:.6g}", fixed.empty() ? "" : ", ", plan.axes[k].name, r.points[pts.front()][k]);
+    fixed += (fixed.empty() ? "" : ", ") + plan.axes[k].name + " = " + FormatNumber(r.points[pts.front()][k], number_format::kShort);
   }
   return fixed.empty() ? fixed : " (" + fixed + ")";
 }
@@ -290,7 +292,7 @@ detail::GnuplotFigure LineFigure(const SweepView& v, std::size_t i, const std::v
     f.body += "set title " + detail::GnuplotString(fmt::format("{}: cost against {}{}", scenario, plan.axes[i].name,
                                                             SliceTitle(plan, r, pts, i, i))) + "\n";
   f.body += "set xlabel " + detail::GnuplotString(Label(v, i)) + "\nset ylabel \"cost J\"\n";
-  f.body += "set xrange " + Range(plan.axes[i], false) + fmt::format("\nset yrange [{:.10g}:{:.10g}]\n", bottom, top);
+  f.body += "set xrange " + Range(plan.axes[i], false) + "\nset yrange " + RangeText(bottom, top) + "\n";
   f.body += "set grid\nset key outside bottom center horizontal\n" + plot + "\n";
   return f;
 }

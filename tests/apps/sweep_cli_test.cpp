@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -196,6 +197,44 @@ TEST(SweepCli, MaglevCostsAreNonnegativeAndFlagged) {
   EXPECT_EQ(sum["cost_in_doubt"].get<int>(), doubtful);
   EXPECT_EQ(sum["cost_points"].get<int>(), regulated - doubtful);
   if (regulated > doubtful) EXPECT_EQ(sum["cost_min"].get<double>(), lo);
+}
+
+// `sdre sweep --out` writes through the output folder `sdre run` uses: a manifest of its files,
+// the earlier run's files (a `sdre paper` report there) replaced, the user's own left alone.
+TEST(SweepCli, TheOutputFolderReplacesTheEarlierRunsFilesAndKeepsTheUsers) {
+  const fs::path dir = FreshDir("sweep_folder");
+  const Outcome paper = RunCli("paper --controller sdre --t-final 1 --out " + dir.string());
+  ASSERT_EQ(paper.code, 0) << paper.output;
+  ASSERT_TRUE(fs::exists(dir / "sdre.csv"));
+  { std::ofstream(dir / "notes.txt") << "the user's\n"; }
+  const std::string sweep = "sweep " + Scenario("paper.toml") +
+                            " --axis x1=-1:1:2 --controller sdre --t-final 1 --quiet --no-figures --out " + dir.string();
+  const Outcome one = RunCli(sweep);
+  ASSERT_EQ(one.code, 0) << one.output;
+  EXPECT_NE(one.output.find("removed"), std::string::npos) << one.output;
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{".sdre-manifest", "notes.txt", "run.json", "summary.json", "sweep.csv",
+                                          "timing.csv"}));
+  EXPECT_EQ(ReadFile(dir / ".sdre-manifest"), "run.json\nsummary.json\nsweep.csv\ntiming.csv\n");
+  EXPECT_EQ(ReadFile(dir / "notes.txt"), "the user's\n");
+  const Outcome two = RunCli(sweep);  // the same files again: nothing to remove
+  ASSERT_EQ(two.code, 0) << two.output;
+  EXPECT_EQ(two.output.find("removed"), std::string::npos) << two.output;
+  fs::remove_all(dir);
+}
+
+// An output path that is a file is refused, as `sdre run` refuses it, and the file is kept.
+TEST(SweepCli, AnOutputPathThatIsAFileIsRefused) {
+  const fs::path dir = FreshDir("sweep_out_file");
+  fs::create_directories(dir);
+  { std::ofstream(dir / "file") << "mine\n"; }
+  const Outcome s = RunCli("sweep " + Scenario("paper.toml") + " --axis x1=-1:1:2 --controller sdre --t-final 1 --quiet "
+                           "--no-figures --out " + (dir / "file").string());
+  EXPECT_EQ(s.code, 3) << s.output;
+  EXPECT_NE(s.output.find("cannot create the output directory " + (dir / "file").string()), std::string::npos) << s.output;
+  EXPECT_EQ(ReadFile(dir / "file"), "mine\n");
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -165,5 +165,16 @@ TEST(NormalRng, OwnExpAndLogAreAccurate) {
   EXPECT_EQ(detail::Exp(0.0), 1.0);
 }
 
+// The one splitmix64 against the published outputs of Vigna's reference generator seeded with 0
+// (prng.di.unimi.it/splitmix64.c: 0xe220a8397b1dcdaf, 0x6e789e6aa1b965f4, 0x06c45d188009454f):
+// SplitMix64(z) is the output for the state z, and the state advances by the golden increment.
+TEST(SplitMix64, GivesTheReferenceGeneratorsOutputs) {
+  constexpr std::uint64_t kGolden = 0x9e3779b97f4a7c15ULL;
+  EXPECT_EQ(SplitMix64(0), 0xe220a8397b1dcdafULL);
+  EXPECT_EQ(SplitMix64(kGolden), 0x6e789e6aa1b965f4ULL);
+  EXPECT_EQ(SplitMix64(2 * kGolden), 0x06c45d188009454fULL);
+  static_assert(SplitMix64(0) == 0xe220a8397b1dcdafULL, "usable at compile time");
+}
+
 }  // namespace
 }  // namespace sdre

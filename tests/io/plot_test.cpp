@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -225,6 +226,61 @@ TEST(PlotTest, FailingGnuplotWarnsAndLeavesNoFigure) {
   EXPECT_THAT(r.warning, HasSubstr("more figures"));  // states and cost failed too
   EXPECT_EQ(r.warning.find('\n'), std::string::npos);
   EXPECT_EQ(Listing(dir), std::set<std::string>{});  // no figure, no script, no temporary
+}
+
+// A gnuplot that never finishes costs its time limit, not the run: the figure is left out with a
+// warning that names it, nothing of it is left behind, and the other figures do not wait for it.
+TEST(PlotTest, AGnuplotPastTheTimeLimitIsStoppedAndTheFigureNamed) {
+  TempDir tmp;
+  const fs::path fake = tmp.path() / "hanging_gnuplot";
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "if [ \"$1\" = --version ]; then echo 'gnuplot 5.4 patchlevel 4'; exit 0; fi\n"
+                         "if [ \"$1\" = -e ]; then echo 'png svg pdfcairo'; exit 0; fi\n"
+                         "sleep 60\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  const fs::path dir = tmp.path() / "figures";
+  PlotOptions options;
+  options.gnuplot = fake.string();
+  options.time_limit_s = 1.0;
+  const auto start = std::chrono::steady_clock::now();
+  const PlotResult r = WriteFigures(dir, model(), runs(), options);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 20.0);  // 4 figures of 1 s each, with time to spare on a loaded machine; not 4 x 60 s
+  EXPECT_FALSE(r.drawn);
+  EXPECT_TRUE(r.files.empty());
+  EXPECT_THAT(r.warning, HasSubstr("figure sdre not drawn: gnuplot did not finish within the time limit of 1 s"));
+  EXPECT_EQ(Listing(dir), std::set<std::string>{});  // no figure, no script, no temporary
+  EXPECT_THROW(WriteFigures(dir, model(), runs(), PlotOptions{.time_limit_s = 0.0}), std::invalid_argument);
+}
+
+// gnuplot is started directly: its parent is this process, never a /bin/sh in between; its name
+// and the script's path (in a folder whose name a shell would expand) reach it as they are.
+TEST(PlotTest, GnuplotIsStartedWithoutAShell) {
+  TempDir tmp;
+  const fs::path odd = tmp.path() / "it's $(touch pwned) `touch pwned` ; & |";
+  fs::create_directories(odd);
+  const fs::path fake = odd / "gnuplot $HOME";
+  const fs::path parents = tmp.path() / "parents";
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "cat /proc/$PPID/comm >> '" << parents.string() << "'\n"
+                         "if [ \"$1\" = --version ]; then echo 'gnuplot 5.4 patchlevel 4'; exit 0; fi\n"
+                         "if [ \"$1\" = -e ]; then echo 'png svg'; exit 0; fi\n"
+                         "[ -f \"$1\" ] || exit 9\n"  // the script's path arrived whole
+                         "exit 1\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  PlotOptions options;
+  options.gnuplot = fake.string();
+  const PlotResult r = WriteFigures(odd / "figures", model(), runs(), options);
+  EXPECT_THAT(r.warning, HasSubstr("gnuplot failed (exit code 1)"));  // it ran, and found its script
+  std::ifstream self("/proc/self/comm");
+  std::string own;
+  std::getline(self, own);
+  std::ifstream in(parents);
+  int count = 0;
+  for (std::string line; std::getline(in, line); ++count) EXPECT_EQ(line, own) << "gnuplot was started by " << line;
+  EXPECT_GE(count, 3);  // --version, -e, a figure
+  EXPECT_FALSE(fs::exists(tmp.path() / "pwned"));
+  EXPECT_FALSE(fs::exists(fs::current_path() / "pwned"));
 }
 
 TEST(PlotTest, RepeatedControllerNamesGetDistinctFiles) {

@@ -69,6 +69,17 @@ class NormalRng {
   std::array<std::uint64_t, 4> s_;
 };
 
+/// splitmix64 (Steele, Lea & Flood 2014; Vigna's reference code): the output for the state z,
+/// that is the state advanced by the golden-ratio increment 0x9e3779b97f4a7c15 and finalized by
+/// two xor-shift-multiply rounds. The one copy of it: NormalRng's seeding, SeedAt() and the
+/// sweep's random points (sdre/io/sweep_plan.hpp) use it.
+constexpr std::uint64_t SplitMix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
 /// A seed for the draws of one request at (t, x): the splitmix64 finalizer folded over the seed
 /// and the bits of t and of every entry of x. Equal inputs give equal seeds; any change of one
 /// bit gives an unrelated one.

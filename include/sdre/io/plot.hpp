@@ -17,7 +17,14 @@ namespace sdre {
 
 /// Options of WriteFigures().
 struct PlotOptions {
-  std::string gnuplot = "gnuplot";  ///< program to run (looked up on PATH unless it contains a '/')
+  /// Program to run (looked up on PATH unless it contains a '/'). It is started directly, never
+  /// through a shell, so its name and the script's path reach it as they are.
+  std::string gnuplot = "gnuplot";
+  /// Wall-clock limit of each gnuplot run in seconds (one figure in all its formats, and the
+  /// version and terminal checks): a figure still drawing then is stopped (its process group is
+  /// killed) and left out with a warning naming it. Default 120 s: a figure of the most rows the
+  /// figures draw takes a few seconds.
+  double time_limit_s = 120.0;
   bool png = true;                  ///< write .png (terminal pngcairo, or png when cairo is missing)
   bool svg = true;                  ///< write .svg
   bool pdf = true;                  ///< write .pdf (terminal pdfcairo; skipped when gnuplot has none)
@@ -84,11 +91,13 @@ std::vector<double> AccumulatedCost(const Model& model, const Run& run);
 /// When `options.gnuplot --version` does not run, returns drawn = false with a warning and
 /// writes nothing. When gnuplot has no pdfcairo terminal, the PDFs are skipped with a warning
 /// and drawn stays true.
-/// @throws std::invalid_argument on a width or height below 100 pixels, a controller name that
+/// @throws std::invalid_argument on a width or height below 100 pixels, a time limit that is not
+/// finite and > 0, a controller name that
 /// cannot name a file (empty, "..", with a slash) or runs whose sizes do not match the model.
 /// When gnuplot fails on a figure (its exit code and first words in `warning`), that figure is
 /// left out, nothing of it is left behind, the others are drawn and drawn = false.
-/// @throws WriteError (sdre/io/report.hpp) naming the path when a file cannot be written.
+/// A figure whose gnuplot runs past options.time_limit_s is left out in the same way, the warning
+/// saying so. @throws WriteError (sdre/io/output.hpp) naming the path when a file cannot be written.
 PlotResult WriteFigures(const std::filesystem::path& dir, const Model& model, const std::vector<Run>& runs,
                         const PlotOptions& options = {});
 

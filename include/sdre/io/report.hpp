@@ -4,6 +4,7 @@
 /// provenance of the runs), one CSV per controller (t, the states, the inputs, the gain entries)
 /// and the figures, written into a folder that holds one run's files at a time.
 
+#include <sdre/io/output.hpp>  // WriteError, WriteFileAtomically, OutputFolder
 #include <sdre/io/plot.hpp>
 #include <sdre/io/scenario.hpp>
 #include <sdre/sim/simulate.hpp>
@@ -18,17 +19,6 @@
 #include <vector>
 
 namespace sdre {
-
-/// A file or directory of the output could not be written (the only failure the command line
-/// reports with exit code 3).
-class WriteError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// Writes text to path through path.tmp and a rename, so that a reader never sees half a file.
-/// @throws WriteError
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& text);
 
 /// Everything a set of runs was made from, so that it can be made again and checked against its
 /// input: summary.json's "provenance" object.
@@ -92,15 +82,12 @@ struct ReportResult {
 };
 
 /// Writes DIR/<controller>.csv, the figures (if asked) and DIR/summary.json, whose "files" lists
-/// the others, and replaces an earlier report in DIR without mixing the two: the files of the
-/// earlier report (its manifest, DIR/.sdre-manifest) that this one does not write are removed;
-/// every other file in DIR is left alone. The order keeps DIR consistent when the process dies
-/// at any point: everything is first written into DIR/.sdre-staging (removed first if a crash
-/// left it); then summary.json is removed, the manifest becomes the union of both reports' files,
-/// the new files are renamed into DIR and the earlier report's others removed; summary.json is
-/// written last and the manifest becomes this report's. So a summary.json in DIR always describes
-/// exactly the files there, and a later report cleans up after an interrupted one. Reports
-/// into one folder from several processes at once take turns (flock(2) on the folder).
+/// the others, through an OutputFolder (sdre/io/output.hpp), summary.json last: it replaces an
+/// earlier report in DIR without mixing the two (the files of the earlier report, its manifest
+/// DIR/.sdre-manifest, that this one does not write are removed; every other file in DIR is left
+/// alone), keeps DIR consistent when the process dies at any point (a summary.json in DIR always
+/// describes exactly the files there, and a later report cleans up after an interrupted one),
+/// and reports into one folder from several processes at once take turns.
 /// @throws WriteError naming the path when a file cannot be written or removed (before
 /// summary.json is removed, DIR is as it was);
 /// std::invalid_argument as WriteFigures() (nothing written).

@@ -9,6 +9,7 @@
 #include <sdre/io/sweep_plan.hpp>
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -84,6 +85,21 @@ std::string SweepTimingCsv(const SweepResult& result);
 std::string SweepSummaryJson(const SweepResult& result, const SweepPlan& plan, const std::string& scenario_name);
 /// run.json: how the sweep ran (wall and CPU time of the runs, threads, ranks, points run).
 std::string SweepRunJson(const SweepResult& result, int ranks);
+
+/// What WriteSweepFiles() did.
+struct SweepFilesResult {
+  std::vector<std::string> files;    ///< the file names written into the folder, sorted
+  std::vector<std::string> removed;  ///< files of an earlier sweep (or run) there that this one did not write again
+  PlotResult plots;                  ///< the figures' result (paths in the folder); not drawn without figures
+};
+
+/// Writes a sweep's files into `dir` through an OutputFolder (sdre/io/output.hpp), as WriteReport
+/// writes a run's: sweep.csv, timing.csv, run.json (SweepRunJson(result, ranks)), the figures when
+/// `figures` is given (WriteSweepFigures()), and summary.json (SweepSummaryJson()) last; the files
+/// of the earlier sweep or run in dir that this one does not write are removed, the user's others
+/// left alone. @throws WriteError naming the path; std::invalid_argument as WriteSweepFigures().
+SweepFilesResult WriteSweepFiles(const std::filesystem::path& dir, const SweepResult& result, const SweepPlan& plan,
+                                 const Scenario& base, int ranks, const std::optional<PlotOptions>& figures);
 
 /// The nominal value of each axis: the scenario's x0 component, [constants] value, or the axis's
 /// first value (the seed). The slices of WriteSweepFigures() go through it.
