@@ -13,11 +13,15 @@ find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module NumP
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
 set(SDRE_PYTHON_PACKAGE ${PROJECT_BINARY_DIR}/python/sdre)
-pybind11_add_module(sdre_python MODULE src/module.cpp src/linalg.cpp src/models.cpp src/simulation.cpp src/sweep.cpp src/learn.cpp)
-target_link_libraries(sdre_python PRIVATE sdre_io)
+# The module's objects once, for sdre._sdre and for the toy-controller test's module (tests/).
+add_library(sdre_python_objects OBJECT src/module.cpp src/linalg.cpp src/models.cpp src/simulation.cpp src/sweep.cpp src/learn.cpp)
+target_link_libraries(sdre_python_objects PUBLIC pybind11::module sdre_io)
+set_target_properties(sdre_python_objects PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden)
 # src/ for detail/checks.hpp: sdre.Model checks Q and R with the scenario reader's own functions.
-target_include_directories(sdre_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(sdre_python PRIVATE -Wall -Wextra)
+target_include_directories(sdre_python_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(sdre_python_objects PRIVATE -Wall -Wextra)
+pybind11_add_module(sdre_python MODULE $<TARGET_OBJECTS:sdre_python_objects>)
+target_link_libraries(sdre_python PRIVATE sdre_io)
 set_target_properties(sdre_python PROPERTIES OUTPUT_NAME _sdre LIBRARY_OUTPUT_DIRECTORY ${SDRE_PYTHON_PACKAGE})
 
 # The pure-Python files, copied next to the module at build time (edits reach the build tree).
@@ -53,4 +57,16 @@ if(SDRE_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(Python.pytest PROPERTIES TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SDRE_CLI=$<TARGET_FILE:sdre_cli>;SDRE_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg")
+endif()
+
+# The toy-controller test's module (tests/control/toy_controller.cpp, tests/CMakeLists.txt): the
+# objects of sdre._sdre plus the toy's, as the package sdre in python_toy/.
+if(TARGET sdre_toy_controller)
+  set(_toy ${PROJECT_BINARY_DIR}/python_toy/sdre)
+  pybind11_add_module(sdre_python_toy MODULE $<TARGET_OBJECTS:sdre_python_objects> $<TARGET_OBJECTS:sdre_toy_controller>)
+  target_link_libraries(sdre_python_toy PRIVATE sdre_io)
+  set_target_properties(sdre_python_toy PROPERTIES OUTPUT_NAME _sdre LIBRARY_OUTPUT_DIRECTORY ${_toy})
+  foreach(f IN LISTS SDRE_PYTHON_FILES)
+    configure_file(sdre/${f} ${_toy}/${f} COPYONLY)
+  endforeach()
 endif()

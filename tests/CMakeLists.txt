@@ -67,3 +67,22 @@ if(EXISTS /usr/bin/python3 AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
                    --max-n 12 ${_external}/scipy ${_external}/others ${_external}/converted)
   set_tests_properties(ExternalCare.EveryMethodJudged PROPERTIES TIMEOUT 300)
 endif()
+
+# The toy controller (control/toy_controller.cpp): a controller added as docs/architecture.md says,
+# one file with its registration line, linked (not compiled again) with the tool's objects into
+# sdre_toy and with python/src's into a module in python_toy/ (python/CMakeLists.txt); the test
+# runs it through `sdre run`, `sdre sweep` and sdre.simulate against the closed-form cost.
+add_library(sdre_toy_controller OBJECT control/toy_controller.cpp)
+target_link_libraries(sdre_toy_controller PRIVATE sdre)
+set_target_properties(sdre_toy_controller PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_executable(sdre_toy ${PROJECT_SOURCE_DIR}/apps/sdre/main.cpp $<TARGET_OBJECTS:sdre_toy_controller>)
+target_link_libraries(sdre_toy PRIVATE sdre_cli_commands)
+if(EXISTS /usr/bin/python3)
+  set(_toy_env "SDRE_TOY_CLI=$<TARGET_FILE:sdre_toy>")
+  if(SDRE_BUILD_PYTHON)
+    list(APPEND _toy_env "SDRE_TOY_PYTHONPATH=${PROJECT_BINARY_DIR}/python_toy")
+  endif()
+  add_test(NAME Toy.ControllerThroughRunSweepAndPython
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/control/toy_controller_test.py)
+  set_tests_properties(Toy.ControllerThroughRunSweepAndPython PROPERTIES TIMEOUT 300 ENVIRONMENT "${_toy_env}")
+endif()

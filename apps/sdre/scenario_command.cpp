@@ -144,9 +144,20 @@ ControlOptions MergeControl(ControlOptions c, const ScenarioArgs& a) {
 std::vector<std::string> FailedRuns(const std::vector<Run>& runs) {
   std::vector<std::string> failed;
   for (const Run& r : runs)
-    if (r.controller != UncontrolledSpec::kName && r.status != RunStatus::kRegulated)
+    if (const ControllerEntry* c = FindController(r.controller);
+        (c == nullptr || !c->baseline) && r.status != RunStatus::kRegulated)
       failed.push_back(r.controller + " (" + std::string(NameOf(r.status)) + ")");
   return failed;
+}
+
+// Every controller's own flags (the registry's), each into its slot of a.controller_flags.
+void AddControllerFlags(CLI::App* sub, ScenarioArgs& a) {
+  for (const ControllerEntry& e : Controllers())
+    for (const ControllerFlag& f : e.flags) {
+      CLI::Option* option = sub->add_option(f.name, a.controller_flags[f.name], f.help);
+      if (f.kind == ControllerFlagKind::kInteger) option->check(CLI::TypeValidator<int>("INT"));
+      if (f.kind == ControllerFlagKind::kNumber) option->check(CLI::Number);
+    }
 }
 
 }  // namespace
@@ -180,10 +191,7 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
   sub->add_option("--trigger", a.triggers,
                   "Triggered: NAME=VALUE, repeatable (sdc=delta_A, state=delta, lyapunov=sigma, periodic=h)");
   sub->add_option("--min-update-gap", a.min_update_gap, "Triggered: the least time between two gain updates (>= 0)");
-  sub->add_option("--learner", a.learner, "IRL-SDRE's learner: " + EnumNameList<IrlLearner>(" | "));
-  sub->add_option("--irl-iterations", a.irl_iterations, "known_b, model_free: iterations per gain request (fixed count)");
-  sub->add_option("--irl-tolerance", a.irl_tolerance,
-                  "IRL-SDRE: iterate to this tolerance (known_b, model_free: instead of a fixed count)");
+  AddControllerFlags(sub, a);
   sub->add_option("--output-times", a.output_times,
                   "Report the runs at these times only, a grid FROM:STEP:TO or a list A,B,C (MATLAB's tspan); "
                   "the integration is the same");
@@ -196,40 +204,14 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
 
 namespace {
 
-// --learner, --irl-iterations, --irl-tolerance onto the irl_sdre specs of the run.
-void MergeLearner(std::vector<ControllerSpec>& controllers, const ScenarioArgs& a, int n) {
-  if (!a.learner && !a.irl_iterations && !a.irl_tolerance) return;
-  const char* flag = a.learner ? "--learner" : a.irl_iterations ? "--irl-iterations" : "--irl-tolerance";
-  bool any = false;
-  for (ControllerSpec& spec : controllers) {
-    auto* irl = std::get_if<IrlSdreSpec>(&spec);
-    if (irl == nullptr) continue;
-    any = true;
-    if (a.learner) {
-      const auto learner = EnumFromName<IrlLearner>(*a.learner);
-      if (!learner)
-        throw std::invalid_argument("--learner: unknown learner \"" + *a.learner + "\"; known: " + EnumNameList<IrlLearner>());
-      irl->learner = *learner;
-    }
-    const bool paper = irl->learner == IrlLearner::kPaper;
-    if (a.irl_iterations) {
-      if (paper)
-        throw std::invalid_argument("--irl-iterations: a fixed count applies to --learner known_b or model_free (the paper's "
-                                    "learner iterates to its tolerance)");
-      irl->rt.iterations = *a.irl_iterations;
-      irl->rt.tolerance = 0.0;
-    }
-    if (a.irl_tolerance) {
-      if (a.irl_iterations) throw std::invalid_argument("--irl-tolerance: give either --irl-iterations or --irl-tolerance");
-      if (!(*a.irl_tolerance > 0.0))
-        throw std::invalid_argument("--irl-tolerance: must be > 0, got " + std::to_string(*a.irl_tolerance));
-      if (paper) irl->irl.tolerance = *a.irl_tolerance;
-      else irl->rt.tolerance = *a.irl_tolerance;
-    }
-    std::string why;
-    if (!irl->IsValid(n, &why)) throw std::invalid_argument(std::string(flag) + ": " + why);
-  }
-  if (!any) throw std::invalid_argument(std::string(flag) + ": the run has no irl_sdre controller");
+// The controllers' own flags that were given, in the registry's order.
+ControllerFlagValues GivenControllerFlags(const ScenarioArgs& a) {
+  ControllerFlagValues given;
+  for (const ControllerEntry& e : Controllers())
+    for (const ControllerFlag& f : e.flags)
+      if (const auto at = a.controller_flags.find(f.name); at != a.controller_flags.end() && at->second)
+        given.emplace_back(f.name, *at->second);
+  return given;
 }
 
 }  // namespace
@@ -245,7 +227,7 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
   if (a.max_time) sc.sim.max_time = *a.max_time;
   if (!a.x0.empty()) sc.sim.x0 = ParseVector(a.x0, n);
   sc.sim.control = MergeControl(sc.sim.control, a);
-  MergeLearner(sc.controllers, a, n);
+  ApplyControllerFlags(sc.controllers, GivenControllerFlags(a), n);
   if (a.output_times) {
     try {
       sc.sim.output_times = ParseOutputTimes(*a.output_times);
@@ -272,11 +254,10 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
   header.abs_tol = sc.sim.ode45.abs_tol.minCoeff();
   header.repeats = a.repeat;
   header.seed = 1;
-  for (ControllerSpec& spec : sc.controllers)
-    if (auto* irl = std::get_if<IrlSdreSpec>(&spec)) {
-      if (a.seed) irl->seed = *a.seed;
-      header.seed = irl->seed;
-    }
+  for (ControllerSpec& spec : sc.controllers) {
+    if (a.seed) SetSeed(spec, *a.seed);
+    if (const auto seed = SeedOf(spec)) header.seed = *seed;
+  }
   if (a.seed) header.seed = *a.seed;
   header.provenance = MakeProvenance(sc);
 

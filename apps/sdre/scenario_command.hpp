@@ -5,6 +5,7 @@
 #include <sdre/io/scenario.hpp>
 
 #include <CLI/CLI.hpp>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,9 +26,8 @@ struct ScenarioArgs {
   std::optional<std::string> hold;       // --hold input|gain
   std::vector<std::string> triggers;     // --trigger NAME=VALUE, repeatable
   std::optional<double> min_update_gap;  // --min-update-gap T
-  std::optional<std::string> learner;    // --learner paper|known_b|model_free (irl_sdre)
-  std::optional<int> irl_iterations;     // --irl-iterations N
-  std::optional<double> irl_tolerance;   // --irl-tolerance X
+  /// The controllers' own flags (ControllerEntry::flags: irl_sdre's --learner, ...), by name.
+  std::map<std::string, std::optional<std::string>> controller_flags;
   std::optional<std::string> output_times;  // --output-times from:step:to | a,b,c
   bool strict = false;                   // --strict: exit kExitRunFailed when a controller's run fails
   std::optional<std::string> figure_size;   // --figure-size WxH (pixels)

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <climits>
 #include <limits>
+#include <optional>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -124,6 +125,65 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
   std::string why;
   if (!s.IsValid(n, &why)) t.FailOptions(Keys(), why);
   return s;
+}
+
+void IrlSdreSpec::CheckInputs(const SettingsTable& t, int m) const {
+  if (m <= 1) return;
+  const std::vector<double>& p = initial_poles;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      if (p[i] == p[j]) {
+        std::ostringstream os;
+        os << "several inputs (m = " << m << ") need distinct poles for the initial gain, but initial_poles[" << i
+           << "] = initial_poles[" << j << "] = " << p[i];
+        t.FailAt("initial_poles", j, os.str());
+      }
+}
+
+std::vector<ControllerFlag> IrlSdreSpec::Flags() {
+  return {{"--learner", "IRL-SDRE's learner: " + EnumNameList<IrlLearner>(" | "), ControllerFlagKind::kText},
+          {"--irl-iterations", "known_b, model_free: iterations per gain request (fixed count)",
+           ControllerFlagKind::kInteger},
+          {"--irl-tolerance", "IRL-SDRE: iterate to this tolerance (known_b, model_free: instead of a fixed count)",
+           ControllerFlagKind::kNumber}};
+}
+
+void IrlSdreSpec::ApplyFlags(const ControllerFlagValues& values, int n) {
+  const std::string* learner_text = nullptr;
+  std::optional<int> iterations;
+  std::optional<double> tolerance;
+  for (const auto& [flag, text] : values) {
+    try {
+      if (flag == "--learner") learner_text = &text;
+      if (flag == "--irl-iterations") iterations = std::stoi(text);
+      if (flag == "--irl-tolerance") tolerance = std::stod(text);
+    } catch (const std::logic_error&) {  // the command line checked the kind; out of range is left
+      throw std::invalid_argument(flag + ": not a number in range: " + text);
+    }
+  }
+  if (values.empty()) return;
+  if (learner_text != nullptr) {
+    const auto chosen = EnumFromName<IrlLearner>(*learner_text);
+    if (!chosen)
+      throw std::invalid_argument("--learner: unknown learner \"" + *learner_text + "\"; known: " + EnumNameList<IrlLearner>());
+    learner = *chosen;
+  }
+  const bool paper = learner == IrlLearner::kPaper;
+  if (iterations) {
+    if (paper)
+      throw std::invalid_argument("--irl-iterations: a fixed count applies to --learner known_b or model_free (the paper's "
+                                  "learner iterates to its tolerance)");
+    rt.iterations = *iterations;
+    rt.tolerance = 0.0;
+  }
+  if (tolerance) {
+    if (iterations) throw std::invalid_argument("--irl-tolerance: give either --irl-iterations or --irl-tolerance");
+    if (!(*tolerance > 0.0)) throw std::invalid_argument("--irl-tolerance: must be > 0, got " + std::to_string(*tolerance));
+    if (paper) irl.tolerance = *tolerance;
+    else rt.tolerance = *tolerance;
+  }
+  std::string why;
+  if (!IsValid(n, &why)) throw std::invalid_argument(values.front().first + ": " + why);
 }
 
 IrlOptions IrlSdreSpec::PaperOptions(int n) const {

@@ -1,40 +1,46 @@
+#include <sdre/control/controller_registrar.hpp>
 #include <sdre/control/registry.hpp>
+#include <sdre/control/spec_options.hpp>
+
+#include <stdexcept>
 
 namespace sdre {
 namespace {
 
-template <typename Spec>
-ControllerSpec ReadAs(const SettingsTable& table, int num_states) {
-  return Spec::Read(table, num_states);
-}
-
-// What an empty scenario table gives: Spec::ScenarioDefaults() where a spec has one (irl_sdre's
-// learner), else the struct's defaults. The command line's --controller and Python go through it.
-template <typename Spec>
-ControllerSpec DefaultsOf() {
-  if constexpr (requires { Spec::ScenarioDefaults(); })
-    return Spec::ScenarioDefaults();
-  else
-    return Spec{};
-}
-
-template <typename Spec>
-ControllerEntry EntryOf() {
-  return {std::string(Spec::kName), std::string(Spec::kSummary), Spec::Keys(), Spec::kHasP, DefaultsOf<Spec>(),
-          &ReadAs<Spec>};
-}
-
 template <std::size_t... I>
-std::vector<ControllerEntry> AllEntries(std::index_sequence<I...>) {
-  return {EntryOf<std::variant_alternative_t<I, ControllerSpec>>()...};
+std::vector<ControllerEntry> BuiltInEntries(std::index_sequence<I...>) {
+  return {MakeControllerEntry<std::variant_alternative_t<I, ControllerSpec>>()...};
+}
+
+// The paper's controllers (every alternative of ControllerSpec but the last, RegisteredSpec),
+// then those registered before main(). Written only during static initialization.
+std::vector<ControllerEntry>& Entries() {
+  static std::vector<ControllerEntry> entries =
+      BuiltInEntries(std::make_index_sequence<std::variant_size_v<ControllerSpec> - 1>{});
+  return entries;
+}
+
+std::string JoinOr(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return out;
 }
 
 }  // namespace
 
-const std::vector<ControllerEntry>& Controllers() {
-  static const std::vector<ControllerEntry> entries =
-      AllEntries(std::make_index_sequence<std::variant_size_v<ControllerSpec>>{});
-  return entries;
+std::unique_ptr<Controller> MakeController(const RegisteredSpec& spec, const Model& model) {
+  return spec.value->Make(model);
+}
+
+std::vector<SpecOption> SpecOptions(const RegisteredSpec& spec) { return spec.value->Options(); }
+
+const std::vector<ControllerEntry>& Controllers() { return Entries(); }
+
+void RegisterController(ControllerEntry entry) {
+  if (FindController(entry.name) != nullptr)
+    throw std::logic_error("RegisterController: a controller named '" + entry.name + "' is registered already");
+  Entries().push_back(std::move(entry));
 }
 
 const ControllerEntry* FindController(std::string_view name) {
@@ -43,18 +49,67 @@ const ControllerEntry* FindController(std::string_view name) {
   return nullptr;
 }
 
+const ControllerEntry& ControllerEntryOf(const ControllerSpec& spec) {
+  const ControllerEntry* e = FindController(ControllerName(spec));
+  if (e == nullptr) throw std::logic_error("ControllerEntryOf: '" + ControllerName(spec) + "' is not registered");
+  return *e;
+}
+
 std::string ControllerNameList() {
   std::string out;
   for (const ControllerEntry& e : Controllers()) out += (out.empty() ? "" : ", ") + e.name;
   return out;
 }
 
+std::string ControllerNamesWhere(bool (*has)(const ControllerEntry&)) {
+  std::vector<std::string> names;
+  for (const ControllerEntry& e : Controllers())
+    if (has(e)) names.push_back(e.name);
+  return JoinOr(names);
+}
+
 std::string ControllerName(const ControllerSpec& spec) {
-  return std::visit([](const auto& s) { return std::string(std::decay_t<decltype(s)>::kName); }, spec);
+  return std::visit(
+      [](const auto& s) {
+        using Spec = std::decay_t<decltype(s)>;
+        if constexpr (std::is_same_v<Spec, RegisteredSpec>) return std::string(s.value->Name());
+        else return std::string(Spec::kName);
+      },
+      spec);
 }
 
 bool IsValid(const ControllerSpec& spec, int num_states, std::string* why) {
   return std::visit([&](const auto& s) { return s.IsValid(num_states, why); }, spec);
+}
+
+std::optional<std::uint64_t> SeedOf(const ControllerSpec& spec) {
+  const ControllerEntry& e = ControllerEntryOf(spec);
+  if (e.seed == nullptr) return std::nullopt;
+  return e.seed(spec);
+}
+
+bool SetSeed(ControllerSpec& spec, std::uint64_t seed) {
+  const ControllerEntry& e = ControllerEntryOf(spec);
+  if (e.set_seed == nullptr) return false;
+  e.set_seed(spec, seed);
+  return true;
+}
+
+void ApplyControllerFlags(std::vector<ControllerSpec>& specs, const ControllerFlagValues& given, int num_states) {
+  for (const ControllerEntry& e : Controllers()) {
+    ControllerFlagValues own;  // in the order the controller declared its flags
+    for (const ControllerFlag& f : e.flags)
+      for (const auto& [name, text] : given)
+        if (name == f.name) own.emplace_back(name, text);
+    if (own.empty()) continue;
+    bool any = false;
+    for (ControllerSpec& spec : specs)
+      if (ControllerName(spec) == e.name) {
+        e.apply_flags(spec, own, num_states);
+        any = true;
+      }
+    if (!any) throw std::invalid_argument(own.front().first + ": the run has no " + e.name + " controller");
+  }
 }
 
 std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const Model& model) {

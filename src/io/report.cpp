@@ -236,8 +236,10 @@ std::string FormatTable(const ReportHeader& h, const std::vector<Run>& runs) {
   // The name with the learner when it is not the paper's ("irl_sdre[known_b]"), and the work
   // column as wide as its widest entry.
   const auto name = [](const Run& r) {
+    const ControllerEntry* c = FindController(r.controller);
     for (const auto& [key, word] : r.labels)
-      if (key == "learner" && word != "paper") return r.controller + "[" + word + "]";
+      if (c != nullptr && !c->variant_label.empty() && key == c->variant_label && word != c->default_variant)
+        return r.controller + "[" + word + "]";
     return r.controller;
   };
   std::size_t name_width = 14, work_width = 22;

@@ -604,23 +604,6 @@ SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
   return o;
 }
 
-// Pole placement with several inputs (the first gain of irl_sdre) takes distinct poles only
-// (place.cpp, CheckMultiInputPoles); known from the file, so said at the file's key rather than at
-// the first gain request of the run.
-void CheckInitialPoles(const Reader& r, const Table& t, const ControllerSpec& spec, int m) {
-  const auto* irl = std::get_if<IrlSdreSpec>(&spec);
-  if (irl == nullptr || m <= 1) return;
-  const std::vector<double>& p = irl->initial_poles;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j)
-      if (p[i] == p[j]) {
-        std::ostringstream os;
-        os << "several inputs (m = " << m << ") need distinct poles for the initial gain, but initial_poles[" << i
-           << "] = initial_poles[" << j << "] = " << p[i];
-        TomlSettings(r, t).FailAt("initial_poles", j, os.str());
-      }
-}
-
 std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers, int n, int m);
 
 // Bounded work: sdre and irl_sdre solve a CARE (or a least-squares problem in n(n+1)/2 unknowns)
@@ -633,7 +616,7 @@ void CheckStateLimit(const Reader& r, const Scenario& s, const Table& model, con
   if (const toml::node* v = sim.Get("max_states")) limit = r.Integer(*v, sim.Path("max_states"), 1, 100000);
   if (s.model.num_states <= limit) return;
   for (const ControllerSpec& spec : s.controllers) {
-    if (std::holds_alternative<UncontrolledSpec>(spec)) continue;
+    if (!ControllerEntryOf(spec).solves_per_request) continue;
     const std::string name = ControllerName(spec);
     const toml::node* states = model.Get("states");
     const std::string msg = std::to_string(s.model.num_states) + " states, but [controllers." + name +
@@ -663,7 +646,7 @@ std::vector<ControllerSpec> ReadControllers(Reader& r, const Table& controllers,
     const Table t{node->as_table(), "controllers." + entry.name};
     r.CheckKeys(t, entry.keys);
     out.push_back(entry.read(TomlSettings(r, t), n));
-    CheckInitialPoles(r, t, out.back(), m);
+    if (entry.check_inputs != nullptr) entry.check_inputs(TomlSettings(r, t), out.back(), m);
   }
   if (out.empty()) {
     std::string tables;

@@ -207,8 +207,10 @@ void ResolveSweep(SweepPlan& plan, const Scenario& sc, const std::string& what, 
       throw SweepError(what_controllers + ": unknown controller '" + c + "'; known: " + ControllerNameList());
   const std::vector<std::string>& run = plan.controllers.empty() ? names : plan.controllers;
   const bool seeded = std::any_of(plan.axes.begin(), plan.axes.end(), [](const SweepAxis& a) { return a.kind == SweepAxis::Kind::kSeed; });
-  if (seeded && std::find(run.begin(), run.end(), "irl_sdre") == run.end())
-    throw SweepError(what_controllers + ": a seed axis needs the irl_sdre controller, and the sweep runs " + JoinNames(run));
+  const auto has_seed = [](const ControllerEntry& e) { return e.seed != nullptr; };
+  if (seeded && std::none_of(run.begin(), run.end(), [&](const std::string& c) { return has_seed(*FindController(c)); }))
+    throw SweepError(what_controllers + ": a seed axis needs the " + ControllerNamesWhere(has_seed) +
+                     " controller, and the sweep runs " + JoinNames(run));
 }
 
 std::string SweepOutcome(const Run& run) {
@@ -325,8 +327,7 @@ SweepResult RunSweep(const Scenario& base, const SweepPlan& plan,
           const SweepAxis& a = plan.axes[i];
           if (a.kind == SweepAxis::Kind::kState) sc.sim.x0(a.state) = values[i];
           if (a.kind == SweepAxis::Kind::kSeed)
-            for (ControllerSpec& s : sc.controllers)
-              if (auto* irl = std::get_if<IrlSdreSpec>(&s)) irl->seed = static_cast<std::uint64_t>(values[i]);
+            for (ControllerSpec& s : sc.controllers) SetSeed(s, static_cast<std::uint64_t>(values[i]));
         }
         if (options.max_time > 0.0) {
           const double left =

@@ -274,7 +274,8 @@ void Classify(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
       run.status = escaped ? RunStatus::kDiverged : RunStatus::kIntegrationFailed;
       run.message = "stopped at the evaluation budget of " + std::to_string(o.EvaluationBudget()) +
                     " right-hand-side evaluations (max_rhs_evaluations) at " + Where(run.t_end, run.x_end);
-      if (run.Find("irl_calls") != nullptr && o.control.mode == ControlMode::kContinuous)
+      if (const ControllerEntry* c = FindController(run.controller);
+          c != nullptr && c->noisy_gain && o.control.mode == ControlMode::kContinuous)
         run.message += " (IRL-SDRE's gain is random at every call, so an adaptive integrator at tight tolerances "
                        "cannot step over the noise: use looser tolerances, a fixed-step integrator or the sampled mode)";
       return;

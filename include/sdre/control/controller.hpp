@@ -75,6 +75,25 @@ struct ControllerReport {
   std::vector<std::string> warnings;
 };
 
+/// How a controller's command-line flag is checked before the controller sees its text.
+enum class ControllerFlagKind {
+  kText,     ///< any word (the controller checks it)
+  kInteger,  ///< a whole number
+  kNumber,   ///< a number
+};
+
+/// A command-line flag of `sdre run` and `sdre paper` that a controller owns (irl_sdre's
+/// --learner): the tool registers it from the registry and hands its text to the controller's
+/// ApplyFlags, so the tool knows no controller's settings.
+struct ControllerFlag {
+  std::string name;  ///< "--learner"
+  std::string help;
+  ControllerFlagKind kind = ControllerFlagKind::kText;
+};
+
+/// Flags given on a command line, (name, text), in the order the controller declared them.
+using ControllerFlagValues = std::vector<std::pair<std::string, std::string>>;
+
 /// A state-feedback law u = -K(t, x) x with committed state (see the file comment). One object
 /// serves one simulation at a time; the spec it was made from is the shareable value.
 class Controller {

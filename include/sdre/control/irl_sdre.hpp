@@ -68,6 +68,11 @@ struct IrlSdreSpec {
   static constexpr std::string_view kSummary = "IRL-based SDRE: P learned by policy iteration at every gain request";
   /// Whether its gains come with a P (the lyapunov trigger needs one).
   static constexpr bool kHasP = true;
+  /// Every request draws its own rollouts (registry.hpp, ControllerEntry::noisy_gain).
+  static constexpr bool kNoisyGain = true;
+  /// The table shows the learner beside the name unless it is the paper's: "irl_sdre[known_b]".
+  static constexpr std::string_view kVariantLabel = "learner";
+  static constexpr std::string_view kDefaultVariant = "paper";
   static std::vector<std::string> Keys() {
     return {"learner", "variant",  "iterations",    "max_iterations", "rollouts", "sample_time", "window",
             "steps",   "noise",    "exploration",   "tolerance",      "initial_poles", "initial_gain",
@@ -83,6 +88,15 @@ struct IrlSdreSpec {
   /// The keys of the paper's learner alone.
   static std::vector<std::string> PaperOnlyKeys() { return {"variant", "sample_time", "noise", "max_rollout_samples"}; }
   bool IsValid(int num_states, std::string* why) const;
+  /// Pole placement with several inputs (the first gain) takes distinct poles only (place.cpp,
+  /// CheckMultiInputPoles): known from the table, so said at its key rather than at the first
+  /// gain request of the run.
+  void CheckInputs(const SettingsTable& table, int num_inputs) const;
+  /// Its command-line flags: --learner, --irl-iterations, --irl-tolerance.
+  static std::vector<ControllerFlag> Flags();
+  /// Applies its flags (Flags(), in that order) to this spec. @throws std::invalid_argument
+  /// naming the flag.
+  void ApplyFlags(const ControllerFlagValues& values, int num_states);
   static IrlOptions AutomaticRollouts() {
     IrlOptions o;
     o.rollouts = 0;

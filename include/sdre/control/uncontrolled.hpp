@@ -19,6 +19,10 @@ struct UncontrolledSpec {
   static constexpr std::string_view kSummary = "the plant without control, u = 0";
   /// Whether its gains come with a P (the lyapunov trigger needs one).
   static constexpr bool kHasP = false;
+  /// The plant without control: a reference, not a controller that can fail (--strict).
+  static constexpr bool kBaseline = true;
+  /// K = 0 costs nothing per request, so [simulation] max_states does not bound its model.
+  static constexpr bool kSolvesPerRequest = false;
   /// The keys of its scenario table: none.
   static std::vector<std::string> Keys() { return {}; }
   static UncontrolledSpec Read(const SettingsTable&, int) { return {}; }
