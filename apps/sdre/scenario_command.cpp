@@ -155,8 +155,9 @@ void AddControllerFlags(CLI::App* sub, ScenarioArgs& a) {
   for (const ControllerEntry& e : Controllers())
     for (const ControllerFlag& f : e.flags) {
       CLI::Option* option = sub->add_option(f.name, a.controller_flags[f.name], f.help);
-      if (f.kind == ControllerFlagKind::kInteger) option->check(CLI::TypeValidator<int>("INT"));
-      if (f.kind == ControllerFlagKind::kNumber) option->check(CLI::Number);
+      // The kind checked as CLI11 checks a typed option, and shown as it shows one (INT, FLOAT).
+      if (f.kind == ControllerFlagKind::kInteger) option->check(CLI::TypeValidator<int>().description(""))->type_name("INT");
+      if (f.kind == ControllerFlagKind::kNumber) option->check(CLI::TypeValidator<double>().description(""))->type_name("FLOAT");
     }
 }
 
@@ -245,7 +246,9 @@ int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
     for (const ControllerSpec& spec : sc.controllers)
       if (!FindController(ControllerName(spec))->has_P)
         throw std::invalid_argument("--trigger lyapunov: the " + ControllerName(spec) +
-                                    " controller has no P for the Lyapunov trigger (sdre and irl_sdre have one; "
+                                    " controller has no P for the Lyapunov trigger (" +
+                                    ControllerNamesWhere([](const ControllerEntry& e) { return e.has_P; }, "and") +
+                                    " have one; "
                                     "leave it out with --controller)");
 
   ReportHeader header;

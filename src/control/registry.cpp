@@ -12,6 +12,10 @@ std::vector<ControllerEntry> BuiltInEntries(std::index_sequence<I...>) {
   return {MakeControllerEntry<std::variant_alternative_t<I, ControllerSpec>>()...};
 }
 
+static_assert(std::is_same_v<std::variant_alternative_t<std::variant_size_v<ControllerSpec> - 1, ControllerSpec>,
+                             RegisteredSpec>,
+              "RegisteredSpec is ControllerSpec's last alternative: the others are the built-in controllers");
+
 // The paper's controllers (every alternative of ControllerSpec but the last, RegisteredSpec),
 // then those registered before main(). Written only during static initialization.
 std::vector<ControllerEntry>& Entries() {
@@ -20,10 +24,10 @@ std::vector<ControllerEntry>& Entries() {
   return entries;
 }
 
-std::string JoinOr(const std::vector<std::string>& names) {
+std::string Join(const std::vector<std::string>& names, std::string_view conjunction) {
+  const std::string last = " " + std::string(conjunction) + " ";
   std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i)
-    out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i == 0 ? "" : i + 1 == names.size() ? last : ", ") + names[i];
   return out;
 }
 
@@ -61,11 +65,11 @@ std::string ControllerNameList() {
   return out;
 }
 
-std::string ControllerNamesWhere(bool (*has)(const ControllerEntry&)) {
+std::string ControllerNamesWhere(bool (*has)(const ControllerEntry&), std::string_view conjunction) {
   std::vector<std::string> names;
   for (const ControllerEntry& e : Controllers())
     if (has(e)) names.push_back(e.name);
-  return JoinOr(names);
+  return Join(names, conjunction);
 }
 
 std::string ControllerName(const ControllerSpec& spec) {

@@ -465,7 +465,8 @@ Run Simulate(const Model& model, const ControllerSpec& spec, const SimOptions& o
   std::unique_ptr<Controller> controller = MakeController(spec, model);
   if (options.control.mode == ControlMode::kTriggered && options.control.triggers.lyapunov && !controller->EnableP())
     throw std::invalid_argument("Simulate: the lyapunov trigger needs the controller's P, and the " + run.controller +
-                                " controller has none (use sdre or irl_sdre)");
+                                " controller has none (use " +
+                                ControllerNamesWhere([](const ControllerEntry& e) { return e.has_P; }) + ")");
 
   detail::LoopOutput lo = detail::RunClosedLoop(model, *controller, options);
 

@@ -35,7 +35,7 @@ integrator = "ode45"
 rel_tol = 1e-10
 abs_tol = 1e-12
 [controllers.toy]
-gain = 2.0
+gain = 1.5
 [controllers.sdre]
 """
 
@@ -62,16 +62,16 @@ def test_the_tool_knows_the_toy_and_runs_it_to_the_closed_form(scenario):
     assert list(runs) == ["sdre", "toy"]  # the built-in controllers first, then the registered ones
     toy = runs["toy"]
     assert toy["status"] == "regulated"
-    assert toy["cost"] == pytest.approx(closed_form(1.0, 2.0), rel=1e-7)
+    assert toy["cost"] == pytest.approx(closed_form(1.0, 1.5), rel=1e-7)
     # The toy reports its own numbers and options, which the report prints without knowing it.
-    assert toy["diagnostics"]["toy_gain"] == 2.0
+    assert toy["diagnostics"]["toy_gain"] == 1.5
     options = [c for c in summary["provenance"]["controllers"] if c["name"] == "toy"][0]["options"]
-    assert options == {"gain": 2.0}
+    assert options == {"gain": 1.5}
     # Its own flag, registered by the tool from the registry, reaches its spec.
     flagged = json.loads(tool("run", str(scenario), "--json", "--controller", "toy", "--toy-gain", "3").stdout)
     assert flagged["results"][0]["cost"] == pytest.approx(closed_form(1.0, 3.0), rel=1e-7)
     # Bad input stays one line and exit 2, naming the key or the flag.
-    scenario.write_text(SCENARIO.replace("gain = 2.0", 'gain = "two"'))
+    scenario.write_text(SCENARIO.replace("gain = 1.5", 'gain = "two"'))
     bad = tool("run", str(scenario), check=False)
     assert bad.returncode == 2 and "[controllers.toy].gain" in bad.stderr and len(bad.stderr.splitlines()) == 1
     scenario.write_text(SCENARIO.replace("[controllers.sdre]\n", ""))
@@ -88,7 +88,7 @@ def test_a_sweep_runs_the_toy_at_every_point(scenario, tmp_path):
     assert [r["controller"] for r in rows] == ["toy"] * 4
     for r, x0 in zip(rows, [0.5, 1.0, 1.5, 2.0]):
         assert float(r["x"]) == x0 and r["status"] == "regulated"
-        assert float(r["cost"]) == pytest.approx(closed_form(x0, 2.0), rel=1e-7)
+        assert float(r["cost"]) == pytest.approx(closed_form(x0, 1.5), rel=1e-7)
     # The toy has no seed: a seed axis asks for a controller that has one, named by the registry.
     bad = tool("sweep", str(scenario), "--seeds", "1:2", "--controller", "toy", check=False)
     assert bad.returncode == 2 and "a seed axis needs the irl_sdre controller" in bad.stderr
@@ -108,5 +108,5 @@ print(json.dumps([sc.controllers, str(a.status), a.cost, b.cost]))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
     controllers, status, cost_a, cost_b = json.loads(out.stdout)
     assert controllers == ["sdre", "toy"] and status == "regulated"
-    assert cost_a == pytest.approx(closed_form(1.0, 2.0), rel=1e-7)
+    assert cost_a == pytest.approx(closed_form(1.0, 1.5), rel=1e-7)
     assert cost_b == pytest.approx(closed_form(1.0, 3.0), rel=1e-7)

@@ -97,8 +97,9 @@ const ControllerEntry* FindController(std::string_view name);
 const ControllerEntry& ControllerEntryOf(const ControllerSpec& spec);
 /// "sdre, irl_sdre, uncontrolled".
 std::string ControllerNameList();
-/// The names of the controllers for which `has` is true, "a", "a or b", "a, b or c".
-std::string ControllerNamesWhere(bool (*has)(const ControllerEntry&));
+/// The names of the controllers for which `has` is true: "a", "a or b", "a, b or c" (with
+/// `conjunction` "or").
+std::string ControllerNamesWhere(bool (*has)(const ControllerEntry&), std::string_view conjunction = "or");
 
 /// Adds a controller to the registry. Called before main() by a ControllerRegistrar (the registry
 /// is read-only once the program runs, so threads may read it); a name already taken throws
