@@ -224,7 +224,8 @@ void Classify(Run& run, const detail::LoopOutput& lo, const SimOptions& o) {
       run.status = escaped ? RunStatus::kDiverged : RunStatus::kIntegrationFailed;
       run.message = "stopped at the evaluation budget of " + std::to_string(o.EvaluationBudget()) +
                     " right-hand-side evaluations (max_rhs_evaluations) at " + Where(run.t_end, run.x_end);
-      if (run.Find("irl_calls") != nullptr && o.control.mode == ControlMode::kContinuous)
+      if (const ControllerEntry* c = FindController(run.controller);
+          c != nullptr && c->noisy_gain && o.control.mode == ControlMode::kContinuous)
         run.message += " (IRL-SDRE's gain is random at every call, so an adaptive integrator at tight tolerances "
                        "cannot step over the noise: use looser tolerances, a fixed-step integrator or the sampled mode)";
       return;
@@ -409,7 +410,8 @@ Run RunOnce(const Model& model, const ControllerSpec& spec, const SimOptions& op
   std::unique_ptr<Controller> controller = MakeController(spec, model);
   if (options.control.mode == ControlMode::kTriggered && options.control.triggers.lyapunov && !controller->EnableP())
     throw std::invalid_argument("Simulate: the lyapunov trigger needs the controller's P, and the " + run.controller +
-                                " controller has none (use sdre or irl_sdre)");
+                                " controller has none (use " +
+                                ControllerNamesWhere([](const ControllerEntry& e) { return e.has_P; }) + ")");
 
   detail::LoopOutput lo = detail::RunClosedLoop(model, *controller, options);
 
@@ -461,7 +463,7 @@ bool ToleranceCheck(Run& run, const Model& model, const ControllerSpec& spec, co
     const double left = options.max_time - std::chrono::duration<double>(Clock::now() - t_start).count();
     tighter.max_time = std::max(left, 1e-9);
   }
-  const ControllerSpec check_spec = FindController(ControllerName(spec))->tighter(spec, run.diagnostics);
+  const ControllerSpec check_spec = ControllerEntryOf(spec).tighter(spec, run.diagnostics);
   const Run check = RunOnce(model, check_spec, tighter);
   if (check.cause == Cause(IntegrationStatus::kMaxTime)) {
     run.warnings.push_back("the tolerance check (" + Tightened(options) +
