@@ -56,6 +56,11 @@ def run(cmd):
 
 
 def generate(binary, root):
+    # Scenario paths are given relative to the repository ("./scenarios/NAME"), as summary.json's
+    # provenance records them, so the digest does not depend on where the clone is.
+    binary = os.path.abspath(binary)
+    os.chdir(root)
+    root = "."
     result = {}
     with tempfile.TemporaryDirectory() as tmp:
         code, _ = run([binary, "paper", "--out", os.path.join(tmp, "paper")])
