@@ -66,4 +66,7 @@ if(EXISTS /usr/bin/python3 AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/reference/care_judge.py $<TARGET_FILE:sdre_cli>
                    --max-n 12 ${_external}/scipy ${_external}/others ${_external}/converted)
   set_tests_properties(ExternalCare.EveryMethodJudged PROPERTIES TIMEOUT 300)
+  # The judge itself, on answers whose verdict is known (a stand-in sdre; tests/peer/care_judge_test.py).
+  add_test(NAME ExternalCare.JudgeFailsBadAnswers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/care_judge_test.py)
+  set_tests_properties(ExternalCare.JudgeFailsBadAnswers PROPERTIES TIMEOUT 300)
 endif()

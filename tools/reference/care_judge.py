@@ -19,11 +19,14 @@ eigenvectors, X = U21 U11^-1. The reference says:
 and each method's answer is judged as:
 
   ok            solved, stabilizing (every eigenvalue of A - G P, in 40 digits, in the open left
-                half-plane) and within 1e-6 of X (relative, Frobenius), or refused where the
-                reference is none or boundary
-  WRONG         solved where the reference is none, not stabilizing, or farther than 1e-4 from X
+                half-plane) and within its error bound of X (relative, Frobenius: 1e-6, or 1e3 u
+                over the Hamiltonian's relative distance to the axis when that is larger), or
+                refused where the reference is none or boundary
+  WRONG         solved where the reference is none, not stabilizing, or outside the error bound
+                of X; an input error (exit 2) or any exit but 0 and 2 on a valid problem
   WRONG-REFUSAL refused where the reference has a valid X and no boundary eigenvalue
-  check         anything in between, printed with its numbers for a reader to judge
+  check         the reference is unknown (no valid X): printed with its numbers for a reader to
+                judge
 
 Prints one line per problem and method and a count per verdict; exit 1 when any WRONG or
 WRONG-REFUSAL. Needs python3-mpmath and NumPy. Above n = 40 the reference is formed in double
@@ -172,9 +175,7 @@ def judge_solved(A, Q, ref, P):
     bound = max(1e-6, 1e3 * 2.2e-16 / max(ref["axis"], 1e-300))
     if fe <= bound:
         return "ok", nums + ("" if bound == 1e-6 else " (within %.1g for its distance to the axis)" % bound)
-    if fe > 100 * bound:
-        return "WRONG", nums
-    return "check", nums
+    return "WRONG", nums + " (outside the error bound %.1g)" % bound
 
 
 def invalid(d):
@@ -197,10 +198,18 @@ def invalid(d):
 
 
 def run(sdre, path, method):
+    """(the JSON answer, its status), or (None, why) for an input error (exit 2) or any other
+    failure to answer (a signal, an exit but 0 and 2, output that is not JSON)."""
     p = subprocess.run([sdre, "care", "--method", method, path], capture_output=True, text=True, timeout=600)
+    first = (p.stderr.strip().splitlines() or [""])[0]
     if p.returncode == 2:
-        return None, "input error: " + p.stderr.strip().splitlines()[0]
-    out = json.loads(p.stdout)
+        return None, "input error: " + first
+    if p.returncode != 0:
+        return None, "exit %d: %s" % (p.returncode, first)
+    try:
+        out = json.loads(p.stdout)
+    except ValueError:
+        return None, "exit 0 without a JSON answer"
     return out, out.get("status")
 
 
@@ -232,7 +241,7 @@ def main():
             print("%-34s invalid input: %s" % (name, why), flush=True)
             for m in METHODS:
                 out, status = run(sdre, f, m)
-                verdict = "ok" if out is None else "WRONG"
+                verdict = "ok" if out is None and status.startswith("input error") else "WRONG"
                 counts[verdict] = counts.get(verdict, 0) + 1
                 bad += verdict != "ok"
                 print("    %-12s %-13s %s" % (m, verdict, status if out is None else "accepted: " + status), flush=True)
@@ -246,8 +255,8 @@ def main():
             name, A.rows, B.cols, ref["kind"], ref["axis"], ", " + ref["why"] if "why" in ref else ""), flush=True)
         for m in METHODS:
             out, status = run(sdre, f, m)
-            if out is None:
-                verdict, nums = "check", status
+            if out is None:  # a valid problem: refusing it as input, or not answering, is wrong
+                verdict, nums = "WRONG", status
             elif status == "solved":
                 verdict, nums = judge_solved(A, Q, ref, mat(out["P"]))
                 if out.get("warning"):
