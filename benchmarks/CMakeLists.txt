@@ -12,4 +12,7 @@ foreach(src ${SDRE_BENCH_SOURCES})
     target_link_libraries(${name} PRIVATE sdre_slicot_peer)
     target_compile_definitions(${name} PRIVATE SDRE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   endif()
+  if(name STREQUAL "reorder_benchmark")
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the Schur/QZ internals it times
+  endif()
 endforeach()
