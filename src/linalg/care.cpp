@@ -139,83 +139,96 @@ std::string ShowMode(Cplx s) {
   return os.str();
 }
 
-// Names the structural reason why no stabilizing solution exists, when there is one: an
-// uncontrollable mode with Re >= 0, or an unobservable mode on the imaginary axis. "Re >= 0" and
-// "on the axis" are taken within each eigenvalue's rounding radius kappa(s) eps ||A||_F, not
-// relative to ||A|| (a stiff A with ||A|| = 1e11 has well-determined stable modes at -10). The
-// tests use the eigenvectors: a left eigenvector y of s gives sigma_min([A - sI, B]) <=
-// ||y [A - sI, B]|| / ||y||, so a small value proves the mode uncontrollable; the full PBH
-// singular value is computed only for a multiple eigenvalue, where one eigenvector does not
-// span the eigenspace. O(n^3) in all (the SVD for every mode made n = 200 take minutes). A
-// diagnosis is given only where proven; otherwise the method's own message stands.
-Diagnosis DiagnoseUncached(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
-  constexpr double tol = kUncontrollable;
-  constexpr double eps = std::numeric_limits<double>::epsilon();
-  const Eigen::Index n = A.rows();
-  if (n == 0 || !A.allFinite()) return {};
+// The modes Diagnose() examines: A's eigenvalues with right eigenvectors V (columns) and left
+// ones W (rows, W V = I), LAPACK's from detail::kLapackFromOrder on (Eigen's below it, or when
+// dgeev fails). False when the QR iteration fails.
+struct Modes {
   Eigen::VectorXcd lambda;
-  Eigen::MatrixXcd V, W;  // right eigenvectors (columns), left ones (rows), W V = I
-  if (n < detail::kLapackFromOrder || !detail::LapackEigenvectors(A, lambda, V, W)) {
+  Eigen::MatrixXcd V, W;
+  double a_norm = 0.0;
+
+  bool Compute(const MatrixXd& A) {
+    a_norm = A.norm();
+    if (A.rows() >= detail::kLapackFromOrder && detail::LapackEigenvectors(A, lambda, V, W)) return true;
     Eigen::EigenSolver<MatrixXd> es(A, /*computeEigenvectors=*/true);
-    if (es.info() != Eigen::Success) return {};
+    if (es.info() != Eigen::Success) return false;
     lambda = es.eigenvalues();
     V = es.eigenvectors();
     W = V.partialPivLu().inverse();
+    return true;
   }
-  // Each part relative to its own size: the PBH rank does not change when B (or Q) is scaled, so
-  // ||y B|| is measured against ||y|| ||B||, and the singular value of [A - sI, beta B] with
-  // beta = ||A|| / ||B|| against ||A|| (with ||[A, B]|| instead, a column of A of size 1e12 made
-  // any B look like zero).
-  const double a_norm = A.norm(), b_norm = B.norm(), q_norm = Q.norm();
-  const double a_scale = std::max(a_norm, std::numeric_limits<double>::min());
-  const Eigen::MatrixXcd Ac = A.cast<Cplx>(), Bc = B.cast<Cplx>(), Qc = Q.cast<Cplx>();
-  auto multiple = [&](Eigen::Index i) {
-    for (Eigen::Index j = 0; j < n; ++j)
+  /// Whether another computed eigenvalue lies within 1e-6 (relative) of lambda(i): one
+  /// eigenvector then need not span the eigenspace, and the full PBH test is needed.
+  bool Multiple(Eigen::Index i) const {
+    for (Eigen::Index j = 0; j < lambda.size(); ++j)
       if (j != i && std::abs(lambda(j) - lambda(i)) <= 1e-6 * std::max(1.0, std::abs(lambda(i)))) return true;
     return false;
-  };
-  auto radius = [&](Eigen::Index i) {
+  }
+  /// lambda(i)'s first-order rounding radius kappa eps ||A||_F (infinite for a defective one).
+  double Radius(Eigen::Index i) const {
     const double kappa = V.col(i).norm() * W.row(i).norm();
-    return std::isfinite(kappa) ? kappa * eps * a_norm : std::numeric_limits<double>::infinity();
-  };
-  // sigma_min([M - sI, C]) moves by at most |s - s'| when s does (Weyl), so a value computed at
-  // s' that exceeds tol by more than that settles s too: a defective A has clusters of computed
-  // eigenvalues (an 85-fold -1 of a bidiagonal A comes out on a circle of radius eps^(1/85) around
-  // it), and one SVD then serves the whole cluster (scenario-hang-10: 6 s of SVDs before).
+    return std::isfinite(kappa) ? kappa * std::numeric_limits<double>::epsilon() * a_norm
+                                : std::numeric_limits<double>::infinity();
+  }
+};
+
+// PBH measures sigma_min([M - sI, C]) of one Diagnose() call, each SVD kept: the measure moves by
+// at most |s - s'| when s does (Weyl), so a value computed at s' that exceeds the tolerance by
+// more than that settles s too. A defective A has clusters of computed eigenvalues (an 85-fold -1
+// of a bidiagonal A comes out on a circle of radius eps^(1/85) around it), and one SVD then
+// serves the whole cluster (scenario-hang-10: 6 s of SVDs before).
+class PbhMeasures {
+ public:
+  /// unit: PbhMeasure's scale sqrt(2) ||A||; C is scaled to ||A|| / ||C|| so that the measure does
+  /// not change when B (or Q) is (with ||[A, B]|| instead, a column of A of size 1e12 made any B
+  /// look like zero).
+  explicit PbhMeasures(double a_scale) : a_scale_(a_scale), unit_(std::sqrt(2.0) * a_scale) {}
+
+  /// The measure at s, or a lower bound on it above kUncontrollable from a known value nearby;
+  /// *upper (if not null) gets an upper bound, for the hint (the same Weyl argument the other way).
+  double At(const MatrixXd& M, const MatrixXd& C, double c_norm, Cplx s, double* upper = nullptr) {
+    if (upper != nullptr) *upper = 0.0;
+    if (!(c_norm > 0.0)) return 0.0;
+    for (const Known& k : known_)
+      if (k.M == &M && k.value - std::abs(s - k.s) / unit_ > kUncontrollable) {
+        if (upper != nullptr) *upper = k.value + std::abs(s - k.s) / unit_;
+        return k.value - std::abs(s - k.s) / unit_;
+      }
+    const double value = PbhMeasure(M, C * (a_scale_ / c_norm), s, unit_);
+    known_.push_back({&M, s, value});
+    if (upper != nullptr) *upper = value;
+    return value;
+  }
+
+ private:
   struct Known {
     const MatrixXd* M;
     Cplx s;
     double value;
   };
-  std::vector<Known> known;
-  // The measure at s, or a lower bound on it above tol from a known value nearby; *upper (if not
-  // null) gets an upper bound, for the hint (the same Weyl argument the other way).
-  auto pbh = [&](const MatrixXd& M, const MatrixXd& C, double c_norm, Cplx s, double* upper = nullptr) {
-    if (upper != nullptr) *upper = 0.0;
-    if (!(c_norm > 0.0)) return 0.0;
-    const double unit = std::sqrt(2.0) * a_scale;  // PbhMeasure's scale
-    for (const Known& k : known)
-      if (k.M == &M && k.value - std::abs(s - k.s) / unit > tol) {
-        if (upper != nullptr) *upper = k.value + std::abs(s - k.s) / unit;
-        return k.value - std::abs(s - k.s) / unit;
-      }
-    const double value = PbhMeasure(M, C * (a_scale / c_norm), s, unit);
-    known.push_back({&M, s, value});
-    if (upper != nullptr) *upper = value;
-    return value;
-  };
-  // The smallest distance to uncontrollability among the modes with Re >= 0 that are not proven
-  // uncontrollable, for the hint.
-  double nearest = std::numeric_limits<double>::infinity();
+  std::vector<Known> known_;
+  double a_scale_, unit_;
+};
+
+// The controllability half of DiagnoseUncached(): a mode with Re >= 0 (within its rounding radius)
+// proven uncontrollable, or else the hint naming the one nearest to uncontrollable (within
+// kNearlyUncontrollable). The left eigenvector y of s gives sigma_min([A - sI, B]) <=
+// ||y [A - sI, B]|| / ||y||, so a small coupling ||y B|| / (||y|| ||B||) proves it when y's own
+// residual is accurate; the full PBH value is computed only for a multiple or defective mode.
+Diagnosis UncontrollableMode(const MatrixXd& A, const MatrixXd& B, const Modes& modes, PbhMeasures& pbh) {
+  constexpr double tol = kUncontrollable, inf = std::numeric_limits<double>::infinity();
+  const double b_norm = B.norm();
+  const double a_scale = std::max(modes.a_norm, std::numeric_limits<double>::min());
+  const Eigen::MatrixXcd Ac = A.cast<Cplx>(), Bc = B.cast<Cplx>();
+  double nearest = inf;  // the smallest distance to uncontrollability not proven, for the hint
   Cplx nearest_mode;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Cplx s = lambda(i);
-    if (s.real() < -radius(i)) continue;
+  for (Eigen::Index i = 0; i < modes.lambda.size(); ++i) {
+    const Cplx s = modes.lambda(i);
+    if (s.real() < -modes.Radius(i)) continue;
     // proof: a value <= tol proves the mode uncontrollable; delta: a relative distance to
     // uncontrollability the mode is known to be within (an upper bound), for the hint.
-    const double inf = std::numeric_limits<double>::infinity();
     double proof = b_norm > 0.0 ? inf : 0.0, delta = proof;
-    const Eigen::RowVectorXcd y = W.row(i);
+    const Eigen::RowVectorXcd y = modes.W.row(i);
     const double yn = y.norm();
     if (proof > 0.0 && std::isfinite(yn) && yn > 0.0) {
       const double coupling = (y * Bc).norm() / (yn * b_norm);
@@ -226,9 +239,9 @@ Diagnosis DiagnoseUncached(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
         delta = std::max(coupling, accuracy);
       }
     }
-    if (proof > tol && (multiple(i) || !std::isfinite(yn))) {
+    if (proof > tol && (modes.Multiple(i) || !std::isfinite(yn))) {
       double upper = inf;
-      proof = std::min(proof, pbh(A, B, b_norm, s, &upper));
+      proof = std::min(proof, pbh.At(A, B, b_norm, s, &upper));
       delta = std::min(delta, upper);
     }
     if (proof <= tol) {
@@ -249,22 +262,55 @@ Diagnosis DiagnoseUncached(const MatrixXd& A, const MatrixXd& B, const MatrixXd&
     out.hint = "care: (A, B) is nearly not stabilizable: the mode " + ShowMode(nearest_mode) +
                " with Re >= 0 is uncontrollable to within " + ShowNumber(nearest) +
                " relative (a stabilizing P grows as the inverse square of that)";
+  return out;
+}
+
+// The observability half: a mode on the imaginary axis (within its rounding radius) that Q does
+// not see, by its right eigenvector, or by PBH on [A - sI; Q] for a multiple mode.
+bool UnobservableAxisMode(const MatrixXd& A, const MatrixXd& Q, const Modes& modes, PbhMeasures& pbh, Cplx& mode) {
+  constexpr double tol = kUncontrollable;
+  const double q_norm = Q.norm();
+  const double a_scale = std::max(modes.a_norm, std::numeric_limits<double>::min());
+  const Eigen::MatrixXcd Ac = A.cast<Cplx>(), Qc = Q.cast<Cplx>();
   const MatrixXd At = A.transpose();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Cplx s = lambda(i);
-    if (std::abs(s.real()) > radius(i)) continue;
+  for (Eigen::Index i = 0; i < modes.lambda.size(); ++i) {
+    const Cplx s = modes.lambda(i);
+    if (std::abs(s.real()) > modes.Radius(i)) continue;
     bool unobservable = !(q_norm > 0.0);
-    const Eigen::VectorXcd x = V.col(i);
+    const Eigen::VectorXcd x = modes.V.col(i);
     const double xn = x.norm();
     if (!unobservable && xn > 0.0)
       unobservable = (Qc * x).norm() <= tol * xn * q_norm && (Ac * x - s * x).norm() <= std::sqrt(tol) * xn * a_scale;
     // PBH for observability: [A - sI; Q] loses rank (the transpose of the controllability test).
-    if (!unobservable && multiple(i)) unobservable = pbh(At, Q, q_norm, std::conj(s)) <= tol;
-    if (unobservable)
-      return {true, CareStatus::kNotDetectable,
-              "care: (Q, A) is not detectable: the mode " + ShowMode(s) + " on the imaginary axis is unobservable",
-              {}};
+    if (!unobservable && modes.Multiple(i)) unobservable = pbh.At(At, Q, q_norm, std::conj(s)) <= tol;
+    if (unobservable) {
+      mode = s;
+      return true;
+    }
   }
+  return false;
+}
+
+// Names the structural reason why no stabilizing solution exists, when there is one: an
+// uncontrollable mode with Re >= 0, or an unobservable mode on the imaginary axis. "Re >= 0" and
+// "on the axis" are taken within each eigenvalue's rounding radius kappa(s) eps ||A||_F, not
+// relative to ||A|| (a stiff A with ||A|| = 1e11 has well-determined stable modes at -10). The
+// tests use the eigenvectors; the full PBH singular value is computed only for a multiple
+// eigenvalue, where one eigenvector does not span the eigenspace. O(n^3) in all (the SVD for
+// every mode made n = 200 take minutes). A diagnosis is given only where proven; otherwise the
+// method's own message stands.
+Diagnosis DiagnoseUncached(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q) {
+  if (A.rows() == 0 || !A.allFinite()) return {};
+  Modes modes;
+  if (!modes.Compute(A)) return {};
+  PbhMeasures pbh(std::max(modes.a_norm, std::numeric_limits<double>::min()));
+  Diagnosis out = UncontrollableMode(A, B, modes, pbh);
+  if (out.found) return out;
+  Cplx s;
+  if (UnobservableAxisMode(A, Q, modes, pbh, s))
+    return {true, CareStatus::kNotDetectable,
+            "care: (Q, A) is not detectable: the mode " + ShowMode(s) + " on the imaginary axis is unobservable",
+            {}};
   return out;
 }
 
@@ -318,62 +364,15 @@ struct StableBasis {
   std::string failure;            ///< non-empty: the decomposition itself failed (QZ did not converge)
 };
 
-// From the basis to a checked result: the count of stable eigenvalues, X = U21 U11^-1 with the
-// conditioning of U11, Newton refinement, K, the closed-loop check and the residual. With
-// accurate = true (R ill-conditioned) the residual, K and the refinement use
-// detail::EvaluateResidual instead of G = B R^-1 B'.
-CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, const MatrixXd& G,
-                  const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options, double s, const StableBasis& basis,
-                  bool accurate, CareMethod method) {
-  const Eigen::Index n = A.rows();
-  CareResult result;
-  result.method = method;
+// The residual of a candidate P with K = R^-1 B'P and the residual matrix: through G, or with
+// accurate = true (R ill-conditioned) by detail::EvaluateResidual, which never forms G. Finish()
+// and the Newton refinement evaluate every candidate so.
+struct ResidualOf {
+  const MatrixXd &A, &B, &Q, &R, &G;
+  const Eigen::LLT<MatrixXd>& r_chol;
+  bool accurate;
 
-  // Only the count of stable eigenvalues decides whether to go on: eigenvalues close to the axis
-  // (CAREX 2.5, Re = +-1e-10) still give a stabilizing solution, which the closed-loop check and
-  // the residual then verify. The axis tolerance only names the failure when there is one.
-  int n_stable = 0, n_axis = 0;
-  for (const auto& ev : basis.eigenvalues) {
-    if (std::abs(ev.real()) <= basis.axis) ++n_axis;
-    if (ev.real() < 0.0) ++n_stable;
-  }
-  auto fail = [&](CareStatus st, std::string msg) {
-    const Diagnosis d = Diagnose(A, B, Q);
-    if (d.found) {
-      result.status = d.status;
-      result.message = d.message;
-    } else {
-      result.status = st;
-      result.message = WithHint(d, msg);
-    }
-    return result;
-  };
-  if (!basis.failure.empty()) return fail(CareStatus::kIllConditioned, basis.failure);
-  if (n_stable != n) {
-    std::ostringstream os;
-    os << "care: the " << (method == CareMethod::kPencil ? "extended pencil" : "Hamiltonian") << " has " << n_axis
-       << " eigenvalue(s) on the imaginary axis (|Re| <= " << basis.axis << ") and " << n_stable
-       << " stable of the " << n << " needed";
-    return fail(CareStatus::kImaginaryAxisEigenvalues, os.str());
-  }
-
-  // X = U21 U11^-1, solved from U11' X' = U21'.
-  Eigen::PartialPivLU<MatrixXd> lu(basis.U11.transpose());
-  result.rcond = lu.rcond();
-  if (!(result.rcond >= options.min_rcond)) {
-    std::ostringstream os;
-    os << "care: the basis of the stable " << (method == CareMethod::kPencil ? "deflating" : "invariant")
-       << " subspace is singular to working precision (rcond(U11) = " << result.rcond << " < "
-       << options.min_rcond << ")";
-    return fail(CareStatus::kIllConditioned, os.str());
-  }
-  MatrixXd X = lu.solve(basis.U21.transpose()).transpose();
-  X = 0.5 * (X + X.transpose()).eval();
-  result.P = s * X;
-
-  // Newton step: (A - BK)' D + D (A - BK) + Res(P) = 0, P <- P + D. Converges quadratically from
-  // the subspace solution and repairs the accuracy lost in ill-conditioned bases.
-  auto evaluate = [&](const MatrixXd& P, MatrixXd& K, MatrixXd& res) {
+  double operator()(const MatrixXd& P, MatrixXd& K, MatrixXd& res) const {
     if (accurate) {
       detail::AccurateResidual e = detail::EvaluateResidual(A, B, Q, R, r_chol, P);
       K = std::move(e.K);
@@ -382,16 +381,66 @@ CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const
     }
     K = r_chol.solve(B.transpose() * P);
     return detail::RelativeResidual(A, G, Q, P, &res);
-  };
-  //
-  // From order kLapackLyapunovFromOrder on, the Schur form of the closed loop is kept and reused
-  // (chord steps: the Lyapunov operator of an earlier closed loop, which converges linearly at a
-  // rate of the change in A - BK since, tiny once P is close), and refactored at the current P
-  // (an exact Newton step) whenever a chord step fails to gain a factor 10. The Schur form is
-  // most of a step's cost: CAREX #20 (n = 421) took three exact steps.
+  }
+};
+
+// A failure of a subspace method: the structural reason when Diagnose() proves one, else the
+// method's status and message (after the diagnosis's hint). P and K are left as they are.
+CareResult& Fail(CareResult& result, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, CareStatus status,
+                 const std::string& message) {
+  const Diagnosis d = Diagnose(A, B, Q);
+  if (d.found) {
+    result.status = d.status;
+    result.message = d.message;
+  } else {
+    result.status = status;
+    result.message = WithHint(d, message);
+  }
+  return result;
+}
+
+// Only the count of stable eigenvalues decides whether to go on: eigenvalues close to the axis
+// (CAREX 2.5, Re = +-1e-10) still give a stabilizing solution, which the closed-loop check and
+// the residual then verify. The axis tolerance only names the failure when there is one.
+struct SpectrumCount {
+  int stable = 0, axis = 0;
+};
+SpectrumCount CountSpectrum(const StableBasis& basis) {
+  SpectrumCount c;
+  for (const auto& ev : basis.eigenvalues) {
+    if (std::abs(ev.real()) <= basis.axis) ++c.axis;
+    if (ev.real() < 0.0) ++c.stable;
+  }
+  return c;
+}
+
+// P = s X with X = U21 U11^-1, solved from U11' X' = U21' and symmetrized, and rcond(U11) into
+// result; false (P not formed) when U11 is singular to working precision (rcond < min_rcond).
+bool SubspaceSolution(const StableBasis& basis, double s, const CareOptions& options, CareResult& result) {
+  Eigen::PartialPivLU<MatrixXd> lu(basis.U11.transpose());
+  result.rcond = lu.rcond();
+  if (!(result.rcond >= options.min_rcond)) return false;
+  MatrixXd X = lu.solve(basis.U21.transpose()).transpose();
+  X = 0.5 * (X + X.transpose()).eval();
+  result.P = s * X;
+  return true;
+}
+
+// Newton steps from the subspace solution: (A - BK)' D + D (A - BK) + Res(P) = 0, P <- P + D,
+// while the residual is above refine_above. Converges quadratically and repairs the accuracy lost
+// in ill-conditioned bases; a step is kept only if it lowers the residual. Sets P, K, residual and
+// refinement_steps.
+//
+// From order kLapackLyapunovFromOrder on, the Schur form of the closed loop is kept and reused
+// (chord steps: the Lyapunov operator of an earlier closed loop, which converges linearly at a
+// rate of the change in A - BK since, tiny once P is close), and refactored at the current P
+// (an exact Newton step) whenever a chord step fails to gain a factor 10. The Schur form is
+// most of a step's cost: CAREX #20 (n = 421) took three exact steps.
+void Refine(const ResidualOf& evaluate, const CareOptions& options, CareResult& result) {
+  const MatrixXd &A = evaluate.A, &B = evaluate.B;
   MatrixXd K, res;
   result.residual = evaluate(result.P, K, res);
-  const bool chord = n >= detail::kLapackLyapunovFromOrder;
+  const bool chord = A.rows() >= detail::kLapackLyapunovFromOrder;
   detail::LapackLyapunovFactor closed_loop;
   for (int it = 0; it < options.max_refinement_steps && result.residual > options.refine_above; ++it) {
     MatrixXd D;
@@ -433,22 +482,26 @@ CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const
     if (stalling) break;
   }
   result.K = std::move(K);
+}
+
+// The refined P's verdict: a closed loop stable by more than stability_margin ||A - BK||_F, and
+// a residual within residual_tolerance. A failure keeps P and K for inspection (the status says
+// they are not to be used); n_axis and axis name eigenvalues near the axis in its message.
+void Verdict(CareResult& result, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const CareOptions& options,
+             int n_axis, double axis) {
   const MatrixXd Acl = A - B * result.K;
   result.closed_loop_abscissa = SpectralAbscissa(Acl);
   const double margin = options.stability_margin * Acl.norm();
-
   if (!std::isfinite(result.residual) || !(result.closed_loop_abscissa < -margin)) {
     std::ostringstream os;
     os << "care: no stabilizing solution: max Re eig(A - BK) = " << result.closed_loop_abscissa;
     if (result.closed_loop_abscissa < 0.0)
       os << ", not below -" << options.stability_margin << " ||A - BK||_F = " << -margin
          << " (stable only to rounding)";
-    const CareResult partial = result;
-    if (n_axis > 0) os << "; " << n_axis << " eigenvalue(s) with |Re| <= " << basis.axis;
-    fail(n_axis > 0 ? CareStatus::kImaginaryAxisEigenvalues : CareStatus::kNoStabilizingSolution, os.str());
-    result.P = partial.P;  // kept for inspection; the status says it is not to be used
-    result.K = partial.K;
-    return result;
+    if (n_axis > 0) os << "; " << n_axis << " eigenvalue(s) with |Re| <= " << axis;
+    Fail(result, A, B, Q, n_axis > 0 ? CareStatus::kImaginaryAxisEigenvalues : CareStatus::kNoStabilizingSolution,
+         os.str());
+    return;
   }
   if (result.residual > options.residual_tolerance) {
     std::ostringstream os;
@@ -456,9 +509,40 @@ CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const
        << options.residual_tolerance;
     result.status = CareStatus::kResidualTooLarge;
     result.message = os.str();
-    return result;
+    return;
   }
   result.status = CareStatus::kSolved;
+}
+
+// From the basis to a checked result: the count of stable eigenvalues, X = U21 U11^-1 with the
+// conditioning of U11, Newton refinement, K, the closed-loop check and the residual. With
+// accurate = true (R ill-conditioned) the residual, K and the refinement use
+// detail::EvaluateResidual instead of G = B R^-1 B'.
+CareResult Finish(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, const MatrixXd& G,
+                  const Eigen::LLT<MatrixXd>& r_chol, const CareOptions& options, double s, const StableBasis& basis,
+                  bool accurate, CareMethod method) {
+  const Eigen::Index n = A.rows();
+  CareResult result;
+  result.method = method;
+  const bool pencil = method == CareMethod::kPencil;
+  const SpectrumCount count = CountSpectrum(basis);
+  if (!basis.failure.empty()) return Fail(result, A, B, Q, CareStatus::kIllConditioned, basis.failure);
+  if (count.stable != n) {
+    std::ostringstream os;
+    os << "care: the " << (pencil ? "extended pencil" : "Hamiltonian") << " has " << count.axis
+       << " eigenvalue(s) on the imaginary axis (|Re| <= " << basis.axis << ") and " << count.stable
+       << " stable of the " << n << " needed";
+    return Fail(result, A, B, Q, CareStatus::kImaginaryAxisEigenvalues, os.str());
+  }
+  if (!SubspaceSolution(basis, s, options, result)) {
+    std::ostringstream os;
+    os << "care: the basis of the stable " << (pencil ? "deflating" : "invariant")
+       << " subspace is singular to working precision (rcond(U11) = " << result.rcond << " < "
+       << options.min_rcond << ")";
+    return Fail(result, A, B, Q, CareStatus::kIllConditioned, os.str());
+  }
+  Refine(ResidualOf{A, B, Q, R, G, r_chol, accurate}, options, result);
+  Verdict(result, A, B, Q, options, count.axis, basis.axis);
   return result;
 }
 
