@@ -25,19 +25,37 @@ double MaxRealEig(const MatrixXd& A) {
   return Eigen::EigenSolver<MatrixXd>(A, false).eigenvalues().real().maxCoeff();
 }
 
+// The relative residual ||A'P + PA - PGP + Q||_F / (2 ||A'P||_F + ||PGP||_F + ||Q||_F) of
+// CareResult::residual, evaluated here without the library: in long double (64-bit significand,
+// 2^11 times double's precision on x86-64), with G = B R^-1 B' as (B'P)' R^-1 (B'P) through a
+// long double Cholesky factor of R. Its own rounding is then far below the double-precision
+// evaluation it is compared with.
+double IndependentResidual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                           const MatrixXd& P) {
+  using MatrixL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const MatrixL a = A.cast<long double>(), b = B.cast<long double>(), q = Q.cast<long double>();
+  const MatrixL r = R.cast<long double>(), p = P.cast<long double>();
+  const MatrixL btp = b.transpose() * p;
+  const MatrixL atp = a.transpose() * p;
+  const MatrixL pgp = btp.transpose() * r.llt().solve(btp);
+  const MatrixL res = atp + atp.transpose() - pgp + q;
+  const long double scale = 2 * atp.norm() + pgp.norm() + q.norm();
+  return static_cast<double>(scale > 0 ? res.norm() / scale : res.norm());
+}
+
 // Properties every solved CARE must have.
 // The residual bound is 1e-12 for the small closed-form problems; random problems pass a looser
 // bound because some of them have ||P|| ~ 1e3..1e4, where the Schur method's residual grows
-// with the conditioning (CareResidual is a backward-error measure, not a forward error).
+// with the conditioning (the relative residual is a backward-error measure, not a forward error).
 void ExpectStabilizingSolution(const CareResult& r, const MatrixXd& A, const MatrixXd& B,
                                const MatrixXd& Q, const MatrixXd& R, double max_residual = 1e-12) {
   ASSERT_EQ(r.status, CareStatus::kSolved) << r.message;
   EXPECT_LT((r.P - r.P.transpose()).norm(), 1e-14 * std::max(1.0, r.P.norm()));
   EXPECT_LT(r.residual, max_residual);
   // The reported residual is an independent recomputation's, up to the rounding error of
-  // evaluating a residual: eps times the residual's terms formed with absolute values (these
-  // exceed the terms themselves when the products cancel, as for large ||P||).
-  const double recomputed = CareResidual(A, B, Q, R, r.P);
+  // evaluating a residual in double: eps times the residual's terms formed with absolute values
+  // (these exceed the terms themselves when the products cancel, as for large ||P||).
+  const double recomputed = IndependentResidual(A, B, Q, R, r.P);
   const MatrixXd G = B * R.llt().solve(B.transpose());
   const MatrixXd aP = A.cwiseAbs().transpose() * r.P.cwiseAbs();
   const double terms = 2.0 * (A.transpose() * r.P).norm() + (r.P * G * r.P).norm() + Q.norm();
@@ -324,11 +342,11 @@ TEST(CareLeanPath, AgreesWithTheSchurMethodOnRandomProblems) {
     const Eigen::RowVector2d K = b.transpose() * lean.P / r;
     EXPECT_LE((lean.K - K).norm(), 4 * std::numeric_limits<double>::epsilon() * K.norm()) << k;
     EXPECT_LT(lean.abscissa, 0.0);
-    // The residual it reports is the residual (CareResidual evaluates it in twice the precision),
+    // The residual it reports is the residual (IndependentResidual evaluates it in long double),
     // to 1 % or to the rounding of evaluating it in double: each of the four entries sums five
     // terms of two or three roundings each relative to the scale, about 10 eps per entry and
     // 20 eps in the Frobenius norm.
-    const double recomputed = CareResidual(A, b, Q, Eigen::MatrixXd::Constant(1, 1, r), lean.P);
+    const double recomputed = IndependentResidual(A, b, Q, Eigen::MatrixXd::Constant(1, 1, r), lean.P);
     EXPECT_NEAR(lean.residual, recomputed, std::max(1e-2 * recomputed, 20 * std::numeric_limits<double>::epsilon()));
   }
   EXPECT_GT(answered, 0.9 * solvable);  // a fast path that rarely answers is not one
