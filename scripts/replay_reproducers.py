@@ -3,9 +3,13 @@
 build's sdre and checks the contract of each kind (tests/reproducers/README.md):
 
   every case   no signal, exit 0, 1 or 2 (3 only for unwritable files, which none is), within
-               the time limit (5 s; the large CAREs have their own) and 1 GiB of memory; a
-               wall time over the limit with the CPU time within it (and the wall within 3x) is
-               a loaded machine, not the input's work: ok, and the line says so
+               its limit and 1 GiB of memory. The limit (tests/reproducers/README.md, "Limits")
+               is on CPU time (user + sys, sdre's and gnuplot's), which a loaded machine does
+               not stretch much: 3x the case's idle CPU time in DIR/LIMITS, at least 1 s, and
+               for the two large CAREs their SB02MD-class limit; the wall time may be 3x that
+               (at least 10 s), which only a hang (no CPU) or a machine loaded 3x over reaches.
+               LIMITS itself must say every case is within the contract: idle CPU under 5 s,
+               the large CAREs' idle CPU under their limit.
   crash        exit 2 with a one-line message
   exit3_*      not 3
   message_*    when it fails (exit 2): one line that names the input file (or the flag, for an
@@ -14,10 +18,12 @@ build's sdre and checks the contract of each kind (tests/reproducers/README.md):
                inf, no result says regulated/ok with a cost that is not a finite number, and
                none says regulated with ||x_end|| above the default rule's ceiling of 1e4
 
-Usage: replay_reproducers.py SDRE [DIR] [--peer TOOL] [--fixed | --only NAME...]
+Usage: replay_reproducers.py SDRE [DIR] [--peer TOOL] [--measure N] [--fixed | --only NAME...]
 (--fixed: the names listed in DIR/FIXED, the cases ctest holds to their contract;
  --peer build/tools/sdre_care_peer_time: the large CAREs' limit becomes twice SLICOT SB02MD's wall
- time on the same input, measured just before on the same machine, instead of the fixed LIMIT_S)
+ time on the same input, measured just before on the same machine, instead of the fixed LIMIT_S;
+ --measure N: run each case N times and print its least CPU time as a LIMITS line, checking
+ nothing else: how LIMITS is made)
 Prints one line per case and exits 1 when any case breaks its contract.
 """
 import os
@@ -76,14 +82,43 @@ GENERATED = {
 LIMIT_S = {"care-hang-02": 60.0, "care-hang-03": 30.0}
 MEMORY_KIB = 1 << 20  # 1 GiB
 ABSOLUTE_CEILING = 1e4  # the largest tolerance of the default rule for regulated (README)
-LOADED_FACTOR = 3.0  # a wall time over the limit passes when the CPU time is within it and the wall within 3x
+CONTRACT_CPU_S = 5.0  # a small input's work on an idle machine: the fuzzer's "slow"
+MARGIN = 3.0  # a case's CPU limit is MARGIN times its idle CPU time (LIMITS) ...
+CPU_FLOOR_S = 1.0  # ... and at least this (below it, start-up and the page cache are the noise)
+WALL_FACTOR = 3.0  # the wall time may be WALL_FACTOR times the CPU limit ...
+WALL_FLOOR_S = 10.0  # ... and at least this: a hang uses no CPU and stops here
+
+
+def read_limits(src_dir):
+    """DIR/LIMITS: `NAME IDLE_CPU_SECONDS` a line ('#' starts a comment)."""
+    out = {}
+    with open(os.path.join(src_dir, "LIMITS")) as f:
+        for line in f:
+            words = line.split("#", 1)[0].split()
+            if words:
+                out[words[0]] = float(words[1])
+    return out
+
+
+def limits_of(name, idle):
+    """(CPU limit, wall limit, what is wrong with the case's LIMITS entry or None)."""
+    if idle is None:
+        return CPU_FLOOR_S, WALL_FLOOR_S, "no idle CPU time in LIMITS"
+    if name in LIMIT_S:
+        cpu = PEER_LIMIT_S.get(name, LIMIT_S[name])
+        contract = cpu
+    else:
+        cpu = max(CPU_FLOOR_S, MARGIN * idle)
+        contract = CONTRACT_CPU_S
+    why = None if idle <= contract else "idle CPU %.2f s (LIMITS) is over the contract's %.0f s" % (idle, contract)
+    return cpu, max(WALL_FLOOR_S, WALL_FACTOR * cpu), why
 
 
 def limit_memory():
     resource.setrlimit(resource.RLIMIT_AS, (4 * MEMORY_KIB * 1024, 4 * MEMORY_KIB * 1024))
 
 
-def run_case(sdre, src_dir, name):
+def run_case(sdre, src_dir, name, idle=None, measure=False):
     cmd = open(os.path.join(src_dir, name + ".cmd")).read().strip()
     work = tempfile.mkdtemp(prefix="sdre-repro-")
     try:
@@ -100,11 +135,13 @@ def run_case(sdre, src_dir, name):
         argv = shlex.split(cmd)
         assert argv[0] == "sdre", cmd
         argv = [sdre] + [a.replace("OUTDIR", outdir) for a in argv[1:]]
-        limit = PEER_LIMIT_S.get(name, LIMIT_S.get(name, 5.0))
+        cpu_limit, wall_limit, bad_entry = limits_of(name, idle)
+        if measure:  # LIMITS in the making: no limit yet but the hang's
+            cpu_limit, wall_limit, bad_entry = 600.0, 1800.0, None
         start = time.monotonic()
         with open(os.path.join(work, "stdout"), "w+b") as fo, open(os.path.join(work, "stderr"), "w+b") as fe:
             p = subprocess.Popen(argv, cwd=work, stdout=fo, stderr=fe, preexec_fn=limit_memory)
-            deadline = start + max(20.0, 2 * limit)
+            deadline = start + wall_limit
             status, rss, cpu = None, 0, 0.0
             while True:  # wait4: this child's own peak memory and CPU time (with gnuplot's)
                 pid, st, usage = os.wait4(p.pid, os.WNOHANG)
@@ -129,28 +166,30 @@ def run_case(sdre, src_dir, name):
                 summary = json.load(open(path))
             except ValueError:
                 summary = "unreadable"
-        return check(name, cmd, inputs, rc, seconds, limit, rss, out, err, summary, cpu)
+        if measure:
+            return cpu
+        return check(name, cmd, inputs, rc, seconds, (cpu_limit, wall_limit, bad_entry), rss, out, err, summary, cpu)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
 
-def check(name, cmd, inputs, rc, seconds, limit, rss_kib, out, err, summary, cpu=None):
+def check(name, cmd, inputs, rc, seconds, limits, rss_kib, out, err, summary, cpu):
     kind = name.split("-")[1]
     lines = [l for l in err.splitlines() if l.strip()]
-    problems = []
+    cpu_limit, wall_limit, bad_entry = limits
+    problems = [bad_entry] if bad_entry else []
     if rc is None:
         problems.append("no answer in %.0f s" % seconds)
     elif rc < 0:
         problems.append("killed by signal %d" % -rc)
     elif rc not in (0, 1, 2):
         problems.append("exit %d" % rc)
-    # Over the limit in wall time but not in CPU time (and within LOADED_FACTOR of it): the
-    # machine was loaded (CI machines are shared; load can double a wall time), not the input's
-    # work; said in the line. A hang uses no CPU but runs into the wall factor.
-    loaded = (rc is not None and seconds > limit and cpu is not None and cpu <= limit
-              and seconds <= LOADED_FACTOR * limit)
-    if rc is not None and seconds > limit and not loaded:
-        problems.append("%.1f s > %.0f s (CPU %.1f s)" % (seconds, limit, cpu or 0.0))
+    # The input's work is its CPU time; a loaded machine stretches the wall, which is held only
+    # to WALL_FACTOR times the CPU limit (a hang uses no CPU and runs into it).
+    if cpu > cpu_limit:
+        problems.append("CPU %.2f s > %.1f s" % (cpu, cpu_limit))
+    if rc is not None and seconds > wall_limit:
+        problems.append("wall %.1f s > %.0f s" % (seconds, wall_limit))
     if rss_kib > MEMORY_KIB:
         problems.append("%d MiB > 1 GiB" % (rss_kib // 1024))
     if kind == "crash" and rc not in (None, 2):
@@ -200,10 +239,8 @@ def check(name, cmd, inputs, rc, seconds, limit, rss_kib, out, err, summary, cpu
             problems.append("success printed with non-numbers")
     first = lines[0][:110] if lines else ""
     verdict = "ok" if not problems else "FAIL: " + "; ".join(problems)
-    if loaded and not problems:
-        verdict = "ok (loaded machine: CPU %.1f s)" % cpu
-    return not problems, "%-34s rc=%-4s %6.2fs %5d MiB  %s  | %s" % (
-        name, rc, seconds, rss_kib // 1024, verdict, first)
+    return not problems, "%-34s rc=%-4s %6.2fs wall %6.2fs CPU (limit %5.1f) %5d MiB  %s  | %s" % (
+        name, rc, seconds, cpu, cpu_limit, rss_kib // 1024, verdict, first)
 
 
 PEER_LIMIT_S = {}
@@ -234,8 +271,8 @@ def main():
     src = os.path.abspath(args[1]) if len(args) > 1 and not args[1].startswith("--") else os.path.join(
         os.path.dirname(os.path.abspath(__file__)), "..", "tests", "reproducers")
     only = args[args.index("--only") + 1:] if "--only" in args else None
-    if only and "--peer" in only:
-        raise SystemExit("--peer goes before --only")
+    if only and ("--peer" in only or "--measure" in only):
+        raise SystemExit("--peer and --measure go before --only")
     if "--fixed" in args:  # the cases that keep their contract today: the regression test
         only = open(os.path.join(src, "FIXED")).read().split()
     names = sorted(f[:-4] for f in os.listdir(src) if f.endswith(".cmd"))
@@ -248,9 +285,15 @@ def main():
                 PEER_LIMIT_S[n] = 2.0 * peer_seconds(tool, src, n)
                 print("%-34s SB02MD %.2f s wall here: limit %.2f s" % (n, PEER_LIMIT_S[n] / 2, PEER_LIMIT_S[n]),
                       flush=True)
+    if "--measure" in args:
+        runs = int(args[args.index("--measure") + 1])
+        for n in names:
+            print("%-34s %.2f" % (n, min(run_case(sdre, src, n, measure=True) for _ in range(runs))), flush=True)
+        return 0
+    idle = read_limits(src)
     failed = 0
     for n in names:
-        ok, line = run_case(sdre, src, n)
+        ok, line = run_case(sdre, src, n, idle.get(n))
         failed += not ok
         print(line, flush=True)
     print("%d of %d reproducers keep their contract" % (len(names) - failed, len(names)))

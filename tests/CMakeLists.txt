@@ -54,6 +54,8 @@ if(Python3_FOUND AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/replay_reproducers.py
                    $<TARGET_FILE:sdre_cli> ${CMAKE_CURRENT_SOURCE_DIR}/reproducers --fixed)
   set_tests_properties(Reproducers.Fixed PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # The replay's limit rule and tests/reproducers/LIMITS (tests/reproducers/limits_test.py).
+  add_test(NAME Reproducers.LimitRule COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproducers/limits_test.py)
 endif()
 
 # Other projects' CARE test cases (tests/data/external_care/README.md), every method of `sdre care`
