@@ -1,27 +1,28 @@
-// The ordered Schur and QZ forms under the general CARE, both ways, on the same matrices: the
-// Eigen-based ones (Eigen's RealSchur / RealQZ and adjacent-block swaps written by hand, which
-// SolveCare used below order 64 until issue 24) against LAPACK's (dgees / dgges with the
-// stable-first selection, whose reordering is dtrsen / dtgsen), for Hamiltonians of 1 .. 32
-// states (order 2 .. 64) and the extended pencils of the same problems.
+// The ordered Schur and QZ forms under the general CARE (LAPACK's dgees / dgges with the
+// stable-first selection, whose reordering is dtrsen / dtgsen) for Hamiltonians of 1 .. 32 states
+// (order 2 .. 64) and the extended pencils of the same problems.
 //
 //   build/benchmarks/reorder_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// The machines are shared and noisy: BM_Baseline (the RK4 loop of paper_benchmark.cpp) runs in
-// the same process, so quote each row as its ratio to it. The answers are compared once per size
-// before the timing (counters of the LAPACK rows): `subspace` is ||P_lapack - P_eigen||_F for the
-// orthogonal projectors onto the two stable subspaces, `residual_lapack` and `residual_eigen` the
-// relative CARE residual of X = U21 U11^-1 from each basis (no Newton refinement), `selected` 1
-// when both selected n eigenvalues.
+// Until issue 24 SolveCare took these below order 64 from Eigen's RealSchur / RealQZ and
+// adjacent-block swaps written by hand. This benchmark, at commit 6c342c0 (where it still timed
+// both, BM_SchurEigen / BM_QzEigen beside these rows), measured LAPACK faster at every order from
+// 2 to 64, with the same stable subspaces; the hand-written code went (docs/architecture.md, "The
+// ordered Schur forms", has the numbers). The machines are shared and noisy: BM_Baseline (the RK4
+// loop of paper_benchmark.cpp) runs in the same process, so quote each row as its ratio to it.
+// The answers are checked once per size before the timing (counters): `subspace` is the distance
+// ||P1 - P2||_F of the orthogonal projectors onto the computed stable subspace and onto the span of
+// the stable eigenvectors (Eigen's EigenSolver, of H or of Er^-1 Ar), `residual` the relative CARE
+// residual of X = U21 U11^-1 (no Newton refinement), `selected` 1 when n eigenvalues were selected.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <random>
 
 #include "linalg/lapack.hpp"
-#include "linalg/qz_reorder.hpp"
-#include "linalg/schur_reorder.hpp"
 
 namespace {
 
@@ -73,10 +74,6 @@ double Residual(const Problem& p, const MatrixXd& U) {
   return (AtX + AtX.transpose() - XGX + p.Q).norm() / (2 * AtX.norm() + XGX.norm() + p.Q.norm());
 }
 
-double ProjectorDistance(const MatrixXd& U1, const MatrixXd& U2, Eigen::Index k) {
-  return (U1.leftCols(k) * U1.leftCols(k).transpose() - U2.leftCols(k) * U2.leftCols(k).transpose()).norm();
-}
-
 void BM_Baseline(benchmark::State& state) {
   for (auto _ : state) {
     double x1 = 1.0, x2 = 0.0;
@@ -97,52 +94,44 @@ void BM_Baseline(benchmark::State& state) {
   }
 }
 
-void BM_SchurEigen(benchmark::State& state) {
+// The orthogonal projector onto the span of M's eigenvectors of eigenvalues with Re < 0.
+MatrixXd StableProjector(const MatrixXd& M) {
+  Eigen::EigenSolver<MatrixXd> es(M);
+  const Eigen::Index n = M.rows();
+  Eigen::MatrixXcd V(n, n);
+  Eigen::Index k = 0;
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (es.eigenvalues()(j).real() < 0.0) V.col(k++) = es.eigenvectors().col(j);
+  Eigen::HouseholderQR<Eigen::MatrixXcd> qr(V.leftCols(k));
+  const Eigen::MatrixXcd U = qr.householderQ() * Eigen::MatrixXcd::Identity(n, k);
+  return (U * U.adjoint()).real();
+}
+
+void Check(benchmark::State& state, const Problem& p, const MatrixXd& M, const MatrixXd& U, int n_selected) {
+  const Eigen::Index n = p.A.rows();
+  state.counters["selected"] = n_selected == n;
+  state.counters["subspace"] = (U.leftCols(n) * U.leftCols(n).transpose() - StableProjector(M)).norm();
+  state.counters["residual"] = Residual(p, U);
+}
+
+void BM_Schur(benchmark::State& state) {
   const Problem p = MakeProblem(static_cast<int>(state.range(0)));
+  const sdre::detail::OrderedSchur once = sdre::detail::StableFirstSchur(p.H);
+  if (!once.converged) state.SkipWithError("dgees failed");
+  Check(state, p, p.H, once.U, once.n_selected);
   for (auto _ : state) {
-    sdre::detail::OrderedSchur s = sdre::detail::EigenStableFirstSchur(p.H);
+    sdre::detail::OrderedSchur s = sdre::detail::StableFirstSchur(p.H);
     benchmark::DoNotOptimize(s.U.data());
   }
 }
 
-void BM_SchurLapack(benchmark::State& state) {
+void BM_Qz(benchmark::State& state) {
   const Problem p = MakeProblem(static_cast<int>(state.range(0)));
-  const Eigen::Index n = p.A.rows();
-  sdre::detail::OrderedSchur lapack;
-  if (!sdre::detail::LapackStableFirstSchur(p.H, lapack)) state.SkipWithError("dgees failed");
-  const sdre::detail::OrderedSchur eigen = sdre::detail::EigenStableFirstSchur(p.H);
-  state.counters["selected"] = lapack.n_selected == n && eigen.n_selected == n;
-  state.counters["subspace"] = ProjectorDistance(lapack.U, eigen.U, n);
-  state.counters["residual_lapack"] = Residual(p, lapack.U);
-  state.counters["residual_eigen"] = Residual(p, eigen.U);
+  const sdre::detail::OrderedQz once = sdre::detail::StableFirstQz(p.Ar, p.Er);
+  if (!once.converged) state.SkipWithError("dgges failed");
+  Check(state, p, p.Er.partialPivLu().solve(p.Ar), once.Z, once.n_selected);
   for (auto _ : state) {
-    sdre::detail::OrderedSchur s;
-    benchmark::DoNotOptimize(sdre::detail::LapackStableFirstSchur(p.H, s));
-    benchmark::DoNotOptimize(s.U.data());
-  }
-}
-
-void BM_QzEigen(benchmark::State& state) {
-  const Problem p = MakeProblem(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    sdre::detail::OrderedQz q = sdre::detail::EigenStableFirstQz(p.Ar, p.Er);
-    benchmark::DoNotOptimize(q.Z.data());
-  }
-}
-
-void BM_QzLapack(benchmark::State& state) {
-  const Problem p = MakeProblem(static_cast<int>(state.range(0)));
-  const Eigen::Index n = p.A.rows();
-  sdre::detail::OrderedQz lapack;
-  if (!sdre::detail::LapackStableFirstQz(p.Ar, p.Er, lapack)) state.SkipWithError("dgges failed");
-  const sdre::detail::OrderedQz eigen = sdre::detail::EigenStableFirstQz(p.Ar, p.Er);
-  state.counters["selected"] = lapack.n_selected == n && eigen.n_selected == n && eigen.converged;
-  state.counters["subspace"] = ProjectorDistance(lapack.Z, eigen.Z, n);
-  state.counters["residual_lapack"] = Residual(p, lapack.Z);
-  state.counters["residual_eigen"] = Residual(p, eigen.Z);
-  for (auto _ : state) {
-    sdre::detail::OrderedQz q;
-    benchmark::DoNotOptimize(sdre::detail::LapackStableFirstQz(p.Ar, p.Er, q));
+    sdre::detail::OrderedQz q = sdre::detail::StableFirstQz(p.Ar, p.Er);
     benchmark::DoNotOptimize(q.Z.data());
   }
 }
@@ -155,8 +144,6 @@ void States(benchmark::internal::Benchmark* b) {
 }  // namespace
 
 BENCHMARK(BM_Baseline);
-BENCHMARK(BM_SchurEigen)->Apply(States);
-BENCHMARK(BM_SchurLapack)->Apply(States);
-BENCHMARK(BM_QzEigen)->Apply(States);
-BENCHMARK(BM_QzLapack)->Apply(States);
+BENCHMARK(BM_Schur)->Apply(States);
+BENCHMARK(BM_Qz)->Apply(States);
 BENCHMARK_MAIN();

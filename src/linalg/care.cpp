@@ -15,8 +15,6 @@
 #include "linalg/axis_check.hpp"
 #include "linalg/lapack.hpp"
 #include "linalg/care_small.hpp"
-#include "linalg/qz_reorder.hpp"
-#include "linalg/schur_reorder.hpp"
 #include "detail/checks.hpp"
 
 namespace sdre {
@@ -560,6 +558,11 @@ CareResult SolveSchurScaled(const MatrixXd& A, const MatrixXd& B, const MatrixXd
   detail::OrderedSchur schur = detail::StableFirstSchur(H);
   StableBasis basis;
   basis.axis = options.imaginary_axis_tolerance * std::max(1.0, H.cwiseAbs().colwise().sum().maxCoeff());
+  if (!schur.converged) {
+    basis.failure = "care: the ordered Schur form of the Hamiltonian failed (LAPACK dgees: no convergence, or an "
+                    "ill-conditioned reordering)";
+    return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kSchur);
+  }
   basis.eigenvalues = std::move(schur.eigenvalues);
   basis.U11 = schur.U.topLeftCorner(n, n);
   basis.U21 = schur.U.bottomLeftCorner(n, n);
@@ -604,17 +607,20 @@ CareResult SolvePencilScaled(const MatrixXd& A, const MatrixXd& B, const MatrixX
     basis.U21 = qz.Z.block(n, 0, n, n);
     return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kPencil);
   }
-  // Eigen's QZ iteration stalls on some pencils with two close pairs of complex eigenvalues
-  // (CAREX 2.5 near eps = 0: -+eps -+ i; SciPy's CAREX #9), whatever shift or rotation is
-  // applied first. Where Er is well conditioned, the stable deflating subspace of (Ar, Er) is
-  // the stable invariant subspace of Er^-1 Ar, which the real Schur form gives; Newton's
-  // refinement in Finish() then repairs what the condition of Er costs.
+  // dgges fails when its QZ iteration does not converge or dtgsen refuses an ill-conditioned
+  // swap (Eigen's QZ, used below order 64 until issue 24, stalled on pencils with two close pairs
+  // of complex eigenvalues: CAREX 2.5 near eps = 0, SciPy's CAREX #9). Where Er is well
+  // conditioned, the stable deflating subspace of (Ar, Er) is the stable invariant subspace of
+  // Er^-1 Ar, which the real Schur form gives; Newton's refinement in Finish() then repairs what
+  // the condition of Er costs.
   const Eigen::PartialPivLU<MatrixXd> lu_e(Er);
-  if (!(lu_e.rcond() >= 1e-8)) {
-    basis.failure = "care: the QZ iteration on the extended pencil did not converge";
+  detail::OrderedSchur schur;
+  if (lu_e.rcond() >= 1e-8) schur = detail::StableFirstSchur(lu_e.solve(Ar));
+  if (!schur.converged || schur.U.size() == 0) {
+    basis.failure = "care: the ordered QZ form of the extended pencil failed (LAPACK dgges: no convergence, or an "
+                    "ill-conditioned reordering)";
     return Finish(A, B, Q, R, G, r_chol, options, s, basis, accurate, CareMethod::kPencil);
   }
-  detail::OrderedSchur schur = detail::StableFirstSchur(lu_e.solve(Ar));
   basis.eigenvalues = std::move(schur.eigenvalues);
   basis.U11 = schur.U.topLeftCorner(n, n);
   basis.U21 = schur.U.bottomLeftCorner(n, n);

@@ -87,8 +87,9 @@ bool Dgeev(const Eigen::MatrixXd& M, bool vectors, Eigen::VectorXcd& lambda, Eig
   return true;
 }
 
-bool LapackStableFirstQz(const Eigen::MatrixXd& M, const Eigen::MatrixXd& E, OrderedQz& out) {
+OrderedQz StableFirstQz(const Eigen::MatrixXd& M, const Eigen::MatrixXd& E) {
   const int n = static_cast<int>(M.rows());
+  OrderedQz out;
   out.S = M;
   out.T = E;
   out.Q.resize(n, n);
@@ -100,26 +101,25 @@ bool LapackStableFirstQz(const Eigen::MatrixXd& M, const Eigen::MatrixXd& E, Ord
   const char v = 'V', sort = 'S';
   dgges_(&v, &v, &sort, StableFinite, &n, out.S.data(), &n, out.T.data(), &n, &sdim, ar.data(), ai.data(), be.data(),
          out.Q.data(), &n, out.Z.data(), &n, &query, &lwork, bwork.data(), &info, 1, 1, 1);
-  if (info != 0) return false;
-  lwork = static_cast<int>(query);
-  std::vector<double> work(static_cast<std::size_t>(std::max(lwork, 1)));
-  dgges_(&v, &v, &sort, StableFinite, &n, out.S.data(), &n, out.T.data(), &n, &sdim, ar.data(), ai.data(), be.data(),
-         out.Q.data(), &n, out.Z.data(), &n, work.data(), &lwork, bwork.data(), &info, 1, 1, 1);
-  if (info != 0) return false;
+  if (info == 0) {
+    lwork = static_cast<int>(query);
+    std::vector<double> work(static_cast<std::size_t>(std::max(lwork, 1)));
+    dgges_(&v, &v, &sort, StableFinite, &n, out.S.data(), &n, out.T.data(), &n, &sdim, ar.data(), ai.data(),
+           be.data(), out.Q.data(), &n, out.Z.data(), &n, work.data(), &lwork, bwork.data(), &info, 1, 1, 1);
+  }
+  out.converged = info == 0;
+  if (!out.converged) return out;
   for (Eigen::Index c = 0; c < n; ++c) {
     for (Eigen::Index r = c + 2; r < n; ++r) out.S(r, c) = 0.0;
     for (Eigen::Index r = c + 1; r < n; ++r) out.T(r, c) = 0.0;
   }
   // dgges leaves T upper triangular (S's 2 x 2 blocks are paired with a diagonal T block).
-  out.eigenvalues.clear();
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
     out.eigenvalues.emplace_back(std::complex<double>(ar[i], ai[i]) / be[i]);
   int lead = 0;
   for (std::size_t i = 0; i < static_cast<std::size_t>(n) && be[i] > 0.0 && ar[i] < 0.0; ++i) ++lead;
   out.n_selected = lead;
-  out.max_swap_residual = 0.0;  // dtgsen's swaps are backward stable or reported (INFO = n + 3)
-  out.converged = true;
-  return true;
+  return out;
 }
 
 bool LapackEigenvalues(const Eigen::MatrixXd& M, Eigen::VectorXcd& lambda) {
@@ -216,23 +216,23 @@ bool LapackEigenConditions(const Eigen::MatrixXd& M, Eigen::VectorXcd& lambda, E
   return true;
 }
 
-bool LapackStableFirstSchur(const Eigen::MatrixXd& M, OrderedSchur& out) {
+OrderedSchur StableFirstSchur(const Eigen::MatrixXd& M) {
+  OrderedSchur out;
   std::vector<double> wr, wi;
   int sdim = 0;
-  if (!Dgees(M, /*sort=*/true, out.T, out.U, wr, wi, sdim)) return false;
+  out.converged = Dgees(M, /*sort=*/true, out.T, out.U, wr, wi, sdim);
+  if (!out.converged) return out;
   const Eigen::Index n = M.rows();
   for (Eigen::Index c = 0; c < n; ++c)
     for (Eigen::Index r = c + 2; r < n; ++r) out.T(r, c) = 0.0;
-  out.eigenvalues.clear();
   for (Eigen::Index i = 0; i < n; ++i) out.eigenvalues.emplace_back(wr[static_cast<std::size_t>(i)], wi[static_cast<std::size_t>(i)]);
   // SDIM counts the selected eigenvalues as dgees's SELECT saw them before the reordering; the
-  // leading ones of the result are what the basis is made of, so they are counted as the Eigen
-  // path counts them: leading blocks with Re < 0.
+  // leading ones of the result are what the basis is made of, so those are counted: leading
+  // blocks with Re < 0.
   int lead = 0;
   for (Eigen::Index i = 0; i < n && out.eigenvalues[static_cast<std::size_t>(i)].real() < 0.0; ++i) ++lead;
   out.n_selected = lead;
-  out.max_swap_residual = 0.0;  // dtrsen's swaps are backward stable or reported (INFO = n + 2)
-  return true;
+  return out;
 }
 
 bool LapackLyapunovFactor::Factor(const Eigen::MatrixXd& A) {

@@ -21,7 +21,7 @@
 
 #include <sdre/linalg/care.hpp>
 
-#include "linalg/qz_reorder.hpp"
+#include "linalg/lapack.hpp"
 #include "support/test_support.hpp"
 
 namespace sdre {
