@@ -23,7 +23,7 @@ and each method's answer is judged as:
                 over the Hamiltonian's relative distance to the axis when that is larger), or
                 refused where the reference is none or boundary
   WRONG         solved where the reference is none, not stabilizing, or outside the error bound
-                of X; an input error (exit 2) or any exit but 0 and 2 on a valid problem
+                of X; an input error (exit 2), or any exit but 0, 1 and 2, on a valid problem
   WRONG-REFUSAL refused where the reference has a valid X and no boundary eigenvalue
   check         the reference is unknown (no valid X): printed with its numbers for a reader to
                 judge
@@ -199,17 +199,18 @@ def invalid(d):
 
 def run(sdre, path, method):
     """(the JSON answer, its status), or (None, why) for an input error (exit 2) or any other
-    failure to answer (a signal, an exit but 0 and 2, output that is not JSON)."""
+    failure to answer (a signal, an exit but 0, 1 (not solved: a status) and 2, output that is not
+    JSON)."""
     p = subprocess.run([sdre, "care", "--method", method, path], capture_output=True, text=True, timeout=600)
     first = (p.stderr.strip().splitlines() or [""])[0]
     if p.returncode == 2:
         return None, "input error: " + first
-    if p.returncode != 0:
+    if p.returncode not in (0, 1):
         return None, "exit %d: %s" % (p.returncode, first)
     try:
         out = json.loads(p.stdout)
     except ValueError:
-        return None, "exit 0 without a JSON answer"
+        return None, "exit %d without a JSON answer" % p.returncode
     return out, out.get("status")
 
 
