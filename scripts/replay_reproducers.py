@@ -6,8 +6,8 @@ build's sdre and checks the contract of each kind (tests/reproducers/README.md):
                its limit and 1 GiB of memory. The limit (tests/reproducers/README.md, "Limits")
                is on CPU time (user + sys, sdre's and gnuplot's), which a loaded machine does
                not stretch much: 3x the case's idle CPU time in DIR/LIMITS, at least 1 s, and
-               for the two large CAREs their SB02MD-class limit; the wall time may be 3x that
-               (at least 10 s), which only a hang (no CPU) or a machine loaded 3x over reaches.
+               for the two large CAREs their SB02MD-class limit; the wall time may be 10x that
+               (at least 30 s), which only a hang (no CPU) or a machine loaded 10x over reaches.
                LIMITS itself must say every case is within the contract: idle CPU under 5 s,
                the large CAREs' idle CPU under their limit.
   crash        exit 2 with a one-line message
@@ -85,8 +85,8 @@ ABSOLUTE_CEILING = 1e4  # the largest tolerance of the default rule for regulate
 CONTRACT_CPU_S = 5.0  # a small input's work on an idle machine: the fuzzer's "slow"
 MARGIN = 3.0  # a case's CPU limit is MARGIN times its idle CPU time (LIMITS) ...
 CPU_FLOOR_S = 1.0  # ... and at least this (below it, start-up and the page cache are the noise)
-WALL_FACTOR = 3.0  # the wall time may be WALL_FACTOR times the CPU limit ...
-WALL_FLOOR_S = 10.0  # ... and at least this: a hang uses no CPU and stops here
+WALL_FACTOR = 10.0  # the wall time may be WALL_FACTOR times the CPU limit (a 2-core machine ran
+WALL_FLOOR_S = 30.0  # cases at 8-20x their CPU time at load 25) and at least this: a hang uses no CPU
 
 
 def read_limits(src_dir):

@@ -25,8 +25,8 @@ def verdict(name, idle, cpu, wall, rc=2):
 
 class LimitRule(unittest.TestCase):
     def test_a_slow_case_on_a_loaded_machine_passes(self):
-        # 4.4 s idle, 5.3 s CPU and 20 s wall at load: the old 5 s limit failed it.
-        ok, line = verdict("care-slow-01", 4.4, 5.3, 20.0)
+        # 4.4 s idle, 5.3 s CPU and 40 s wall at load: the old 5 s limit failed it.
+        ok, line = verdict("care-slow-01", 4.4, 5.3, 40.0)
         self.assertTrue(ok, line)
 
     def test_a_threefold_slowdown_fails(self):
@@ -35,7 +35,7 @@ class LimitRule(unittest.TestCase):
         self.assertIn("CPU 4.00 s > 1.5 s", line)
 
     def test_a_hang_stops_at_the_wall_limit(self):
-        ok, line = verdict("care-hang-01", 0.03, 0.01, 10.5, rc=None)
+        ok, line = verdict("care-hang-01", 0.03, 0.01, 30.5, rc=None)
         self.assertFalse(ok, line)
 
     def test_a_case_without_a_limit_fails(self):
