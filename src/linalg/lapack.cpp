@@ -36,8 +36,13 @@ namespace sdre::detail {
 namespace {
 
 int StableLeft(const double* wr, const double*) { return *wr < 0.0 ? 1 : 0; }
+// Below this beta (set per call: 16 n eps ||E||_F) dgges's alpha / beta is infinite to working
+// precision: a singular E gives beta = O(eps ||E||), not 0, and its sign is rounding's.
+thread_local double beta_floor = 0.0;
 // A finite eigenvalue alpha / beta (beta >= 0 in dgges) with negative real part.
-int StableFinite(const double* ar, const double*, const double* beta) { return *beta > 0.0 && *ar < 0.0 ? 1 : 0; }
+int StableFinite(const double* ar, const double*, const double* beta) {
+  return *beta > beta_floor && *ar < 0.0 ? 1 : 0;
+}
 
 // dgees on a copy of M: T in place, U, the eigenvalues; sort = 'S' selects Re < 0 first.
 bool Dgees(const Eigen::MatrixXd& M, bool sort, Eigen::MatrixXd& T, Eigen::MatrixXd& U, std::vector<double>& wr,
@@ -99,6 +104,7 @@ OrderedQz StableFirstQz(const Eigen::MatrixXd& M, const Eigen::MatrixXd& E) {
   int sdim = 0, info = 0, lwork = -1;
   double query = 0.0;
   const char v = 'V', sort = 'S';
+  beta_floor = 16.0 * n * std::numeric_limits<double>::epsilon() * E.norm();
   dgges_(&v, &v, &sort, StableFinite, &n, out.S.data(), &n, out.T.data(), &n, &sdim, ar.data(), ai.data(), be.data(),
          out.Q.data(), &n, out.Z.data(), &n, &query, &lwork, bwork.data(), &info, 1, 1, 1);
   if (info == 0) {
@@ -114,10 +120,12 @@ OrderedQz StableFirstQz(const Eigen::MatrixXd& M, const Eigen::MatrixXd& E) {
     for (Eigen::Index r = c + 1; r < n; ++r) out.T(r, c) = 0.0;
   }
   // dgges leaves T upper triangular (S's 2 x 2 blocks are paired with a diagonal T block).
+  const double inf = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
-    out.eigenvalues.emplace_back(std::complex<double>(ar[i], ai[i]) / be[i]);
+    out.eigenvalues.push_back(be[i] > beta_floor ? std::complex<double>(ar[i], ai[i]) / be[i]
+                                                 : std::complex<double>(ar[i] >= 0.0 ? inf : -inf, 0.0));
   int lead = 0;
-  for (std::size_t i = 0; i < static_cast<std::size_t>(n) && be[i] > 0.0 && ar[i] < 0.0; ++i) ++lead;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n) && be[i] > beta_floor && ar[i] < 0.0; ++i) ++lead;
   out.n_selected = lead;
   return out;
 }
