@@ -54,6 +54,8 @@ if(Python3_FOUND AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/replay_reproducers.py
                    $<TARGET_FILE:sdre_cli> ${CMAKE_CURRENT_SOURCE_DIR}/reproducers --fixed)
   set_tests_properties(Reproducers.Fixed PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # The replay's limit rule and tests/reproducers/LIMITS (tests/reproducers/limits_test.py).
+  add_test(NAME Reproducers.LimitRule COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reproducers/limits_test.py)
 endif()
 
 # Other projects' CARE test cases (tests/data/external_care/README.md), every method of `sdre care`
@@ -66,6 +68,9 @@ if(EXISTS /usr/bin/python3 AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/reference/care_judge.py $<TARGET_FILE:sdre_cli>
                    --max-n 12 ${_external}/scipy ${_external}/others ${_external}/converted)
   set_tests_properties(ExternalCare.EveryMethodJudged PROPERTIES TIMEOUT 300)
+  # The judge itself, on answers whose verdict is known (a stand-in sdre; tests/peer/care_judge_test.py).
+  add_test(NAME ExternalCare.JudgeFailsBadAnswers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer/care_judge_test.py)
+  set_tests_properties(ExternalCare.JudgeFailsBadAnswers PROPERTIES TIMEOUT 300)
 endif()
 
 # Every shipped scenario's results, Table I and every shipped sweep, bit for bit against the
