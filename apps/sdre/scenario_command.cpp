@@ -6,6 +6,7 @@
 #include <sdre/io/output_times.hpp>
 #include <sdre/io/plot.hpp>
 #include <sdre/io/report.hpp>
+#include <sdre/sim/sim_options.hpp>
 #include <sdre/util/did_you_mean.hpp>
 
 #include <fmt/format.h>
@@ -17,30 +18,6 @@
 
 namespace sdre::cli {
 namespace {
-
-Eigen::VectorXd ParseVector(const std::string& text, int n) {
-  std::vector<double> values;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
-    if (item.empty() || used != item.size() || !std::isfinite(v))
-      throw std::invalid_argument("--x0: '" + item + "' is not a finite number (expected a,b,... with " +
-                                  std::to_string(n) + " numbers)");
-    values.push_back(v);
-  }
-  if (static_cast<int>(values.size()) != n)
-    throw std::invalid_argument("--x0: expected " + std::to_string(n) + " numbers (one per state), got " +
-                                std::to_string(values.size()));
-  return Eigen::Map<Eigen::VectorXd>(values.data(), n);
-}
 
 // Keeps the scenario's controllers named on the command line, in the command line's order. A
 // known controller that the scenario does not configure runs with its defaults.
@@ -77,63 +54,35 @@ std::string Show(double v) {
 
 // The command line's control flags over the scenario's [simulation] settings. Choosing another
 // mode drops the scenario's settings of the old one; --trigger replaces the scenario's triggers.
-ControlOptions MergeControl(ControlOptions c, const ScenarioArgs& a) {
-  if (a.control) {
-    const auto mode = EnumFromName<ControlMode>(*a.control);
+ControlOptions MergeControl(ControlOptions c, const SimFlags& flags) {
+  SimOptions o;
+  if (flags.Given("control")) {
+    const std::string text = std::get<std::string>(flags.Value("control", 0));
+    const auto mode = EnumFromName<ControlMode>(text);
     if (!mode)
-      throw std::invalid_argument("--control: unknown control mode '" + *a.control + "'; known: " +
-                                  EnumNameList<ControlMode>());
+      throw std::invalid_argument("--control: unknown control mode '" + text + "'; known: " + EnumNameList<ControlMode>());
     if (*mode != c.mode) c = ControlOptions{};
     c.mode = *mode;
   }
-  if (a.control_period) {
-    if (!(*a.control_period > 0.0 && std::isfinite(*a.control_period)))
-      throw std::invalid_argument("--control-period: must be finite and > 0, got " + Show(*a.control_period));
-    c.period = *a.control_period;
+  if (flags.Given("control_period")) {
+    const double period = std::get<double>(flags.Value("control_period", 0));
+    if (!(period > 0.0 && std::isfinite(period)))
+      throw std::invalid_argument("--control-period: must be finite and > 0, got " + Show(period));
   }
-  if (a.hold) {
-    const auto hold = EnumFromName<Hold>(*a.hold);
-    if (!hold) throw std::invalid_argument("--hold: unknown hold '" + *a.hold + "'; known: " + EnumNameList<Hold>());
-    c.hold = *hold;
+  if (flags.Given("hold")) {
+    const std::string text = std::get<std::string>(flags.Value("hold", 0));
+    if (!EnumFromName<Hold>(text))
+      throw std::invalid_argument("--hold: unknown hold '" + text + "'; known: " + EnumNameList<Hold>());
   }
-  if (!a.triggers.empty()) {
-    c.triggers = Triggers{};
-    for (const std::string& t : a.triggers) {
-      const auto eq = t.find('=');
-      const std::string name = t.substr(0, eq);
-      const auto kind = EnumFromName<TriggerKind>(name);
-      if (!kind)
-        throw std::invalid_argument("--trigger: unknown trigger '" + name + "' in '" + t + "'; known: " +
-                                    EnumNameList<TriggerKind>() + " (write NAME=VALUE, e.g. --trigger sdc=0.1)");
-      if (eq == std::string::npos)
-        throw std::invalid_argument("--trigger: '" + t + "' has no value; write " + name + "=VALUE");
-      const std::string text = t.substr(eq + 1);
-      std::size_t used = 0;
-      double v = 0.0;
-      try {
-        v = std::stod(text, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (text.empty() || used != text.size() || !std::isfinite(v))
-        throw std::invalid_argument("--trigger: the value of " + name + " in '" + t + "' is not a finite number");
-      c.triggers.Set(*kind, v);
-    }
-  }
-  if (a.min_update_gap) c.min_update_gap = *a.min_update_gap;
+  o.control = c;
+  for (const char* key : {"control_period", "hold", "triggers", "min_update_gap"}) flags.Apply(key, o, 0);
+  c = o.control;
   if (c.mode == ControlMode::kSampled && c.period == 0.0)  // neither the flag nor the scenario set it
     throw std::invalid_argument("--control-period: missing: --control sampled needs --control-period H, the time "
                                 "between samples (> 0), when the scenario's [simulation] has no control_period");
-  std::string why;
-  if (!c.IsValid(&why)) {
-    // Name the flag the message is about.
-    const std::pair<const char*, const char*> flags[] = {{"control_period", "--control-period"},
-                                                         {"hold", "--hold"},
-                                                         {"triggers", "--trigger"},
-                                                         {"min_update_gap", "--min-update-gap"}};
-    for (const auto& [option, flag] : flags)
-      if (why.compare(0, std::string(option).size(), option) == 0) throw std::invalid_argument(std::string(flag) + ": " + why);
-    throw std::invalid_argument("--control: " + why);
+  if (const std::optional<OptionError> e = CheckControl(c)) {
+    const OptionKey<SimOptions>* key = FindSimOption(e->key);
+    throw std::invalid_argument((key != nullptr ? std::string(key->flag) : "--control") + ": " + e->Message());
   }
   return c;
 }
@@ -163,30 +112,13 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
           "DIR"));
   sub->add_flag("--json", a.json, "Print summary.json on stdout instead of the table");
   sub->add_option("--seed", a.seed, "Seed of the IRL-SDRE random stream");
-  // (1 or more lets every step be as wrong as the solution is large)
-  sub->add_option("--rel-tol", a.rel_tol, "ode45 RelTol, in (0, 1)")
-      ->check(PositiveNumberBelow(1.0, " (MATLAB's default is 1e-3)"));
-  sub->add_option("--abs-tol", a.abs_tol, "ode45 AbsTol (all states)")->check(PositiveNumberBelow());
-  sub->add_option("--t-final", a.t_final, "Final time");
-  sub->add_option("--x0", a.x0, "Initial state a,b,...");
-  sub->add_option("--max-time", a.max_time,
-                  "Wall-clock budget in seconds of each controller's run (its tolerance check included); a run "
-                  "that reaches it stops with status integration_failed (integrator.max_time)")
-      ->check(CLI::Range(0.0, SimOptions::kMaxTime));
+  a.sim.Add(sub, {"x0", "t_final", "rel_tol", "abs_tol", "max_time", "output_times", "control", "control_period", "hold",
+                 "triggers", "min_update_gap"});
   sub->add_option("--repeat", a.repeat, "Report the median time of K runs (at most 1000)")->capture_default_str()->check(CLI::Range(1, 1000));
-  sub->add_option("--control", a.control, "How the loop is closed: " + EnumNameList<ControlMode>(" | "));
-  sub->add_option("--control-period", a.control_period, "Sampled: the control period h_c > 0");
-  sub->add_option("--hold", a.hold, "Sampled: what is held between samples: " + EnumNameList<Hold>(" | "));
-  sub->add_option("--trigger", a.triggers,
-                  "Triggered: NAME=VALUE, repeatable (sdc=delta_A, state=delta, lyapunov=sigma, periodic=h)");
-  sub->add_option("--min-update-gap", a.min_update_gap, "Triggered: the least time between two gain updates (>= 0)");
   sub->add_option("--learner", a.learner, "IRL-SDRE's learner: " + EnumNameList<IrlLearner>(" | "));
   sub->add_option("--irl-iterations", a.irl_iterations, "known_b, model_free: iterations per gain request (fixed count)");
   sub->add_option("--irl-tolerance", a.irl_tolerance,
                   "IRL-SDRE: iterate to this tolerance (known_b, model_free: instead of a fixed count)");
-  sub->add_option("--output-times", a.output_times,
-                  "Report the runs at these times only, a grid FROM:STEP:TO or a list A,B,C (MATLAB's tspan); "
-                  "the integration is the same");
   sub->add_flag("--strict", a.strict,
                 "Exit with code " + std::to_string(kExitRunFailed) +
                     " when a controller's run does not end 'regulated' (after printing and writing everything); "
@@ -237,28 +169,16 @@ void MergeLearner(std::vector<ControllerSpec>& controllers, const ScenarioArgs& 
 int RunScenarioCommand(Scenario sc, const ScenarioArgs& a) {
   const int n = sc.model.num_states;
   sc.controllers = SelectControllers(sc.controllers, a.controllers);
-  if ((a.rel_tol || a.abs_tol) && sc.sim.integrator != IntegratorKind::kOde45)
+  if ((a.sim.Given("rel_tol") || a.sim.Given("abs_tol")) && sc.sim.integrator != IntegratorKind::kOde45)
     throw std::invalid_argument("--rel-tol and --abs-tol apply to ode45, but the scenario integrates with a fixed step");
-  if (a.rel_tol) sc.sim.ode45.rel_tol = *a.rel_tol;
-  if (a.abs_tol) sc.sim.ode45.abs_tol = Eigen::VectorXd::Constant(1, *a.abs_tol);
-  if (a.t_final) sc.sim.t_final = *a.t_final;
-  if (a.max_time) sc.sim.max_time = *a.max_time;
-  if (!a.x0.empty()) sc.sim.x0 = ParseVector(a.x0, n);
-  sc.sim.control = MergeControl(sc.sim.control, a);
+  for (const char* key : {"rel_tol", "abs_tol", "t_final", "max_time", "x0"}) a.sim.Apply(key, sc.sim, n);
+  sc.sim.control = MergeControl(sc.sim.control, a.sim);
   MergeLearner(sc.controllers, a, n);
-  if (a.output_times) {
-    try {
-      sc.sim.output_times = ParseOutputTimes(*a.output_times);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("--output-times: ") + e.what());
-    }
-  }
+  a.sim.Apply("output_times", sc.sim, n);
   const PlotOptions plot = FigureOptions(a.figure_size, a.no_title);
-  std::string why;
-  if (!sc.sim.IsValid(n, &why)) {
-    if (a.output_times && why.rfind("output_times", 0) == 0) throw std::invalid_argument("--output-times: " + why);
-    throw std::invalid_argument(why);
-  }
+  // An option the command line set is refused at its flag; one of the scenario's, in its words.
+  if (const std::optional<OptionError> e = CheckSimOptions(sc.sim, n))
+    throw std::invalid_argument(a.sim.Given(e->key) ? SimFlags::FlagOf(e->key) + ": " + e->Message() : e->Message());
   if (sc.sim.control.mode == ControlMode::kTriggered && sc.sim.control.triggers.lyapunov)
     for (const ControllerSpec& spec : sc.controllers)
       if (!FindController(ControllerName(spec))->has_P)

@@ -4,6 +4,8 @@
 
 #include <sdre/io/scenario.hpp>
 
+#include "sim_flags.hpp"
+
 #include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
@@ -16,19 +18,13 @@ struct ScenarioArgs {
   std::string out;                       // --out; empty: no files
   bool json = false;                     // --json
   std::optional<std::uint64_t> seed;     // --seed
-  std::optional<double> rel_tol, abs_tol, t_final;
-  std::optional<double> max_time;        // --max-time S (SimOptions::max_time)
-  std::string x0;                        // --x0 a,b,...
+  /// --x0, --t-final, --rel-tol, --abs-tol, --max-time, --output-times, --control,
+  /// --control-period, --hold, --trigger, --min-update-gap: SimOptions' table (sim_flags.hpp).
+  SimFlags sim;
   int repeat = 1;
-  std::optional<std::string> control;    // --control continuous|sampled|triggered
-  std::optional<double> control_period;  // --control-period H
-  std::optional<std::string> hold;       // --hold input|gain
-  std::vector<std::string> triggers;     // --trigger NAME=VALUE, repeatable
-  std::optional<double> min_update_gap;  // --min-update-gap T
   std::optional<std::string> learner;    // --learner paper|known_b|model_free (irl_sdre)
   std::optional<int> irl_iterations;     // --irl-iterations N
   std::optional<double> irl_tolerance;   // --irl-tolerance X
-  std::optional<std::string> output_times;  // --output-times from:step:to | a,b,c
   bool strict = false;                   // --strict: exit kExitRunFailed when a controller's run fails
   std::optional<std::string> figure_size;   // --figure-size WxH (pixels)
   bool no_title = false;                 // --no-title

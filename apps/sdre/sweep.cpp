@@ -2,6 +2,7 @@
 #include <sdre/io/input_file.hpp>
 #include <sdre/io/report.hpp>
 #include <sdre/io/sweep.hpp>
+#include <sdre/sim/sim_options.hpp>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,7 @@
 
 #include "commands.hpp"
 #include "figure_options.hpp"
+#include "sim_flags.hpp"
 #include "sweep_ranks.hpp"
 
 namespace sdre::cli {
@@ -40,41 +42,45 @@ struct SweepArgs {
   bool quiet = false;
   std::optional<std::size_t> max_points;
   bool force = false;
-  std::optional<double> t_final, rel_tol, abs_tol;
+  SimFlags sim;  // --t-final, --rel-tol, --abs-tol (SimOptions' table), for every run
   bool no_figures = false;
   bool no_table = false;
   std::optional<std::string> figure_size;  // --figure-size WxH (pixels)
   bool no_title = false;                   // --no-title
 };
 
-int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
-  const PlotOptions plot = FigureOptions(a.figure_size, a.no_title);  // a bad flag is refused before any run
-  const std::string text = ReadInputFile(a.file, "scenario file");  // each point's scenario is this text re-read
-  const Scenario base_file = ParseScenario(text, a.file);
-  Scenario base = base_file;
-  // The run settings of the flags, as `sdre run` takes them, on the file and on every point's re-read.
-  const auto settings = [&a](Scenario& sc) {
-    if ((a.rel_tol || a.abs_tol) && sc.sim.integrator != IntegratorKind::kOde45)
-      throw std::invalid_argument("--rel-tol and --abs-tol apply to ode45, but the scenario integrates with a fixed step");
-    if (a.rel_tol) sc.sim.ode45.rel_tol = *a.rel_tol;
-    if (a.abs_tol) sc.sim.ode45.abs_tol = Eigen::VectorXd::Constant(1, *a.abs_tol);
-    if (a.t_final) sc.sim.t_final = *a.t_final;
-  };
-  settings(base);
-  {
-    std::string why;
-    if (!base.sim.IsValid(base.model.num_states, &why))
-      throw std::invalid_argument(std::string(a.t_final ? "--t-final" : "--rel-tol/--abs-tol") + ": " + why);
-  }
-  // The plan: the file's [sweep], with flags over it. Any --axis replaces the table's state and
-  // constant axes; --seeds replaces its seeds.
+// The run settings of the flags, as `sdre run` takes them, on the file and on every point's re-read.
+void ApplyRunFlags(const SweepArgs& a, Scenario& sc) {
+  if ((a.sim.Given("rel_tol") || a.sim.Given("abs_tol")) && sc.sim.integrator != IntegratorKind::kOde45)
+    throw std::invalid_argument("--rel-tol and --abs-tol apply to ode45, but the scenario integrates with a fixed step");
+  for (const char* key : {"rel_tol", "abs_tol", "t_final"}) a.sim.Apply(key, sc.sim, sc.model.num_states);
+}
+
+// The file was valid, so what is wrong came with a flag: the key's own flag when the command
+// line set it, else the one that was given (a shorter --t-final can leave output_times outside).
+void CheckRunFlags(const SweepArgs& a, const Scenario& sc) {
+  const std::optional<OptionError> e = CheckSimOptions(sc.sim, sc.model.num_states);
+  if (!e) return;
+  const std::string flag = a.sim.Given(e->key)      ? SimFlags::FlagOf(e->key)
+                           : a.sim.Given("t_final") ? "--t-final"
+                                                    : "--rel-tol/--abs-tol";
+  throw std::invalid_argument(flag + ": " + e->Message());
+}
+
+// The plan: the file's [sweep], with flags over it. Any --axis replaces the table's state and
+// constant axes; --seeds replaces its seeds.
+SweepPlan PlanOf(const SweepArgs& a, const Scenario& base) {
   const bool table = base.sweep.has_value() && !a.no_table;
   SweepPlan plan = table ? *base.sweep : SweepPlan{};
   const std::string what = table ? a.file + ": [sweep]" : a.file;
-  if (!a.axes.empty()) {
+  const auto keep = [&plan](bool seeds) {
     std::vector<SweepAxis> kept;
     for (const SweepAxis& ax : plan.axes)
-      if (ax.kind == SweepAxis::Kind::kSeed) kept.push_back(ax);
+      if ((ax.kind == SweepAxis::Kind::kSeed) == seeds) kept.push_back(ax);
+    return kept;
+  };
+  if (!a.axes.empty()) {
+    std::vector<SweepAxis> kept = keep(true);
     for (const std::string& spec : a.axes) {
       const auto eq = spec.find('=');
       if (eq == std::string::npos || eq == 0)
@@ -86,9 +92,7 @@ int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
     plan.axes = kept;
   }
   if (a.seeds) {
-    std::vector<SweepAxis> kept;
-    for (const SweepAxis& ax : plan.axes)
-      if (ax.kind != SweepAxis::Kind::kSeed) kept.push_back(ax);
+    std::vector<SweepAxis> kept = keep(false);
     kept.push_back(ParseAxisRange("seed", *a.seeds, "--seeds"));
     plan.axes = kept;
   }
@@ -102,14 +106,17 @@ int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
   plan.force = a.force;
   const std::string what_axes = !a.axes.empty() ? "--axis" : a.seeds ? "--seeds" : a.samples ? "--samples" : what;
   ResolveSweep(plan, base, what_axes, !a.controllers.empty() ? std::string("--controller") : what);
+  return plan;
+}
 
+// Threads, budget, this rank's share and, on a terminal, the progress line.
+SweepOptions OptionsOf(const SweepArgs& a, const SweepRanks& ranks, std::chrono::steady_clock::time_point start) {
   SweepOptions options;
   options.threads = a.threads;
   options.max_time = a.max_time;
   options.offset = static_cast<std::size_t>(ranks.rank());
   options.stride = static_cast<std::size_t>(ranks.size());
   const bool tty = isatty(STDERR_FILENO) == 1;
-  const auto start = std::chrono::steady_clock::now();
   const std::string share = ranks.size() > 1 ? fmt::format(" (rank 0's share of {} ranks)", ranks.size()) : "";
   if (!a.quiet && tty && ranks.rank() == 0)
     options.progress = [start, share](std::size_t done, std::size_t all) {
@@ -119,15 +126,61 @@ int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
       fmt::print(stderr, "\rsdre sweep: {}/{} points{}, {:.1f}/s, ETA {:.0f} s   ", done, all, share, rate, eta);
       if (done == all) fmt::print(stderr, "\n");
     };
-  const std::string source = a.file;
+  return options;
+}
+
+// The table on stdout: one line per controller.
+void PrintSweepTable(const SweepResult& result, const std::string& summary, const std::string& name, int ranks) {
+  const nlohmann::json j = nlohmann::json::parse(summary);
+  fmt::print("sweep of {}: {} points x {} controllers, {}{} threads, {:.2f} s{}\n", name, result.points.size(),
+             result.controllers.size(), ranks > 1 ? fmt::format("{} ranks x ", ranks) : "", result.threads,
+             result.wall_s,
+             result.not_run ? fmt::format(" ({} points not run: the time budget)", result.not_run) : "");
+  for (const std::string& c : result.controllers) {
+    const auto& s = j["controllers"][c];
+    const auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("-") : fmt::format("{:.6g}", v.get<double>()); };
+    fmt::print("  {:<14} regulated {:>6.1f} %  converging {:>5}  cost mean {}  std {}  min {}  max {}\n", c,
+               100.0 * s["fraction_regulated"].get<double>(), s["converging"].get<long>(), show(s["cost_mean"]),
+               show(s["cost_std"]), show(s["cost_min"]), show(s["cost_max"]));
+  }
+}
+
+void WriteSweepFiles(const SweepArgs& a, const SweepResult& result, const SweepPlan& plan, const Scenario& base,
+                     const std::string& summary, const PlotOptions& plot, int ranks) {
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec) throw WriteError("cannot create the output directory " + a.out + ": " + ec.message());
+  WriteFileAtomically(std::filesystem::path(a.out) / "sweep.csv", SweepCsv(result));
+  WriteFileAtomically(std::filesystem::path(a.out) / "timing.csv", SweepTimingCsv(result));
+  WriteFileAtomically(std::filesystem::path(a.out) / "summary.json", summary);
+  WriteFileAtomically(std::filesystem::path(a.out) / "run.json", SweepRunJson(result, ranks));
+  std::string figures;
+  if (!a.no_figures) {
+    const PlotResult plots = WriteSweepFigures(a.out, result, plan, base, plot);
+    for (const auto& f : plots.files)
+      if (f.extension() == ".png") figures += ", " + f.filename().string();
+    if (!plots.warning.empty()) fmt::print(stderr, "sdre: warning: {}\n", OneLine(plots.warning));
+  }
+  fmt::print("wrote {}: sweep.csv, timing.csv, summary.json, run.json{}\n", a.out, figures);
+}
+
+int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
+  const PlotOptions plot = FigureOptions(a.figure_size, a.no_title);  // a bad flag is refused before any run
+  const std::string text = ReadInputFile(a.file, "scenario file");  // each point's scenario is this text re-read
+  Scenario base = ParseScenario(text, a.file);
+  ApplyRunFlags(a, base);
+  CheckRunFlags(a, base);
+  const SweepPlan plan = PlanOf(a, base);
+  const auto start = std::chrono::steady_clock::now();
+  const SweepOptions options = OptionsOf(a, ranks, start);
   SweepResult result;
   std::exception_ptr failure;
   try {
     result = RunSweep(
       base, plan,
       [&](const std::vector<std::pair<std::string, double>>& constants) {
-        Scenario sc = ParseScenario(text, source, constants);
-        settings(sc);
+        Scenario sc = ParseScenario(text, a.file, constants);
+        ApplyRunFlags(a, sc);
         return sc;
       },
       options);
@@ -141,38 +194,9 @@ int RunSweepCommand(const SweepArgs& a, const SweepRanks& ranks) {
   ranks.Gather(result);
   if (ranks.rank() != 0) return 0;
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  // The table on stdout: one line per controller.
   const std::string summary = SweepSummaryJson(result, plan, base.name);
-  const nlohmann::json j = nlohmann::json::parse(summary);
-  fmt::print("sweep of {}: {} points x {} controllers, {}{} threads, {:.2f} s{}\n", base.name, result.points.size(),
-             result.controllers.size(), ranks.size() > 1 ? fmt::format("{} ranks x ", ranks.size()) : "",
-             result.threads, result.wall_s,
-             result.not_run ? fmt::format(" ({} points not run: the time budget)", result.not_run) : "");
-  for (const std::string& c : result.controllers) {
-    const auto& s = j["controllers"][c];
-    const auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("-") : fmt::format("{:.6g}", v.get<double>()); };
-    fmt::print("  {:<14} regulated {:>6.1f} %  converging {:>5}  cost mean {}  std {}  min {}  max {}\n", c,
-               100.0 * s["fraction_regulated"].get<double>(), s["converging"].get<long>(), show(s["cost_mean"]),
-               show(s["cost_std"]), show(s["cost_min"]), show(s["cost_max"]));
-  }
-  if (!a.out.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(a.out, ec);
-    if (ec) throw WriteError("cannot create the output directory " + a.out + ": " + ec.message());
-    WriteFileAtomically(std::filesystem::path(a.out) / "sweep.csv", SweepCsv(result));
-    WriteFileAtomically(std::filesystem::path(a.out) / "timing.csv", SweepTimingCsv(result));
-    WriteFileAtomically(std::filesystem::path(a.out) / "summary.json", summary);
-    WriteFileAtomically(std::filesystem::path(a.out) / "run.json", SweepRunJson(result, ranks.size()));
-    std::string figures;
-    if (!a.no_figures) {
-      const PlotResult plots = WriteSweepFigures(a.out, result, plan, base, plot);
-      for (const auto& f : plots.files)
-        if (f.extension() == ".png") figures += ", " + f.filename().string();
-      if (!plots.warning.empty()) fmt::print(stderr, "sdre: warning: {}\n", OneLine(plots.warning));
-    }
-    fmt::print("wrote {}: sweep.csv, timing.csv, summary.json, run.json{}\n", a.out, figures);
-  }
+  PrintSweepTable(result, summary, base.name, ranks.size());
+  if (!a.out.empty()) WriteSweepFiles(a, result, plan, base, summary, plot, ranks.size());
   return 0;
 }
 
@@ -209,9 +233,9 @@ Command RegisterSweep(CLI::App& app) {
       ->check(CLI::Range(static_cast<std::size_t>(1), static_cast<std::size_t>(1000000000000ULL)));
   sub->add_flag("--force", a->force, "Run a sweep above --max-points");
   sub->add_flag("--quiet", a->quiet, "No progress line");
-  sub->add_option("--t-final", a->t_final, "Final time of every run");
-  sub->add_option("--rel-tol", a->rel_tol, "ode45 RelTol of every run, in (0, 1)")->check(CLI::Range(1e-14, 0.999));
-  sub->add_option("--abs-tol", a->abs_tol, "ode45 AbsTol of every run (all states)")->check(PositiveNumberBelow());
+  const std::map<std::string, CLI::Option*> run = a->sim.Add(sub, {"t_final", "rel_tol", "abs_tol"});
+  run.at("rel_tol")->check(CLI::Range(1e-14, 0.999));  // a sweep's runs are many: a tighter range than run's
+  run.at("abs_tol")->check(PositiveNumberBelow());
   sub->add_flag("--no-figures", a->no_figures, "Write the data files only");
   AddFigureOptions(sub, a->figure_size, a->no_title,
                    "Size of the figures in pixels: a region map is WIDTH x WIDTH, a cost map WIDTH x 4/5 WIDTH, the "

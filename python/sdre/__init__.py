@@ -18,7 +18,7 @@ and applies u = -K(x) x with K = R^-1 B' P.
 
 Linear algebra: care, lqr, place. Models: Model (arrays and Python callables),
 expression_model (expression strings), paper_model. Scenario files: load_scenario,
-paper_scenario, run_scenario. Simulation: simulate, Run. Many runs: sweep, SweepResult. Learning from data: learn, LearnResult. Statuses are enum.StrEnum classes
+paper_scenario, run_scenario. Simulation: simulate, Run, simulation_options, simulation_option_keys. Many runs: sweep, SweepResult. Learning from data: learn, LearnResult. Statuses are enum.StrEnum classes
 (CareStatus, RunStatus, ...): str(status) is the name the tool prints. Bad input raises ValueError
 with the tool's message (DTypeError, also a TypeError, for an array of the wrong dtype).
 """
@@ -54,6 +54,8 @@ from ._sdre import (  # noqa: F401
     place,
     run_scenario,
     simulate,
+    simulation_option_keys,
+    simulation_options,
     sweep,
 )
 
@@ -61,5 +63,6 @@ __all__ = [
     "__version__", "CareError", "CareMethod", "CareResult", "CareStatus", "ControlMode", "CostStatus",
     "DTypeError", "Hold", "Integrator", "LearnResult", "LearnStatus", "LqrResult", "Model", "PlaceResult", "PlaceStatus", "Run",
     "RunStatus", "Scenario", "SweepResult", "care", "expression_model", "learn", "load_scenario", "lqr", "paper_model",
-    "paper_scenario", "place", "run_scenario", "simulate", "sweep",
+    "paper_scenario", "place", "run_scenario", "simulate", "simulation_option_keys",
+    "simulation_options", "sweep",
 ]

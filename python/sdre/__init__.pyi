@@ -208,6 +208,12 @@ class Run:
 def simulate(system: Model | Scenario, controller: str | Mapping[str, Any] = "sdre", **options: Any) -> Run:
     """Simulate the closed loop; options as the scenario file's [simulation] table."""
 
+def simulation_options(system: Model | Scenario | None = None, **options: Any) -> dict[str, Any]:
+    """The [simulation] options simulate would use, every key; ValueError as simulate gives."""
+
+def simulation_option_keys() -> list[dict[str, Any]]:
+    """The keys of [simulation]: name, flag, default, range, doc."""
+
 def run_scenario(scenario: Scenario) -> list[Run]: ...
 
 class SweepResult:

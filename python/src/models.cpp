@@ -204,26 +204,67 @@ void CallableFailures::Record(std::string what) {
   if (count_++ == 0) first_ = std::move(what);
 }
 
+namespace {
+
+// sdre.Model(states, inputs, A, B, Q, R, ...): constant matrices or callables, checked by name.
+Model ModelFromArrays(py::object states, py::object inputs, py::object A, py::object B, py::object Q, py::object R,
+                      py::object f, py::object g, const std::string& name, py::object u_min, py::object u_max,
+                      py::object state_labels, py::object input_labels) {
+  Model model;
+  model.name = name;
+  model.num_states = Count(states, model.state_names, "states");
+  model.num_inputs = Count(inputs, model.input_names, "inputs");
+  const Eigen::Index n = model.num_states, k = model.num_inputs;
+  model.A = MatrixFrom(A, "A", n, n);
+  model.B = MatrixFrom(B, "B", n, k);
+  model.Q = MatrixFrom(Q, "Q", n, n);
+  model.R = MatrixFrom(R, "R", k, k);
+  if (!f.is_none()) model.f = VectorFrom(f, "f", n);
+  if (!g.is_none()) model.g = MatrixFrom(g, "g", n, k);
+  SetExtras(model, u_min, u_max, state_labels, input_labels, "sdre.Model");
+  CheckConstantWeights(model);
+  return model;
+}
+
+// sdre.expression_model: the [model] and [cost] tables of a scenario file, as keywords.
+Model ExpressionModelFrom(const std::vector<std::string>& states, const std::vector<std::string>& inputs, py::object A,
+                          py::object B, py::object Q, py::object R, py::object constants, py::object f, py::object g,
+                          const std::string& name, py::object expressions, py::object time_varying, py::object u_min,
+                          py::object u_max, py::object state_labels, py::object input_labels) {
+  ExpressionModelSpec spec;
+  spec.name = name;
+  spec.states = states;
+  spec.inputs = inputs;
+  if (!constants.is_none()) spec.constants = py::cast<std::map<std::string, double>>(constants);
+  spec.A = Expressions(A, "sdre.expression_model: A");
+  spec.B = Expressions(B, "sdre.expression_model: B");
+  spec.Q = Expressions(Q, "sdre.expression_model: Q");
+  spec.R = Expressions(R, "sdre.expression_model: R");
+  if (!f.is_none()) {
+    if (py::isinstance<py::str>(f)) throw py::type_error("sdre.expression_model: f must be a list of n expressions");
+    for (py::handle e : f) spec.f.push_back(py::cast<std::string>(py::str(e)));
+  }
+  if (!g.is_none()) spec.g = Expressions(g, "sdre.expression_model: g");
+  if (!expressions.is_none()) {
+    if (!py::isinstance<py::dict>(expressions))
+      throw py::type_error("sdre.expression_model: expressions must be a dict {name: expression}, in order");
+    for (const auto& [k, v] : py::cast<py::dict>(expressions))
+      spec.expressions.push_back({py::cast<std::string>(k), py::cast<std::string>(py::str(v))});
+  }
+  if (!time_varying.is_none())
+    spec.time = py::cast<bool>(time_varying) ? TimeUse::kEverywhere : TimeUse::kNowhere;
+  Model model = MakeExpressionModel(spec);
+  SetExtras(model, u_min, u_max, state_labels, input_labels, "sdre.expression_model");
+  return model;
+}
+
+void BindScenario(py::module_& m);
+
+}  // namespace
+
 void BindModels(py::module_& m) {
   py::class_<Model>(m, "Model", kModelDoc)
-      .def(py::init([](py::object states, py::object inputs, py::object A, py::object B, py::object Q, py::object R,
-                       py::object f, py::object g, const std::string& name, py::object u_min, py::object u_max,
-                       py::object state_labels, py::object input_labels) {
-             Model model;
-             model.name = name;
-             model.num_states = Count(states, model.state_names, "states");
-             model.num_inputs = Count(inputs, model.input_names, "inputs");
-             const Eigen::Index n = model.num_states, k = model.num_inputs;
-             model.A = MatrixFrom(A, "A", n, n);
-             model.B = MatrixFrom(B, "B", n, k);
-             model.Q = MatrixFrom(Q, "Q", n, n);
-             model.R = MatrixFrom(R, "R", k, k);
-             if (!f.is_none()) model.f = VectorFrom(f, "f", n);
-             if (!g.is_none()) model.g = MatrixFrom(g, "g", n, k);
-             SetExtras(model, u_min, u_max, state_labels, input_labels, "sdre.Model");
-             CheckConstantWeights(model);
-             return model;
-           }),
+      .def(py::init(&ModelFromArrays),
            "states"_a, "inputs"_a, "A"_a, "B"_a, "Q"_a, "R"_a, py::kw_only(), "f"_a = py::none(), "g"_a = py::none(),
            "name"_a = "model", "u_min"_a = py::none(), "u_max"_a = py::none(), "state_labels"_a = py::none(),
            "input_labels"_a = py::none())
@@ -252,37 +293,7 @@ void BindModels(py::module_& m) {
                ", inputs=" + std::to_string(model.num_inputs) + ")";
       });
 
-  m.def("expression_model", [](const std::vector<std::string>& states, const std::vector<std::string>& inputs,
-                               py::object A, py::object B, py::object Q, py::object R, py::object constants,
-                               py::object f, py::object g, const std::string& name, py::object expressions,
-                               py::object time_varying, py::object u_min, py::object u_max, py::object state_labels,
-                               py::object input_labels) {
-          ExpressionModelSpec spec;
-          spec.name = name;
-          spec.states = states;
-          spec.inputs = inputs;
-          if (!constants.is_none()) spec.constants = py::cast<std::map<std::string, double>>(constants);
-          spec.A = Expressions(A, "sdre.expression_model: A");
-          spec.B = Expressions(B, "sdre.expression_model: B");
-          spec.Q = Expressions(Q, "sdre.expression_model: Q");
-          spec.R = Expressions(R, "sdre.expression_model: R");
-          if (!f.is_none()) {
-            if (py::isinstance<py::str>(f)) throw py::type_error("sdre.expression_model: f must be a list of n expressions");
-            for (py::handle e : f) spec.f.push_back(py::cast<std::string>(py::str(e)));
-          }
-          if (!g.is_none()) spec.g = Expressions(g, "sdre.expression_model: g");
-          if (!expressions.is_none()) {
-            if (!py::isinstance<py::dict>(expressions))
-              throw py::type_error("sdre.expression_model: expressions must be a dict {name: expression}, in order");
-            for (const auto& [k, v] : py::cast<py::dict>(expressions))
-              spec.expressions.push_back({py::cast<std::string>(k), py::cast<std::string>(py::str(v))});
-          }
-          if (!time_varying.is_none())
-            spec.time = py::cast<bool>(time_varying) ? TimeUse::kEverywhere : TimeUse::kNowhere;
-          Model model = MakeExpressionModel(spec);
-          SetExtras(model, u_min, u_max, state_labels, input_labels, "sdre.expression_model");
-          return model;
-        },
+  m.def("expression_model", &ExpressionModelFrom,
         "states"_a, "inputs"_a, "A"_a, "B"_a, "Q"_a, "R"_a, py::kw_only(), "constants"_a = py::none(),
         "f"_a = py::none(), "g"_a = py::none(), "name"_a = "model", "expressions"_a = py::none(),
         "time_varying"_a = py::none(), "u_min"_a = py::none(), "u_max"_a = py::none(), "state_labels"_a = py::none(),
@@ -297,7 +308,13 @@ actuator limits (m numbers, inf for none); state_labels, input_labels: display n
 Raises ValueError naming the entry (e.g. "A[0][1]") for an expression that does not parse.)");
 
   m.def("paper_model", &PaperModel, "The paper's 2-state example (Section IV) as a compiled model.");
+  BindScenario(m);
+}
 
+namespace {
+
+// sdre.Scenario, load_scenario, paper_scenario.
+void BindScenario(py::module_& m) {
   py::class_<Scenario>(m, "Scenario", "A scenario file: a model, the simulation settings and the controllers.")
       .def_readonly("name", &Scenario::name)
       .def_readonly("model", &Scenario::model)
@@ -316,5 +333,7 @@ Raises ValueError naming the entry (e.g. "A[0][1]") for an expression that does 
   m.def("paper_scenario", &BuiltinPaperScenario,
         "The paper's scenario, as `sdre paper` runs it (scenarios/paper.toml, compiled in).");
 }
+
+}  // namespace
 
 }  // namespace sdre::python

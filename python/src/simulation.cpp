@@ -4,6 +4,8 @@
 #include <sdre/io/scenario.hpp>
 #include <sdre/model/model.hpp>
 #include <sdre/sim/simulate.hpp>
+#include <sdre/sim/sim_options.hpp>
+#include <sdre/io/output_times.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -114,11 +116,67 @@ ControllerSpec Controller(py::handle controller, const Scenario* scenario, int n
   return entry->defaults;
 }
 
-template <typename E>
-E EnumArg(py::handle v, const char* what) {
-  const std::string s = py::str(v);
-  if (const auto e = EnumFromName<E>(s)) return *e;
-  throw py::value_error(std::string("sdre.simulate: unknown ") + what + " \"" + s + "\"; known: " + EnumNameList<E>());
+// A keyword of sdre.simulate as SimOptions' table types it (sim_options.hpp): the same keys,
+// ranges and messages as the scenario file's [simulation] table.
+OptionValue KeywordValue(const OptionKey<SimOptions>& key, py::handle v, const std::string& what) {
+  const auto number = [&] {
+    if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+      throw py::value_error(what + " must be a number, got " + std::string(py::repr(v)));
+    return py::cast<double>(v);
+  };
+  switch (key.type) {
+    case OptionType::kNumber: return number();
+    case OptionType::kInteger: {
+      if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
+        throw py::value_error(what + " must be an integer, got " + std::string(py::repr(v)));
+      const long long x = py::cast<long long>(v);
+      if (x < key.min || x > key.max)
+        throw py::value_error(what + " must be in [" + std::to_string(key.min) + ", " + std::to_string(key.max) +
+                              "], got " + std::to_string(x));
+      return x;
+    }
+    case OptionType::kBool:
+      if (!py::isinstance<py::bool_>(v)) throw py::value_error(what + " must be True or False");
+      return py::cast<bool>(v);
+    case OptionType::kEnum: return std::string(py::str(v));
+    case OptionType::kTimes:
+      if (py::isinstance<py::str>(v)) {  // a grid "from:step:to", as in a scenario file
+        try {
+          return ParseOutputTimes(py::cast<std::string>(v));
+        } catch (const std::invalid_argument& e) {
+          throw py::value_error(what + ": " + e.what());
+        }
+      }
+      [[fallthrough]];
+    case OptionType::kNumbers:
+    case OptionType::kTolerance: {
+      const Eigen::VectorXd x = Vector(v, what);
+      return std::vector<double>(x.data(), x.data() + x.size());
+    }
+    case OptionType::kTriggers: {
+      if (!py::isinstance<py::dict>(v)) throw py::value_error(what + " must be a dict, e.g. {\"sdc\": 0.1}");
+      std::vector<std::pair<std::string, double>> out;
+      for (const auto& [tk, tv] : py::reinterpret_borrow<py::dict>(v))
+        out.emplace_back(py::str(tk), py::cast<double>(tv));
+      return out;
+    }
+  }
+  throw py::value_error(what + ": a key of unknown type");
+}
+
+// The keywords over the options: each through SimOptions' table.
+void SetKeywords(SimOptions& options, const py::kwargs& kw) {
+  for (const auto& [name, v] : kw) {
+    const std::string k = py::str(name);
+    const OptionKey<SimOptions>* key = FindSimOption(k);
+    if (key == nullptr) {
+      std::string known;
+      for (const OptionKey<SimOptions>& o : SimOptionKeys()) known += (known.empty() ? "" : ", ") + std::string(o.name);
+      throw py::type_error("sdre.simulate() got an unknown option '" + k + "'; known: " + known);
+    }
+    if (const std::optional<OptionError> e = key->set(options, KeywordValue(*key, v, "sdre.simulate: " + k)))
+      throw py::value_error("sdre.simulate: " + e->Message());
+  }
 }
 
 py::array View(py::object self, const double* data, std::vector<py::ssize_t> shape, std::vector<py::ssize_t> strides) {
@@ -132,11 +190,14 @@ constexpr const char* kSimulateDoc = R"(Simulate the closed loop x' = f(x) + g(x
 system: a Model (then x0 is needed) or a Scenario (its model, [simulation] settings and controller
 settings are the defaults). controller: a name ("sdre", "irl_sdre", "uncontrolled") or a dict
 {"name": ..., key: value, ...} with the keys of the scenario file's [controllers.NAME] table.
-The keyword options are those of the [simulation] table: x0, t0, t_final, integrator ("ode45",
-"rk4", "euler"), rel_tol, abs_tol, step (rk4, euler), control ("continuous", "sampled",
-"triggered"), control_period, hold ("input", "gain"), triggers ({"sdc": 0.1, "lyapunov": 0.5, ...}),
-min_update_gap, tolerance_check, true_cost, max_time, regulation_tolerance, output_times (rows at
-these times only, strictly increasing within [t0, t_final]; the integration is unchanged).
+The keyword options are the keys of the scenario file's [simulation] table (scenarios/README.md;
+one table, SimOptionKeys, declares them for the file, the command line and here): x0, t0, t_final,
+integrator ("ode45", "rk4", "euler"), rel_tol, abs_tol, refine, max_step, initial_step, step
+(rk4, euler), regulation_*, divergence_ratio, max_rhs_evaluations, max_time, true_cost,
+tolerance_check, control ("continuous", "sampled", "triggered"), control_period, hold ("input",
+"gain"), triggers ({"sdc": 0.1, "lyapunov": 0.5, ...}), min_update_gap, output_times (rows at
+these times only, an array or a grid "from:step:to" within [t0, t_final]; the integration is
+unchanged).
 
 Returns a Run: status (sdre.RunStatus), cause, message; t (N,), x (N, n), u (N, m), K (N, m, n) as
 read-only NumPy views of the run's storage; cost (the stage-wise cost), cost_trapz (the paper's
@@ -188,62 +249,69 @@ Prepared Prepare(py::object system, py::handle controller, const py::kwargs& kw)
                          std::string(py::repr(system)).substr(0, 80));
   }
   const int n = p.model->num_states;
-  bool have_x0 = p.scenario != nullptr;
-  for (const auto& [key, v] : kw) {
-    const std::string k = py::str(key);
-    const std::string what = "sdre.simulate: " + k;
-    auto number = [&] {
-      if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
-        throw py::value_error(what + " must be a number, got " + std::string(py::repr(v)));
-      return py::cast<double>(v);
-    };
-    auto boolean = [&] {
-      if (!py::isinstance<py::bool_>(v)) throw py::value_error(what + " must be True or False");
-      return py::cast<bool>(v);
-    };
-    if (k == "x0") {
-      p.options.x0 = Vector(v, what);
-      have_x0 = true;
-    } else if (k == "t0") p.options.t0 = number();
-    else if (k == "t_final") p.options.t_final = number();
-    else if (k == "integrator") p.options.integrator = EnumArg<IntegratorKind>(v, "integrator");
-    else if (k == "rel_tol") p.options.ode45.rel_tol = number();
-    else if (k == "abs_tol") p.options.ode45.abs_tol = Vector(v, what);
-    else if (k == "step") p.options.fixed_step = number();
-    else if (k == "control") p.options.control.mode = EnumArg<ControlMode>(v, "control mode");
-    else if (k == "control_period") p.options.control.period = number();
-    else if (k == "hold") p.options.control.hold = EnumArg<Hold>(v, "hold");
-    else if (k == "min_update_gap") p.options.control.min_update_gap = number();
-    else if (k == "tolerance_check") p.options.tolerance_check = boolean();
-    else if (k == "true_cost") p.options.true_cost = boolean();
-    else if (k == "max_time") p.options.max_time = number();
-    else if (k == "regulation_tolerance") p.options.regulation_tolerance = number();
-    else if (k == "output_times") {
-      const Eigen::VectorXd times = Vector(v, what);
-      p.options.output_times.assign(times.data(), times.data() + times.size());
-    } else if (k == "triggers") {
-      if (!py::isinstance<py::dict>(v)) throw py::value_error(what + " must be a dict, e.g. {\"sdc\": 0.1}");
-      p.options.control.triggers = Triggers{};
-      for (const auto& [tk, tv] : py::reinterpret_borrow<py::dict>(v)) {
-        const std::string name = py::str(tk);
-        const auto kind = EnumFromName<TriggerKind>(name);
-        if (!kind) throw py::value_error(what + ": unknown trigger \"" + name + "\"; known: " + EnumNameList<TriggerKind>());
-        p.options.control.triggers.Set(*kind, py::cast<double>(tv));
-      }
-    } else {
-      throw py::type_error("sdre.simulate() got an unknown option '" + k +
-                           "'; known: x0, t0, t_final, integrator, rel_tol, abs_tol, step, control, "
-                           "control_period, hold, triggers, min_update_gap, tolerance_check, true_cost, "
-                           "max_time, regulation_tolerance, output_times");
-    }
-  }
+  const bool have_x0 = p.scenario != nullptr || kw.contains("x0");
+  SetKeywords(p.options, kw);
   if (!have_x0) throw py::value_error("sdre.simulate: x0 is needed (the initial state, " + std::to_string(n) + " entries)");
+  if (const std::optional<OptionError> e = CheckSimOptions(p.options, n))
+    throw py::value_error("sdre.simulate: " + e->Message());
   std::string why;
-  if (!p.options.IsValid(n, &why)) throw py::value_error("sdre.simulate: " + why);
   if (p.scenario == nullptr) CheckAtInitialState(*p.model, p.options.x0, p.options.t0);  // the reader checked a file's
   p.spec = Controller(controller, p.scenario, n);
   if (!IsValid(p.spec, n, &why)) throw py::value_error("sdre.simulate: controller " + ControllerName(p.spec) + ": " + why);
   return p;
+}
+
+py::object ToPython(const OptionValue& value) {
+  return std::visit(
+      [](const auto& v) -> py::object {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, std::vector<std::pair<std::string, double>>>) {
+          py::dict d;
+          for (const auto& [name, x] : v) d[py::str(name)] = x;
+          return d;
+        } else {
+          return py::cast(v);
+        }
+      },
+      value);
+}
+
+// sdre.simulation_options: every key with the value sdre.simulate would use (the system's
+// [simulation] settings, then the keywords), as a dict; checked as sdre.simulate checks them.
+py::dict SimulationOptions(py::object system, const py::kwargs& kw) {
+  SimOptions options;
+  int n = -1;
+  if (py::isinstance<Scenario>(system)) {
+    options = system.cast<const Scenario&>().sim;
+    n = system.cast<const Scenario&>().model.num_states;
+  } else if (py::isinstance<Model>(system)) {
+    n = system.cast<const Model&>().num_states;
+  } else if (!system.is_none()) {
+    throw py::type_error("sdre.simulation_options: system must be an sdre.Model, an sdre.Scenario or None");
+  }
+  SetKeywords(options, kw);
+  if (n >= 0)
+    if (const std::optional<OptionError> e = CheckSimOptions(options, n))
+      throw py::value_error("sdre.simulate: " + e->Message());
+  py::dict out;
+  for (const OptionKey<SimOptions>& key : SimOptionKeys()) out[py::str(std::string(key.name))] = ToPython(key.get(options));
+  return out;
+}
+
+// sdre.simulation_option_keys: the table itself (name, flag, default, range, doc), for tools and
+// the tests that check every key through every front end.
+py::list SimulationOptionKeys() {
+  py::list out;
+  for (const OptionKey<SimOptions>& key : SimOptionKeys()) {
+    py::dict d;
+    d["name"] = std::string(key.name);
+    d["flag"] = key.flag.empty() ? py::object(py::none()) : py::object(py::str(std::string(key.flag)));
+    d["default"] = std::string(key.default_text);
+    d["range"] = std::string(key.range);
+    d["doc"] = std::string(key.doc);
+    out.append(d);
+  }
+  return out;
 }
 
 // A failing callable left NaN where the run needed a value; the run's status is what the library
@@ -259,9 +327,8 @@ void SayCallableFailures(const CallableFailures& failures, Run& run) {
   else run.warnings.push_back("a model callable failed at a point the run did not keep: " + text);
 }
 
-}  // namespace
-
-void BindSimulation(py::module_& m) {
+// sdre.Run: its trajectories as read-only views of its own storage, its numbers as dicts.
+void BindRun(py::module_& m) {
   py::class_<Run>(m, "Run", "One closed-loop simulation (see sdre.simulate).")
       .def_readonly("controller", &Run::controller)
       .def_property_readonly("status", [](const Run& r) { return Enum("RunStatus", ToString(r.status)); })
@@ -320,6 +387,12 @@ void BindSimulation(py::module_& m) {
         return "Run(controller=\"" + r.controller + "\", status=" + ToString(r.status) + ", cost=" +
                std::to_string(r.cost) + ", points=" + std::to_string(r.t.size()) + ")";
       });
+}
+
+}  // namespace
+
+void BindSimulation(py::module_& m) {
+  BindRun(m);
 
   m.def("simulate", [](py::object system, py::object controller, const py::kwargs& kw) {
         const Prepared p = Prepare(system, controller, kw);
@@ -354,6 +427,12 @@ void BindSimulation(py::module_& m) {
         }
         return times;
       }, "system"_a, "controller"_a, "repeats"_a);
+
+  m.def("simulation_options", &SimulationOptions, "system"_a = py::none(),
+        "The [simulation] options sdre.simulate would use for system (a Model, a Scenario or None) and the "
+        "keywords, as a dict of every key; ValueError as sdre.simulate gives.");
+  m.def("simulation_option_keys", &SimulationOptionKeys,
+        "The keys of [simulation] as one table declares them: name, flag (of sdre run), default, range, doc.");
 
   m.def("run_scenario", [](const Scenario& s) {
         py::gil_scoped_release release;

@@ -1,4 +1,5 @@
 #include <sdre/io/report.hpp>
+#include <sdre/io/sim_options_json.hpp>
 
 #include <sdre/control/spec_options.hpp>
 #include <sdre/version.hpp>
@@ -145,25 +146,9 @@ nlohmann::json ProvenanceJson(const Provenance& p) {
   j["program_version"] = p.program_version;
   j["scenario_path"] = p.scenario_path;
   j["scenario_sha256"] = p.scenario_sha256;
-  j["x0"] = VectorJson(p.sim.x0);
-  j["t0"] = p.sim.t0;
-  j["t_final"] = p.sim.t_final;
+  j.update(SimOptionsJson(p.sim));  // x0, t0, t_final, integrator, tolerances, output_times, control: its table's
   j["Q"] = RowsJson(p.Q);
   j["R"] = RowsJson(p.R);
-  j["integrator"] = NameOf(p.sim.integrator);
-  const bool ode45 = p.sim.integrator == IntegratorKind::kOde45;
-  j["rel_tol"] = ode45 ? nlohmann::json(p.sim.ode45.rel_tol) : nlohmann::json(nullptr);
-  // AbsTol is one number for all states or one per state, as in the scenario file.
-  const Eigen::VectorXd& abs_tol = p.sim.ode45.abs_tol;
-  j["abs_tol"] = !ode45 ? nlohmann::json(nullptr) : abs_tol.size() == 1 ? nlohmann::json(abs_tol(0)) : VectorJson(abs_tol);
-  j["fixed_step"] = ode45 ? nlohmann::json(nullptr) : nlohmann::json(p.sim.fixed_step);
-  // The times asked for (--output-times), summarized: a grid may have ten million points.
-  if (p.sim.output_times.empty()) j["output_times"] = nullptr;
-  else
-    j["output_times"] = {{"count", p.sim.output_times.size()},
-                         {"first", p.sim.output_times.front()},
-                         {"last", p.sim.output_times.back()}};
-  j["control"] = {{"mode", NameOf(p.sim.control.mode)}, {"options", ControlOptionsJson(p.sim.control)}};
   j["input_limits"] = p.u_min.size() == 0 && p.u_max.size() == 0
                           ? nlohmann::json(nullptr)
                           : nlohmann::json{{"u_min", VectorJson(p.u_min)}, {"u_max", VectorJson(p.u_max)}};

@@ -7,6 +7,7 @@
 #include <sdre/io/expression_model.hpp>
 #include <sdre/io/input_file.hpp>
 #include <sdre/io/output_times.hpp>
+#include <sdre/sim/sim_options.hpp>
 #include <sdre/util/did_you_mean.hpp>
 
 #include <toml++/toml.h>
@@ -266,14 +267,15 @@ const std::vector<std::string> kModelKeys = {"states", "inputs", "A", "B", "f", 
 const std::vector<std::string> kCostKeys = {"Q", "R"};
 const std::vector<std::string> kOde45Keys = {"rel_tol", "abs_tol", "refine", "max_step", "initial_step"};
 const std::vector<std::string> kFixedStepKeys = {"step"};
-const std::vector<std::string> kSimulationKeys = {"x0",       "t0",           "t_final", "integrator",
-                                                  "rel_tol",  "abs_tol",      "refine",  "max_step",
-                                                  "initial_step", "step",     "regulation_tolerance", "regulation_scale_max",
-                                                  "regulation_trend_multiple", "regulation_trend_decay",
-                                                  "divergence_ratio", "max_rhs_evaluations", "true_cost",
-                                                  "control",  "control_period", "hold", "triggers",
-                                                  "min_update_gap", "tolerance_check", "max_time", "max_states",
-                                                  "output_times"};
+
+// [simulation]'s keys: SimOptions' table (sim_options.hpp) and max_states, which bounds the
+// controllers rather than the run (CheckStateLimit).
+std::vector<std::string> SimulationKeys() {
+  std::vector<std::string> keys;
+  for (const OptionKey<SimOptions>& k : SimOptionKeys()) keys.emplace_back(k.name);
+  keys.emplace_back("max_states");
+  return keys;
+}
 
 // A table of the file as the SettingsTable a controller's reader asks (registry.hpp): values come
 // with their location, and errors are ScenarioErrors that point at them.
@@ -467,140 +469,117 @@ Model ReadModel(Reader& r, const std::string& name, const std::optional<Table>& 
   return out;
 }
 
-// control, control_period, hold, triggers = {sdc = 0.1, ...}, min_update_gap.
-void ReadControl(Reader& r, const Table& sim, ControlOptions& c) {
-  if (const toml::node* v = sim.Get("control")) {
-    const std::string mode = r.String(*v, sim.Path("control"));
-    const auto m = EnumFromName<ControlMode>(mode);
-    if (!m) r.Fail(*v, sim.Path("control"), "unknown control mode " + Quote(mode) + "; known: " + EnumNameList<ControlMode>());
-    c.mode = *m;
-  }
-  if (const toml::node* v = sim.Get("control_period")) c.period = r.Number(*v, sim.Path("control_period"));
-  else if (c.mode == ControlMode::kSampled)
-    r.Fail(*sim.Get("control"), sim.Path("control_period"),
-           "missing: control = \"sampled\" needs control_period, the time between samples (a number > 0)");
-  if (const toml::node* v = sim.Get("hold")) {
-    const std::string hold = r.String(*v, sim.Path("hold"));
-    const auto h = EnumFromName<Hold>(hold);
-    if (!h) r.Fail(*v, sim.Path("hold"), "unknown hold " + Quote(hold) + "; known: " + EnumNameList<Hold>());
-    c.hold = *h;
-  }
-  if (const toml::node* v = sim.Get("triggers")) {
-    const toml::table* t = v->as_table();
-    if (t == nullptr)
-      r.Fail(*v, sim.Path("triggers"), "expected a table of triggers, e.g. triggers = {sdc = 0.1, lyapunov = 0.5}, got " +
-                                           Describe(*v));
-    for (const auto& [key, node] : *t) {
-      const std::string k(key.str());
-      const auto kind = EnumFromName<TriggerKind>(k);
-      if (!kind)
-        r.Fail(&key.source(), sim.Path("triggers") + "." + k,
-               "unknown trigger '" + k + "'; known: " + EnumNameList<TriggerKind>());
-      c.triggers.Set(*kind, r.Number(node, sim.Path("triggers") + "." + k));
-    }
-  }
-  if (const toml::node* v = sim.Get("min_update_gap")) c.min_update_gap = r.Number(*v, sim.Path("min_update_gap"));
+// An OptionError at the value it is about: an entry of a table (a trigger; `at_name`: the entry's
+// name, for a name the key does not know), an entry of an array, the key's value, or the table
+// when the file leaves the key out.
+[[noreturn]] void FailOption(const Reader& r, const Table& sim, const OptionError& e, bool at_name = false) {
+  const toml::node* v = e.key.empty() ? nullptr : sim.Get(e.key);
+  if (v == nullptr) r.Fail(sim, e.Message());
+  const std::string path = sim.Path(e.key);
+  if (const toml::table* t = v->as_table(); t != nullptr && !e.entry.empty())
+    for (const auto& [key, node] : *t)
+      if (key.str() == e.entry) {
+        if (at_name) r.Fail(&key.source(), path + "." + e.entry, e.reason);
+        r.Fail(node, path + "." + e.entry, e.reason);
+      }
+  if (const toml::array* a = v->as_array(); a != nullptr && e.index && *e.index < a->size())
+    r.Fail((*a)[*e.index], path + Index(*e.index), e.Message());
+  r.Fail(*v, path, e.Message());
 }
 
-SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
-  r.CheckKeys(sim, kSimulationKeys);
-  SimOptions o;
-  const auto number = [&](const std::string& key, double& into) {
-    if (const toml::node* v = sim.Get(key)) into = r.Number(*v, sim.Path(key));
-  };
-  o.x0 = [&] {
-    const std::vector<double> x0 = r.Numbers(r.Require(sim, "x0", "the initial state, an array of " +
-                                                                      std::to_string(n) + " numbers"),
-                                             sim.Path("x0"));
-    return Eigen::Map<const Eigen::VectorXd>(x0.data(), static_cast<Eigen::Index>(x0.size())).eval();
-  }();
-  o.t_final = r.Number(r.Require(sim, "t_final", "the final time, a number"), sim.Path("t_final"));
-  number("t0", o.t0);
-  if (const toml::node* v = sim.Get("output_times")) {
-    const std::string path = sim.Path("output_times");
-    if (const auto* text = v->as_string()) {
-      try {
-        o.output_times = ParseOutputTimes(text->get());
-      } catch (const std::invalid_argument& e) {
-        r.Fail(*v, path, e.what());
-      }
-    } else if (v->is_array()) {
-      o.output_times = r.Numbers(*v, path);
-      if (o.output_times.empty()) r.Fail(*v, path, "an empty list of output times");
-      for (std::size_t i = 1; i < o.output_times.size(); ++i)
-        if (!(o.output_times[i] > o.output_times[i - 1]))
-          r.Fail((*v->as_array())[i], path + Index(i), "the output times must be strictly increasing, but " +
-                                                           ShowNumber(o.output_times[i]) + " follows " +
-                                                           ShowNumber(o.output_times[i - 1]));
-    } else {
-      r.Fail(*v, path, "expected a grid \"from:step:to\" or an array of times, got " + Describe(*v));
+// output_times: a grid text or an array; what the file can get wrong in its own terms.
+std::vector<double> ReadOutputTimes(const Reader& r, const toml::node& v, const std::string& path) {
+  if (const auto* text = v.as_string()) {
+    try {
+      return ParseOutputTimes(text->get());
+    } catch (const std::invalid_argument& e) {
+      r.Fail(v, path, e.what());
     }
-    if (o.output_times.front() < o.t0 || o.output_times.back() > o.t_final)
-      r.Fail(*v, path, "the output times must lie within [t0, t_final] = [" + ShowNumber(o.t0) + ", " +
-                           ShowNumber(o.t_final) + "], got " + ShowNumber(o.output_times.front()) + " to " +
-                           ShowNumber(o.output_times.back()));
   }
+  if (!v.is_array()) r.Fail(v, path, "expected a grid \"from:step:to\" or an array of times, got " + Describe(v));
+  const std::vector<double> times = r.Numbers(v, path);
+  if (times.empty()) r.Fail(v, path, "an empty list of output times");
+  for (std::size_t i = 1; i < times.size(); ++i)
+    if (!(times[i] > times[i - 1]))
+      r.Fail((*v.as_array())[i], path + Index(i), "the output times must be strictly increasing, but " +
+                                                      ShowNumber(times[i]) + " follows " + ShowNumber(times[i - 1]));
+  return times;
+}
 
-  std::string integrator = "ode45";
-  if (const toml::node* v = sim.Get("integrator")) {
-    integrator = r.String(*v, sim.Path("integrator"));
-    const auto kind = EnumFromName<IntegratorKind>(integrator);
-    if (!kind)
-      r.Fail(*v, sim.Path("integrator"),
-             "unknown integrator " + Quote(integrator) + "; known: " + EnumNameList<IntegratorKind>());
-    o.integrator = *kind;
+// triggers = {sdc = 0.1, ...}: names to numbers (the names are the table's to check).
+std::vector<std::pair<std::string, double>> ReadTriggers(const Reader& r, const toml::node& v, const std::string& path) {
+  const toml::table* t = v.as_table();
+  if (t == nullptr)
+    r.Fail(v, path, "expected a table of triggers, e.g. triggers = {sdc = 0.1, lyapunov = 0.5}, got " + Describe(v));
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& [key, node] : *t) out.emplace_back(std::string(key.str()), r.Number(node, path + "." + std::string(key.str())));
+  return out;
+}
+
+// A key's value as its table entry's type says (sim_options.hpp, OptionType).
+OptionValue ReadOption(const Reader& r, const Table& sim, const OptionKey<SimOptions>& key, int n) {
+  const toml::node& v = *sim.Get(key.name);
+  const std::string path = sim.Path(key.name);
+  switch (key.type) {
+    case OptionType::kNumber: return r.Number(v, path);
+    case OptionType::kInteger: return r.Integer(v, path, key.min, key.max);
+    case OptionType::kBool: return r.Bool(v, path);
+    case OptionType::kEnum: return r.String(v, path);
+    case OptionType::kNumbers: return r.Numbers(v, path);
+    case OptionType::kTolerance:
+      if (v.is_array()) return r.Numbers(v, path);
+      if (!v.is_number())
+        r.Fail(v, path, "expected a number or an array of " + std::to_string(n) + " numbers, got " + Describe(v));
+      return std::vector<double>{r.Number(v, path)};
+    case OptionType::kTimes: return ReadOutputTimes(r, v, path);
+    case OptionType::kTriggers: return ReadTriggers(r, v, path);
   }
-  // Keys of the other integrator are errors rather than silently unused settings.
+  r.Fail(v, path, "a key of unknown type");
+}
+
+// Keys of the other integrator are errors rather than silently unused settings; a fixed step
+// must be given.
+void CheckIntegratorKeys(const Reader& r, const Table& sim, const SimOptions& o) {
   const bool ode45 = o.integrator == IntegratorKind::kOde45;
+  const std::string integrator = Quote(std::string(NameOf(o.integrator)));
   for (const std::string& key : ode45 ? kFixedStepKeys : kOde45Keys)
     if (const toml::node* v = sim.Get(key))
       r.Fail(*v, sim.Path(key),
              ode45 ? "step is an option of the fixed-step integrators (rk4, euler); ode45 chooses its own steps "
                      "(its options are rel_tol, abs_tol, refine, max_step, initial_step)"
-                   : key + " is an option of ode45; integrator = " + Quote(integrator) +
-                         " takes a fixed step = ...");
-  if (ode45) {
-    number("rel_tol", o.ode45.rel_tol);
-    if (const toml::node* v = sim.Get("abs_tol")) {
-      if (v->is_array()) {
-        const std::vector<double> tol = r.Numbers(*v, sim.Path("abs_tol"));
-        o.ode45.abs_tol = Eigen::Map<const Eigen::VectorXd>(tol.data(), static_cast<Eigen::Index>(tol.size()));
-      } else if (v->is_number()) {
-        o.ode45.abs_tol = Eigen::VectorXd::Constant(1, r.Number(*v, sim.Path("abs_tol")));
-      } else {
-        r.Fail(*v, sim.Path("abs_tol"), "expected a number or an array of " + std::to_string(n) + " numbers, got " +
-                                            Describe(*v));
-      }
-    }
-    if (const toml::node* v = sim.Get("refine")) o.ode45.refine = static_cast<int>(r.Integer(*v, sim.Path("refine"), 1, 1000));
-    number("max_step", o.ode45.max_step);
-    number("initial_step", o.ode45.initial_step);
-  } else {
-    o.fixed_step = r.Number(r.Require(sim, "step", "integrator = " + Quote(integrator) + " needs a fixed step size"),
-                            sim.Path("step"));
-  }
-  number("regulation_tolerance", o.regulation_tolerance);
-  number("regulation_scale_max", o.regulation_scale_max);
-  number("regulation_trend_multiple", o.regulation_trend_multiple);
-  number("regulation_trend_decay", o.regulation_trend_decay);
-  number("divergence_ratio", o.divergence_ratio);
-  number("max_time", o.max_time);
-  if (const toml::node* v = sim.Get("max_rhs_evaluations"))
-    o.max_rhs_evaluations = static_cast<long>(r.Integer(*v, sim.Path("max_rhs_evaluations"), 1, LONG_MAX));
-  if (const toml::node* v = sim.Get("true_cost")) o.true_cost = r.Bool(*v, sim.Path("true_cost"));
-  if (const toml::node* v = sim.Get("tolerance_check")) o.tolerance_check = r.Bool(*v, sim.Path("tolerance_check"));
-  ReadControl(r, sim, o.control);
+                   : key + " is an option of ode45; integrator = " + integrator + " takes a fixed step = ...");
+  if (!ode45) r.Require(sim, "step", "integrator = " + integrator + " needs a fixed step size");
+}
 
-  std::string why;
-  if (!o.IsValid(n, &why)) {
-    // A trigger's value out of range: point at the value inside the triggers table.
-    if (why.compare(0, 9, "triggers.") == 0)
-      if (const toml::table* tt = sim.Get("triggers")->as_table())
-        for (const auto& [key, node] : *tt)
-          if (why.compare(9, key.str().size() + 2, std::string(key.str()) + ": ") == 0)
-            r.Fail(node, sim.Path("triggers") + "." + std::string(key.str()), why.substr(11 + key.str().size()));
-    TomlSettings(r, sim).FailOptions(kSimulationKeys, why);
-  }
+// What the file must say about the span and the control mode before the options are checked as
+// a whole: the output times within it, a sampled mode's period.
+void CheckSpanAndMode(const Reader& r, const Table& sim, const SimOptions& o) {
+  if (const toml::node* v = sim.Get("output_times"))
+    if (o.output_times.front() < o.t0 || o.output_times.back() > o.t_final)
+      r.Fail(*v, sim.Path("output_times"), "the output times must lie within [t0, t_final] = [" + ShowNumber(o.t0) +
+                                               ", " + ShowNumber(o.t_final) + "], got " +
+                                               ShowNumber(o.output_times.front()) + " to " +
+                                               ShowNumber(o.output_times.back()));
+  if (o.control.mode == ControlMode::kSampled && sim.Get("control_period") == nullptr)
+    r.Fail(*sim.Get("control"), sim.Path("control_period"),
+           "missing: control = \"sampled\" needs control_period, the time between samples (a number > 0)");
+}
+
+// [simulation], key by key from SimOptions' table; then the options as a whole.
+SimOptions ReadSimulation(Reader& r, const Table& sim, int n) {
+  r.CheckKeys(sim, SimulationKeys());
+  r.Require(sim, "x0", "the initial state, an array of " + std::to_string(n) + " numbers");
+  r.Require(sim, "t_final", "the final time, a number");
+  SimOptions o;
+  const OptionKey<SimOptions>& integrator = *FindSimOption("integrator");
+  if (sim.Get(integrator.name) != nullptr)  // first: it decides which keys the file may have
+    if (const auto e = integrator.set(o, ReadOption(r, sim, integrator, n))) FailOption(r, sim, *e);
+  CheckIntegratorKeys(r, sim, o);
+  for (const OptionKey<SimOptions>& key : SimOptionKeys())
+    if (&key != &integrator && sim.Get(key.name) != nullptr)
+      if (const auto e = key.set(o, ReadOption(r, sim, key, n))) FailOption(r, sim, *e, true);
+  CheckSpanAndMode(r, sim, o);
+  if (const auto e = CheckSimOptions(o, n)) FailOption(r, sim, *e);
   return o;
 }
 

@@ -3,6 +3,7 @@
 #include <sdre/sim/simulate.hpp>
 
 #include <sdre/sim/cost.hpp>
+#include <sdre/sim/sim_options.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -36,102 +37,18 @@ void Triggers::Set(TriggerKind kind, double value) {
   }
 }
 
-namespace {
-
-std::string Show(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-}  // namespace
-
+// The checks are data (sim_options.cpp, CheckControl / CheckSimOptions): the front ends format
+// the error at its key; here it is the sentence.
 bool ControlOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& msg) {
-    if (why != nullptr) *why = msg;
-    return false;
-  };
-  const bool sampled = mode == ControlMode::kSampled, triggered = mode == ControlMode::kTriggered;
-  if (sampled && period == 0.0)  // the default: nobody set it
-    return fail("control_period is missing: control = sampled needs the time between samples (finite and > 0)");
-  if (sampled && !(period > 0.0 && std::isfinite(period)))
-    return fail("control_period must be finite and > 0 for control = sampled, got " + Show(period));
-  if (!sampled && period != 0.0)
-    return fail("control_period applies to control = sampled, not " + std::string(NameOf(mode)));
-  if (!sampled && hold != Hold::kInput)
-    return fail("hold applies to control = sampled, not " + std::string(NameOf(mode)));
-  if (triggered && !triggers.any())
-    return fail("triggers: control = triggered needs at least one of sdc, state, lyapunov, periodic");
-  if (!triggered && triggers.any())
-    return fail("triggers apply to control = triggered, not " + std::string(NameOf(mode)));
-  if (!triggered && min_update_gap != 0.0)
-    return fail("min_update_gap applies to control = triggered, not " + std::string(NameOf(mode)));
-  if (!(min_update_gap >= 0.0 && std::isfinite(min_update_gap)))
-    return fail("min_update_gap must be finite and >= 0, got " + Show(min_update_gap));
-  if (triggers.sdc && !(*triggers.sdc > 0.0 && std::isfinite(*triggers.sdc)))
-    return fail("triggers.sdc: delta_A must be finite and > 0, got " + Show(*triggers.sdc));
-  if (triggers.state && !(*triggers.state > 0.0 && std::isfinite(*triggers.state)))
-    return fail("triggers.state: delta must be finite and > 0, got " + Show(*triggers.state));
-  if (triggers.lyapunov && !(*triggers.lyapunov > 0.0 && *triggers.lyapunov < 1.0))
-    return fail("triggers.lyapunov: sigma must be in (0, 1), got " + Show(*triggers.lyapunov));
-  if (triggers.periodic && !(*triggers.periodic > 0.0 && std::isfinite(*triggers.periodic)))
-    return fail("triggers.periodic: h must be finite and > 0, got " + Show(*triggers.periodic));
-  return true;
+  const std::optional<OptionError> e = CheckControl(*this);
+  if (e && why != nullptr) *why = e->Message();
+  return !e;
 }
 
 bool SimOptions::IsValid(int n, std::string* why) const {
-  auto fail = [&](const std::string& msg) {
-    if (why != nullptr) *why = msg;
-    return false;
-  };
-  if (x0.size() != n)
-    return fail("x0 must have " + std::to_string(n) + " entries, got " + std::to_string(x0.size()));
-  if (!x0.allFinite()) return fail("x0 must be finite, got " + detail::ShowVector(x0));
-  if (!std::isfinite(t0) || !std::isfinite(t_final) || !(t_final > t0))
-    return fail("t_final must be finite and > t0 = " + std::to_string(t0) + ", got " + std::to_string(t_final));
-  if (integrator == IntegratorKind::kOde45) {
-    std::string w;
-    if (!ode45.IsValid(n, &w)) return fail(w);
-  } else if (!(fixed_step > 0.0) || !std::isfinite(fixed_step)) {
-    return fail("step must be finite and > 0, got " + std::to_string(fixed_step));
-  } else if (!((t_final - t0) / fixed_step <= kMaxFixedSteps)) {
-    // Every step is an output point (a row of the CSV): the limit bounds time and memory.
-    return fail("step = " + Show(fixed_step) + " is too small for the span [t0, t_final]: " +
-                Show((t_final - t0) / fixed_step) + " steps, at most " + Show(kMaxFixedSteps) +
-                " (a larger step or a shorter span)");
-  }
-  if (!(regulation_tolerance > 0.0 && std::isfinite(regulation_tolerance)))
-    return fail("regulation_tolerance must be > 0 and finite, got " + Show(regulation_tolerance));
-  if (!(regulation_scale_max >= 1.0 && std::isfinite(regulation_scale_max)))
-    return fail("regulation_scale_max must be finite and >= 1 (1: the tolerance is absolute), got " +
-                Show(regulation_scale_max));
-  if (!(regulation_trend_multiple >= 1.0 && std::isfinite(regulation_trend_multiple)))
-    return fail("regulation_trend_multiple must be finite and >= 1 (1: the trend never counts), got " +
-                Show(regulation_trend_multiple));
-  if (!(regulation_trend_decay > 0.0 && regulation_trend_decay < 1.0))
-    return fail("regulation_trend_decay must be in (0, 1), got " + Show(regulation_trend_decay));
-  for (std::size_t i = 0; i < output_times.size(); ++i) {
-    const double t = output_times[i];
-    const std::string at = "output_times[" + std::to_string(i) + "] = " + Show(t);
-    if (!std::isfinite(t)) return fail(at + " is not finite");
-    if (t < t0 || t > t_final)
-      return fail(at + " lies outside [t0, t_final] = [" + Show(t0) + ", " + Show(t_final) + "]");
-    if (i > 0 && !(t > output_times[i - 1]))
-      return fail(at + " does not follow output_times[" + std::to_string(i - 1) + "] = " + Show(output_times[i - 1]) +
-                  ": the output times must be strictly increasing");
-  }
-  if (max_rhs_evaluations < 0 || max_rhs_evaluations > kMaxRhsEvaluations)
-    return fail("max_rhs_evaluations must be in [0, " + std::to_string(kMaxRhsEvaluations) + "] (0: automatic), got " +
-                std::to_string(max_rhs_evaluations));
-  if (!(max_time >= 0.0 && max_time <= kMaxTime))
-    return fail("max_time must be in [0, " + Show(kMaxTime) + "] seconds (0: no budget), got " + Show(max_time));
-  if (!(divergence_ratio > 1.0)) return fail("divergence_ratio must be > 1, got " + Show(divergence_ratio));
-  std::string w;
-  if (!control.IsValid(&w)) return fail(w);
-  if (control.mode == ControlMode::kSampled && !((t_final - t0) / control.period < 1e9))
-    return fail("control_period = " + Show(control.period) + " gives more than 1e9 sample instants on [t0, t_final]");
-  return true;
+  const std::optional<OptionError> e = CheckSimOptions(*this, n);
+  if (e && why != nullptr) *why = e->Message();
+  return !e;
 }
 
 double SimOptions::RegulationTolerance() const {
