@@ -15,6 +15,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -101,39 +102,58 @@ struct Sample {
   std::string toml;
   OptionValue value;
   std::string context;  // more [simulation] lines
+  /// The member, read here and not through the table (so a setter and getter that agree on the
+  /// wrong member fail).
+  std::function<OptionValue(const SimOptions&)> member;
 };
 
 const std::string kSampled = "control = \"sampled\"\ncontrol_period = 0.1\n";
 const std::string kTriggered = "control = \"triggered\"\ntriggers = {periodic = 0.1}\n";
 
+OptionValue Vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
 std::map<std::string, Sample> Samples() {
   using Triggers = std::vector<std::pair<std::string, double>>;
+  using O = const SimOptions&;
+  const auto triggers = [](O o) -> OptionValue {
+    Triggers t;
+    if (o.control.triggers.sdc) t.emplace_back("sdc", *o.control.triggers.sdc);
+    if (o.control.triggers.state) t.emplace_back("state", *o.control.triggers.state);
+    if (o.control.triggers.lyapunov) t.emplace_back("lyapunov", *o.control.triggers.lyapunov);
+    if (o.control.triggers.periodic) t.emplace_back("periodic", *o.control.triggers.periodic);
+    return t;
+  };
   return {
-      {"x0", {"[0.5]", std::vector<double>{0.5}, ""}},
-      {"t0", {"0.25", 0.25, ""}},
-      {"t_final", {"2.5", 2.5, ""}},
-      {"integrator", {"\"rk4\"", std::string("rk4"), "step = 0.01\n"}},
-      {"rel_tol", {"1e-4", 1e-4, ""}},
-      {"abs_tol", {"[1e-8]", std::vector<double>{1e-8}, ""}},
-      {"refine", {"2", 2LL, ""}},
-      {"max_step", {"0.05", 0.05, ""}},
-      {"initial_step", {"0.001", 0.001, ""}},
-      {"step", {"0.02", 0.02, "integrator = \"euler\"\n"}},
-      {"regulation_tolerance", {"0.02", 0.02, ""}},
-      {"regulation_scale_max", {"10.0", 10.0, ""}},
-      {"regulation_trend_multiple", {"3.0", 3.0, ""}},
-      {"regulation_trend_decay", {"0.5", 0.5, ""}},
-      {"output_times", {"[0.0, 0.5, 1.0]", std::vector<double>{0.0, 0.5, 1.0}, ""}},
-      {"max_rhs_evaluations", {"1000", 1000LL, ""}},
-      {"max_time", {"5.0", 5.0, ""}},
-      {"divergence_ratio", {"100.0", 100.0, ""}},
-      {"true_cost", {"false", false, ""}},
-      {"tolerance_check", {"false", false, ""}},
-      {"control", {"\"sampled\"", std::string("sampled"), "control_period = 0.1\n"}},
-      {"control_period", {"0.125", 0.125, "control = \"sampled\"\n"}},
-      {"hold", {"\"gain\"", std::string("gain"), kSampled}},
-      {"triggers", {"{sdc = 0.2}", Triggers{{"sdc", 0.2}}, "control = \"triggered\"\n"}},
-      {"min_update_gap", {"0.01", 0.01, kTriggered}},
+      {"x0", {"[0.5]", std::vector<double>{0.5}, "", [](O o) { return Vec(o.x0); }}},
+      {"t0", {"0.25", 0.25, "", [](O o) -> OptionValue { return o.t0; }}},
+      {"t_final", {"2.5", 2.5, "", [](O o) -> OptionValue { return o.t_final; }}},
+      {"integrator", {"\"rk4\"", std::string("rk4"), "step = 0.01\n",
+                      [](O o) -> OptionValue { return std::string(NameOf(o.integrator)); }}},
+      {"rel_tol", {"1e-4", 1e-4, "", [](O o) -> OptionValue { return o.ode45.rel_tol; }}},
+      {"abs_tol", {"[1e-8]", std::vector<double>{1e-8}, "", [](O o) { return Vec(o.ode45.abs_tol); }}},
+      {"refine", {"2", 2LL, "", [](O o) -> OptionValue { return static_cast<long long>(o.ode45.refine); }}},
+      {"max_step", {"0.05", 0.05, "", [](O o) -> OptionValue { return o.ode45.max_step; }}},
+      {"initial_step", {"0.001", 0.001, "", [](O o) -> OptionValue { return o.ode45.initial_step; }}},
+      {"step", {"0.02", 0.02, "integrator = \"euler\"\n", [](O o) -> OptionValue { return o.fixed_step; }}},
+      {"regulation_tolerance", {"0.02", 0.02, "", [](O o) -> OptionValue { return o.regulation_tolerance; }}},
+      {"regulation_scale_max", {"10.0", 10.0, "", [](O o) -> OptionValue { return o.regulation_scale_max; }}},
+      {"regulation_trend_multiple", {"3.0", 3.0, "", [](O o) -> OptionValue { return o.regulation_trend_multiple; }}},
+      {"regulation_trend_decay", {"0.5", 0.5, "", [](O o) -> OptionValue { return o.regulation_trend_decay; }}},
+      {"output_times", {"[0.0, 0.5, 1.0]", std::vector<double>{0.0, 0.5, 1.0}, "",
+                        [](O o) -> OptionValue { return o.output_times; }}},
+      {"max_rhs_evaluations", {"1000", 1000LL, "",
+                               [](O o) -> OptionValue { return static_cast<long long>(o.max_rhs_evaluations); }}},
+      {"max_time", {"5.0", 5.0, "", [](O o) -> OptionValue { return o.max_time; }}},
+      {"divergence_ratio", {"100.0", 100.0, "", [](O o) -> OptionValue { return o.divergence_ratio; }}},
+      {"true_cost", {"false", false, "", [](O o) -> OptionValue { return o.true_cost; }}},
+      {"tolerance_check", {"false", false, "", [](O o) -> OptionValue { return o.tolerance_check; }}},
+      {"control", {"\"sampled\"", std::string("sampled"), "control_period = 0.1\n",
+                   [](O o) -> OptionValue { return std::string(NameOf(o.control.mode)); }}},
+      {"control_period", {"0.125", 0.125, "control = \"sampled\"\n", [](O o) -> OptionValue { return o.control.period; }}},
+      {"hold", {"\"gain\"", std::string("gain"), kSampled,
+                [](O o) -> OptionValue { return std::string(NameOf(o.control.hold)); }}},
+      {"triggers", {"{sdc = 0.2}", Triggers{{"sdc", 0.2}}, "control = \"triggered\"\n", triggers}},
+      {"min_update_gap", {"0.01", 0.01, kTriggered, [](O o) -> OptionValue { return o.control.min_update_gap; }}},
   };
 }
 
@@ -165,7 +185,8 @@ TEST(SimOptionKeys, EveryKeyIsReadFromAScenarioFileIntoItsMember) {
       ADD_FAILURE() << name << ": refused: " << e.what();
       continue;
     }
-    EXPECT_TRUE(key->get(s.sim) == sample.value) << name << " was not read into its member";
+    EXPECT_TRUE(sample.member(s.sim) == sample.value) << name << " was not read into its member";
+    EXPECT_TRUE(key->get(s.sim) == sample.value) << name << ": the table's getter reads another member";
     EXPECT_FALSE(key->get(SimOptions{}) == sample.value) << name << ": the sample is the default, so it shows nothing";
   }
 }
