@@ -112,8 +112,14 @@ void AddScenarioOptions(CLI::App* sub, ScenarioArgs& a) {
           "DIR"));
   sub->add_flag("--json", a.json, "Print summary.json on stdout instead of the table");
   sub->add_option("--seed", a.seed, "Seed of the IRL-SDRE random stream");
-  a.sim.Add(sub, {"x0", "t_final", "rel_tol", "abs_tol", "max_time", "output_times", "control", "control_period", "hold",
-                 "triggers", "min_update_gap"});
+  const std::map<std::string, CLI::Option*> sim =
+      a.sim.Add(sub, {"x0", "t_final", "rel_tol", "abs_tol", "max_time", "output_times", "control", "control_period",
+                      "hold", "triggers", "min_update_gap"});
+  // Refused as the command line is parsed, in its short words (the table's check says it again
+  // with the scenario; 1 or more lets every step be as wrong as the solution is large).
+  sim.at("rel_tol")->check(PositiveNumberBelow(1.0, " (MATLAB's default is 1e-3)"));
+  sim.at("abs_tol")->check(PositiveNumberBelow());
+  sim.at("max_time")->check(CLI::Range(0.0, SimOptions::kMaxTime));
   sub->add_option("--repeat", a.repeat, "Report the median time of K runs (at most 1000)")->capture_default_str()->check(CLI::Range(1, 1000));
   sub->add_option("--learner", a.learner, "IRL-SDRE's learner: " + EnumNameList<IrlLearner>(" | "));
   sub->add_option("--irl-iterations", a.irl_iterations, "known_b, model_free: iterations per gain request (fixed count)");
