@@ -13,6 +13,9 @@
 // SB02MD fails on it (INFO = 3: the real Schur form of the Hamiltonian could not be ordered), so
 // its time is that of its Schur form and the attempt to order it, without the solve that would
 // follow; the counter `stabilizing` says whether a solver returned a stabilizing X.
+//
+// BM_Baseline (baseline.hpp) is registered here too: a ratio is taken to the baseline of the same
+// process run (scripts/bench.sh).
 #include <benchmark/benchmark.h>
 
 #include <sdre/linalg/care.hpp>
@@ -20,6 +23,7 @@
 #include <random>
 #include <string>
 
+#include "baseline.hpp"
 #include "peer/slicot.hpp"
 #include "support/carex20_data.hpp"
 

@@ -5,12 +5,12 @@
 //
 //   build/benchmarks/paper_benchmark --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 //
-// The machines are shared and noisy, so BM_Baseline times a fixed piece of plain arithmetic (RK4
-// on a linear 2 x 2 system, written out here) in the same run: quote each row also as its ratio
-// to the baseline. The counter `allocs` is the number of heap allocations per iteration (this
-// program interposes glibc's malloc family, which both operator new and Eigen's allocator use);
-// `allocs_per_step` for the SDRE row is what a longer run adds per accepted step (the hot path's
-// allocations: the goal is 0).
+// The machines are shared and noisy, so BM_Baseline (baseline.hpp) times a fixed piece of plain
+// arithmetic in the same run: quote each row as its ratio to the baseline (scripts/bench.sh does).
+// The counter `allocs` is the number of heap allocations per iteration (this program interposes
+// glibc's malloc family, which both operator new and Eigen's allocator use); `allocs_per_step`
+// for the SDRE row is what a longer run adds per accepted step (the hot path's allocations: the
+// goal is 0; tests/allocations/ asserts it).
 #include <benchmark/benchmark.h>
 
 #include <sdre/io/scenario.hpp>
@@ -19,6 +19,8 @@
 
 #include <atomic>
 #include <cstddef>
+
+#include "baseline.hpp"
 
 namespace {
 
@@ -60,28 +62,6 @@ long AllocationsOf(F&& f) {
   f();
   return g_allocations.load() - before;
 }
-
-// A fixed amount of arithmetic independent of the library: 20,000 RK4 steps of x' = M x.
-void BM_Baseline(benchmark::State& state) {
-  for (auto _ : state) {
-    double x1 = 1.0, x2 = 0.0;
-    const double h = 1e-3, a = -0.5, b = 1.0, c = -1.0, d = -0.3;
-    for (int k = 0; k < 20000; ++k) {
-      const double k1a = a * x1 + b * x2, k1b = c * x1 + d * x2;
-      const double y1 = x1 + 0.5 * h * k1a, y2 = x2 + 0.5 * h * k1b;
-      const double k2a = a * y1 + b * y2, k2b = c * y1 + d * y2;
-      const double z1 = x1 + 0.5 * h * k2a, z2 = x2 + 0.5 * h * k2b;
-      const double k3a = a * z1 + b * z2, k3b = c * z1 + d * z2;
-      const double w1 = x1 + h * k3a, w2 = x2 + h * k3b;
-      const double k4a = a * w1 + b * w2, k4b = c * w1 + d * w2;
-      x1 += h / 6.0 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
-      x2 += h / 6.0 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b);
-    }
-    benchmark::DoNotOptimize(x1);
-    benchmark::DoNotOptimize(x2);
-  }
-}
-BENCHMARK(BM_Baseline)->Unit(benchmark::kMicrosecond);
 
 void BM_CarePaper2x2(benchmark::State& state) {
   const sdre::Model model = sdre::PaperModel();

@@ -45,6 +45,15 @@ if(NOT SDRE_TESTS_SUBSET STREQUAL "all")
   return()
 endif()
 
+# No heap allocation inside the integration of the SDRE, uncontrolled and known_b paper rows
+# (tests/allocations/paper_rows_allocations.cpp): its own executable, since it replaces the global
+# operator new / delete and malloc; not under the sanitizers, whose runtimes own those.
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  add_executable(sdre_allocation_tests allocations/paper_rows_allocations.cpp)
+  target_link_libraries(sdre_allocation_tests PRIVATE sdre GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(sdre_allocation_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 # The bad-input reproducers that keep their contract (tests/reproducers/README.md), replayed
 # against the built tool with the contract's time and memory limits; not under the sanitizers,
 # whose overhead and address-space reservations would break both limits.

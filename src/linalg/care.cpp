@@ -825,21 +825,12 @@ void CertifyGeneral(CareResult& r, const MatrixXd& A, const MatrixXd& B, const M
   RefuseWithinRounding(r, A, B, Q, G, options);
 }
 
-// The same for the lean 2 x 1 path, without allocation unless Smith's bound leaves it open.
-void CertifyLean(CareResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
-                 const CareOptions& options) {
-  if (!r.ok() || !(options.axis_rounding_factor > 0.0)) return;
-  const double b0 = B(0, 0), b1 = B(1, 0), rr = R(0, 0);
-  const double f00 = A(0, 0) - b0 * r.K(0, 0), f01 = A(0, 1) - b0 * r.K(0, 1);
-  const double f10 = A(1, 0) - b1 * r.K(0, 0), f11 = A(1, 1) - b1 * r.K(0, 1);
-  const double half_trace = 0.5 * (f00 + f11), det = f00 * f11 - f01 * f10;
-  const Cplx root = std::sqrt(Cplx(half_trace * half_trace - det, 0.0));
-  const Cplx l1 = half_trace + root, l2 = half_trace - root;
-  const Cplx spectrum[4] = {l1, l2, -std::conj(l1), -std::conj(l2)};
-  const double g2 = (b0 * b0 + b1 * b1) / rr;  // ||G||_F for G = b b' / r
-  const double norm_h = ScaledHamiltonianNorm(A.squaredNorm(), Q.norm(), g2);
-  if (detail::ClearOfAxisByBound(spectrum, 4, norm_h, options.axis_rounding_factor)) return;
-  const MatrixXd G = B * B.transpose() / rr;
+// The same for the lean 2 x 1 path: Smith's bound in closed form (detail::ClearOfAxis2x1, which
+// the lean solve evaluated), the general test on the Hamiltonian only where that leaves it open.
+void CertifyLean(CareResult& r, const detail::Lean2x1& lean, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                 const MatrixXd& R, const CareOptions& options) {
+  if (!r.ok() || !(options.axis_rounding_factor > 0.0) || lean.clear_of_axis) return;
+  const MatrixXd G = B * B.transpose() / R(0, 0);
   RefuseWithinRounding(r, A, B, Q, G, options);
 }
 
@@ -856,10 +847,11 @@ bool LeanInputs(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const M
     return false;
   const double* a = A.data();
   const double* q = Q.data();
-  if (!(std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]) && std::isfinite(a[3]) &&
-        std::isfinite(B(0, 0)) && std::isfinite(B(1, 0)) && std::isfinite(q[0]) && std::isfinite(q[1]) &&
-        std::isfinite(q[2]) && std::isfinite(q[3]) && std::isfinite(R(0, 0))))
-    return false;
+  // x * 0 is +-0 for a finite x and NaN for an infinite or NaN one: one comparison, no branches,
+  // decides what eleven isfinite() calls did.
+  const double zero = (a[0] * 0.0 + a[1] * 0.0) + (a[2] * 0.0 + a[3] * 0.0) + (B(0, 0) * 0.0 + B(1, 0) * 0.0) +
+                      (q[0] * 0.0 + q[1] * 0.0) + (q[2] * 0.0 + q[3] * 0.0) + R(0, 0) * 0.0;
+  if (!(zero == 0.0)) return false;
   const double qmax = std::max({1.0, std::abs(q[0]), std::abs(q[1]), std::abs(q[2]), std::abs(q[3])});
   return std::abs(q[1] - q[2]) <= 1e-12 * qmax && R(0, 0) > 0.0;
 }
@@ -948,7 +940,7 @@ CareResult SolveCare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
       CareResult r;
       FillLean(r, lean);
       SetLeanWarning(r, lean, options);
-      CertifyLean(r, A, B, Q, R, options);
+      CertifyLean(r, lean, A, B, Q, R, options);
       return r;
     }
   }
@@ -1010,7 +1002,7 @@ const CareResult& CareSolver::Solve(const MatrixXd& A, const MatrixXd& B, const 
     if (detail::SolveCare2x1Lean(A2, Eigen::Vector2d(B(0, 0), B(1, 0)), Q2, R(0, 0), options_, lean)) {
       FillLean(result_, lean);
       SetLeanWarning(result_, lean, options_);
-      CertifyLean(result_, A, B, Q, R, options_);
+      CertifyLean(result_, lean, A, B, Q, R, options_);
       return result_;
     }
   }

@@ -3,8 +3,10 @@
 #include <sdre/linalg/lyapunov.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace sdre::detail {
 namespace {
@@ -12,6 +14,8 @@ namespace {
 using M2 = Eigen::Matrix2d;
 using M4 = Eigen::Matrix4d;
 using V4 = Eigen::Vector4d;
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();  // 2^-52
 
 double Residual2(const M2& A, const M2& G, const M2& Q, const M2& P) {
   const M2 AtP = A.transpose() * P;
@@ -200,15 +204,24 @@ std::optional<CareResult> SolveCareScalar(double a, double g, double q, const Ei
   return r;
 }
 
-bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double r, const CareOptions& options,
-                      Lean2x1& out) {
-  // Written out in scalars: this is the SDRE hot path, a chain of square roots and divisions whose
-  // latency, not its flops, sets the time.
-  if (!(r > 0.0)) return false;
-  const double a11 = A(0, 0), a12 = A(0, 1), a21 = A(1, 0), a22 = A(1, 1);
-  const double b1 = b(0), b2 = b(1);
-  const double q11 = Q(0, 0), q12 = 0.5 * (Q(0, 1) + Q(1, 0)), q22 = Q(1, 1);
-  const double ir = 1.0 / r;
+namespace {
+
+// The lean path's data as scalars (Q symmetrized, ir = 1 / r): the SDRE hot path is a chain of
+// square roots and divisions whose latency, not its flops, sets the time, so it is written out.
+struct Scalars2x1 {
+  double a11, a12, a21, a22, b1, b2, q11, q12, q22, r, ir;
+};
+
+// The gain K = [k1, k2] a step starts from.
+struct Gain2 {
+  double k1 = 0.0, k2 = 0.0;
+};
+
+// Ackermann's gain for the optimal closed-loop polynomial s^2 + c1 s + c0; nothing when the
+// Hamiltonian has eigenvalues near the imaginary axis or (A, b) is nearly uncontrollable.
+std::optional<Gain2> OptimalPolynomialGain(const Scalars2x1& s) {
+  const double a11 = s.a11, a12 = s.a12, a21 = s.a21, a22 = s.a22, b1 = s.b1, b2 = s.b2;
+  const double q11 = s.q11, q12 = s.q12, q22 = s.q22, ir = s.ir;
   // The even characteristic polynomial s^4 + p2 s^2 + p0 of H = [[A, -G], [-Q, -A']], G = b b'/r:
   // p2 = -tr(H^2) / 2 = -(tr(A^2) + b'Qb / r), and, since H = [[A, 0], [-Q, -A']] minus a rank-one
   // term, the matrix determinant lemma in adjugate form gives p0 = det H = det(A)^2 + w'Qw / r with
@@ -228,28 +241,41 @@ bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double
   h = std::max(h, std::abs(g11) + std::abs(g12) + std::abs(a11) + std::abs(a12));
   h = std::max(h, std::abs(g12) + std::abs(g22) + std::abs(a21) + std::abs(a22));
   h = std::max(h, 1e-300);
-  if (!(p0 > 1e-12 * (h * h) * (h * h))) return false;
+  if (!(p0 > 1e-12 * (h * h) * (h * h))) return std::nullopt;
   const double c0 = std::sqrt(p0);
   const double c1sq = 2.0 * c0 - p2;
-  if (!(c1sq > 0.0)) return false;
+  if (!(c1sq > 0.0)) return std::nullopt;
   const double c1 = std::sqrt(c1sq);
   // Ackermann: K0 = e2' [b, Ab]^-1 phi(A), phi(s) = s^2 + c1 s + c0. Refused when b and Ab are
   // nearly parallel (sin of their angle below 1e-6): the gain is then ill-determined.
   const double ab1 = a11 * b1 + a12 * b2, ab2 = a21 * b1 + a22 * b2;
   const double det_c = b1 * ab2 - b2 * ab1;
-  if (!(det_c * det_c > 1e-12 * (b1 * b1 + b2 * b2) * (ab1 * ab1 + ab2 * ab2))) return false;
+  if (!(det_c * det_c > 1e-12 * (b1 * b1 + b2 * b2) * (ab1 * ab1 + ab2 * ab2))) return std::nullopt;
   // phi(A) = A^2 + c1 A + c0 I.
   const double f11 = a11 * a11 + a12 * a21 + c1 * a11 + c0, f12 = a11 * a12 + a12 * a22 + c1 * a12;
   const double f21 = a21 * a11 + a22 * a21 + c1 * a21, f22 = a21 * a12 + a22 * a22 + c1 * a22 + c0;
   const double idc = 1.0 / det_c;
-  double k1 = (-b2 * f11 + b1 * f21) * idc, k2 = (-b2 * f12 + b1 * f22) * idc;
-  const double q_norm = std::sqrt(q11 * q11 + 2.0 * q12 * q12 + q22 * q22);
-  // Kleinman steps from K0: P evaluates K (A - bK stabilizing: its Lyapunov equation, in closed
-  // form), then K = b'P / r. K0 is exact up to rounding, so one step is usually the last.
+  return Gain2{(-b2 * f11 + b1 * f21) * idc, (-b2 * f12 + b1 * f22) * idc};
+}
+
+// Where the Kleinman steps end: the best P (p11, p12, p22), its residual and the gain b'P / r.
+struct Kleinman2 {
   double p11 = 0.0, p12 = 0.0, p22 = 0.0;
-  double res = std::numeric_limits<double>::infinity();
+  Gain2 k;
+  double residual = std::numeric_limits<double>::infinity();
   int steps = 0;
-  for (; steps < 3; ++steps) {
+};
+
+// Kleinman steps from k: P evaluates K (A - bK stabilizing: its Lyapunov equation, in closed
+// form), then K = b'P / r; at most three, each kept only when it lowers the residual, until the
+// residual passes refine_above. K0 is exact up to rounding, so one step is usually the last.
+Kleinman2 KleinmanSteps(const Scalars2x1& s, Gain2 k, double q_norm, double refine_above) {
+  const double a11 = s.a11, a12 = s.a12, a21 = s.a21, a22 = s.a22, b1 = s.b1, b2 = s.b2;
+  const double q11 = s.q11, q12 = s.q12, q22 = s.q22, r = s.r, ir = s.ir;
+  Kleinman2 out;
+  out.k = k;
+  for (; out.steps < 3; ++out.steps) {
+    const double k1 = out.k.k1, k2 = out.k.k2;
     // Ac = A - b K and C = Q + r K'K.
     const double c11 = a11 - b1 * k1, c12 = a12 - b1 * k2, c21 = a21 - b2 * k1, c22 = a22 - b2 * k2;
     const double t = c11 + c22, d = c11 * c22 - c12 * c21;
@@ -274,34 +300,90 @@ bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double
     const double den = 2.0 * std::sqrt(at11 * at11 + at12 * at12 + at21 * at21 + at22 * at22) +
                        (v1 * v1 + v2 * v2) * ir + q_norm;
     const double rn = den > 0.0 ? num / den : num;
-    if (!(rn < res)) break;
-    p11 = x11;
-    p12 = x12;
-    p22 = x22;
-    res = rn;
-    k1 = v1 * ir;
-    k2 = v2 * ir;
-    if (res <= options.refine_above) {
-      ++steps;
+    if (!(rn < out.residual)) break;
+    out.p11 = x11;
+    out.p12 = x12;
+    out.p22 = x22;
+    out.residual = rn;
+    out.k = Gain2{v1 * ir, v2 * ir};
+    if (out.residual <= refine_above) {
+      ++out.steps;
       break;
     }
   }
+  return out;
+}
+
+}  // namespace
+
+double HamiltonianNorm2x1Squared(double a_norm2, double q_norm, double g_norm) {
+  // s = sqrt(||Q|| / ||G||) makes ||s G||_F = ||Q / s||_F = sqrt(||Q|| ||G||).
+  if (q_norm > 0.0 && g_norm > 0.0 && std::isfinite(q_norm / g_norm)) return 2.0 * a_norm2 + 2.0 * q_norm * g_norm;
+  return 2.0 * a_norm2 + g_norm * g_norm + q_norm * q_norm;
+}
+
+bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor) {
+  if (!(factor > 0.0)) return true;
+  // Derivation (the general test: ClearOfAxisByBound in src/linalg/axis_check.cpp). F = A - bK is
+  // 2 x 2 with eigenvalues lambda = tau +- sqrt(Delta), tau = tr F / 2, Delta = tau^2 - det F;
+  // the Hamiltonian's four are mu = {lambda_1, lambda_2, -conj lambda_1, -conj lambda_2}. With
+  // F Hurwitz (tau < 0, det F > 0) and alpha = max Re lambda (the abscissa):
+  //   Delta >= 0: lambda = tau +- sqrt(Delta) real, alpha = tau + sqrt(Delta), |alpha| <= |tau|;
+  //     the six distances |mu_i - mu_j| are 2 sqrt(Delta) (twice), 2 |lambda_1| = 2 |alpha|,
+  //     2 |lambda_2| and 2 |tau| (twice), so the smallest squared is 4 min(Delta, alpha^2);
+  //     sum |mu|^2 = 2 (lambda_1^2 + lambda_2^2) = 4 (tau^2 + Delta).
+  //   Delta < 0: lambda = tau +- i omega, omega^2 = -Delta, alpha = tau; the distances are
+  //     2 omega (twice), 2 |tau| (twice) and 2 sqrt(tau^2 + omega^2) (twice): smallest squared
+  //     4 min(-Delta, alpha^2); sum |mu|^2 = 4 (tau^2 + omega^2) = 4 (tau^2 - Delta).
+  // So in both cases min |Re mu| = |alpha|, delta^2 = 4 min(|Delta|, alpha^2) and
+  // sum |mu|^2 = 4 (tau^2 + |Delta|). Smith's bound for N = 4 (k = N - 1 = 3) is
+  // kappa <= t^(3/2), t = 1 + dep^2 / (3 delta^2), with dep^2 = max(0, ||H||_F^2 - sum |mu|^2)
+  // padded by 1e-8 ||H||_F^2 for the rounding of the computed eigenvalues, and the test
+  // |alpha| > factor eps ||H||_F kappa becomes, squared,
+  //   alpha^2 > (factor eps)^2 ||H||_F^2 t^3,   t = 1 + dep^2 / (12 min(|Delta|, alpha^2)).
+  // It implies |alpha| > factor eps ||H||_F (t >= 1). delta = 0 (a double eigenvalue: t = inf)
+  // and a non-finite norm fail it, as they fail the general test; every comparison fails on NaN.
+  const double disc = 0.25 * trace * trace - det;
+  const double alpha = disc >= 0.0 ? 0.5 * trace + std::sqrt(disc) : 0.5 * trace;
+  const double alpha2 = alpha * alpha, abs_disc = std::abs(disc);
+  const double sum2 = 4.0 * (0.25 * trace * trace + abs_disc);
+  const double dep2 = std::max(0.0, norm_h2 - sum2) + 1e-8 * norm_h2;
+  const double t = 1.0 + dep2 / (12.0 * std::min(abs_disc, alpha2));
+  const double floor2 = factor * factor * kEps * kEps * norm_h2;
+  return std::isfinite(norm_h2) && alpha2 > floor2 * (t * t * t);
+}
+
+bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double r, const CareOptions& options,
+                      Lean2x1& out) {
+  if (!(r > 0.0)) return false;
+  const Scalars2x1 s{A(0, 0), A(0, 1), A(1, 0), A(1, 1), b(0),    b(1),
+                     Q(0, 0), 0.5 * (Q(0, 1) + Q(1, 0)), Q(1, 1), r, 1.0 / r};
+  const std::optional<Gain2> k0 = OptimalPolynomialGain(s);
+  if (!k0) return false;
+  const double q_norm = std::sqrt(s.q11 * s.q11 + 2.0 * s.q12 * s.q12 + s.q22 * s.q22);
+  const Kleinman2 kl = KleinmanSteps(s, *k0, q_norm, options.refine_above);
   // The lean path must reach the refinement target itself: a problem where it cannot (close to the
   // imaginary axis, CAREX 2.5) is left to the subspace closed form and its refinement.
+  const double res = kl.residual, k1 = kl.k.k1, k2 = kl.k.k2;
   if (!(res <= options.refine_above) || !(res <= options.fast_path_residual)) return false;
-  const double l11 = a11 - b1 * k1, l12 = a12 - b1 * k2, l21 = a21 - b2 * k1, l22 = a22 - b2 * k2;
+  const double l11 = s.a11 - s.b1 * k1, l12 = s.a12 - s.b1 * k2, l21 = s.a21 - s.b2 * k1, l22 = s.a22 - s.b2 * k2;
   const double tr = l11 + l22, det = l11 * l22 - l12 * l21;
-  if (!(tr < 0.0 && det > 0.0) || !std::isfinite(p11 + p12 + p22 + k1 + k2)) return false;
+  if (!(tr < 0.0 && det > 0.0) || !std::isfinite(kl.p11 + kl.p12 + kl.p22 + k1 + k2)) return false;
   const double disc = 0.25 * tr * tr - det;
   const double abscissa = disc >= 0.0 ? 0.5 * tr + std::sqrt(disc) : 0.5 * tr;  // < 0 here
   const double norm2 = l11 * l11 + l12 * l12 + l21 * l21 + l22 * l22;
   if (!(abscissa * abscissa > options.stability_margin * options.stability_margin * norm2)) return false;
-  out.P << p11, p12, p12, p22;
+  out.P << kl.p11, kl.p12, kl.p12, kl.p22;
   out.K << k1, k2;
   out.residual = res;
   out.abscissa = abscissa;
   out.closed_loop_norm = std::sqrt(norm2);
-  out.steps = steps;
+  out.steps = kl.steps;
+  // The certificate of CareOptions::axis_rounding_factor in closed form (ClearOfAxis2x1).
+  const double a_norm2 = s.a11 * s.a11 + s.a12 * s.a12 + s.a21 * s.a21 + s.a22 * s.a22;
+  const double g_norm = (s.b1 * s.b1 + s.b2 * s.b2) * s.ir;
+  out.clear_of_axis =
+      ClearOfAxis2x1(tr, det, HamiltonianNorm2x1Squared(a_norm2, q_norm, g_norm), options.axis_rounding_factor);
   return true;
 }
 

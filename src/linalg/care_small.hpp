@@ -29,7 +29,28 @@ struct Lean2x1 {
   double abscissa = 0.0;          ///< max Re eig(A - bK)
   double closed_loop_norm = 0.0;  ///< ||A - bK||_F
   int steps = 0;                  ///< Kleinman steps taken
+  /// ClearOfAxis2x1() holds for this closed loop and the scaled Hamiltonian's norm: the rule of
+  /// CareOptions::axis_rounding_factor is settled (true also when that rule is off); false
+  /// leaves it to the general test on the Hamiltonian.
+  bool clear_of_axis = false;
 };
+
+/// ||H||_F^2 of the Hamiltonian H = [[A, -s G], [-Q / s, -A']] scaled by diag(I, I / s),
+/// s = sqrt(||Q||_F / ||G||_F) (1 when either norm is 0 or their ratio overflows), from
+/// ||A||_F^2, ||Q||_F and ||G||_F: 2 ||A||^2 + 2 ||Q|| ||G|| (else 2 ||A||^2 + ||G||^2 + ||Q||^2).
+/// The norm the axis rule measures rounding against (src/linalg/care.cpp, HamiltonianScale).
+double HamiltonianNorm2x1Squared(double a_norm2, double q_norm, double g_norm);
+
+/// The certificate of CareOptions::axis_rounding_factor for n = 2, m = 1 in closed form: the
+/// test ClearOfAxisByBound() (Smith's bound on the condition numbers of the Hamiltonian's
+/// eigenvalues, the closed loop's and their mirror images) applied to the closed loop F = A - bK
+/// from its trace and determinant alone, with no eigenvalue computed as a complex number:
+/// alpha^2 > (factor eps)^2 ||H||_F^2 t^3, t = 1 + dep^2 / (12 min(|Delta|, alpha^2)),
+/// alpha = max Re eig F, Delta = (tr F / 2)^2 - det F, dep^2 = max(0, ||H||_F^2 -
+/// 4 ((tr F / 2)^2 + |Delta|)) + 1e-8 ||H||_F^2 (the derivation is at the definition). F must be
+/// Hurwitz (tr F < 0, det F > 0). True when factor <= 0 (the rule is off); false is "not
+/// settled", not "refused": the caller then applies the general test.
+bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor);
 
 /// n = 2, m = 1 without allocation. The optimal closed-loop polynomial s^2 + c1 s + c0 is the
 /// stable spectral factor of the Hamiltonian's s^4 + p2 s^2 + p0 (c0 = sqrt(p0),
@@ -37,10 +58,10 @@ struct Lean2x1 {
 /// K0 = [-b2, b1] (A^2 + c1 A + c0 I) / det[b, Ab]; Kleinman steps (P from the closed-loop
 /// Lyapunov equation in closed form, K = b'P / r) then make P the stabilizing solution, each one
 /// squaring K's error, until the relative residual of P passes options.refine_above (at most
-/// three steps). False when a precondition fails (eigenvalues near the imaginary axis, (A, b)
-/// nearly uncontrollable: sin of the angle between b and Ab below 1e-6) or the result misses
-/// options.fast_path_residual or the stability margin: the caller then uses SolveCare2x1 or the
-/// Schur method.
+/// three steps); out.clear_of_axis is ClearOfAxis2x1() for the result. False when a
+/// precondition fails (eigenvalues near the imaginary axis, (A, b) nearly uncontrollable: sin of
+/// the angle between b and Ab below 1e-6) or the result misses options.fast_path_residual or the
+/// stability margin: the caller then uses SolveCare2x1 or the Schur method.
 bool SolveCare2x1Lean(const Eigen::Matrix2d& A, const Eigen::Vector2d& b, const Eigen::Matrix2d& Q, double r,
                       const CareOptions& options, Lean2x1& out);
 
