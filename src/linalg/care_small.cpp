@@ -322,7 +322,11 @@ double HamiltonianNorm2x1Squared(double a_norm2, double q_norm, double g_norm) {
   return 2.0 * a_norm2 + g_norm * g_norm + q_norm * q_norm;
 }
 
-bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor) {
+namespace {
+
+// The body of ClearOfAxis2x1, inlined into the lean solve (which has the closed loop's numbers
+// at hand: its abscissa is computed once) as well as behind the exported name.
+[[gnu::always_inline]] inline bool ClearOfAxis2x1Inline(double trace, double det, double norm_h2, double factor) {
   if (!(factor > 0.0)) return true;
   // Derivation (the general test: ClearOfAxisByBound in src/linalg/axis_check.cpp). F = A - bK is
   // 2 x 2 with eigenvalues lambda = tau +- sqrt(Delta), tau = tr F / 2, Delta = tau^2 - det F;
@@ -351,6 +355,12 @@ bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor) {
   const double t = 1.0 + dep2 / (12.0 * std::min(abs_disc, alpha2));
   const double floor2 = factor * factor * kEps * kEps * norm_h2;
   return std::isfinite(norm_h2) && alpha2 > floor2 * (t * t * t);
+}
+
+}  // namespace
+
+bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor) {
+  return ClearOfAxis2x1Inline(trace, det, norm_h2, factor);
 }
 
 bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double r, const CareOptions& options,
@@ -383,7 +393,7 @@ bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double
   const double a_norm2 = s.a11 * s.a11 + s.a12 * s.a12 + s.a21 * s.a21 + s.a22 * s.a22;
   const double g_norm = (s.b1 * s.b1 + s.b2 * s.b2) * s.ir;
   out.clear_of_axis =
-      ClearOfAxis2x1(tr, det, HamiltonianNorm2x1Squared(a_norm2, q_norm, g_norm), options.axis_rounding_factor);
+      ClearOfAxis2x1Inline(tr, det, HamiltonianNorm2x1Squared(a_norm2, q_norm, g_norm), options.axis_rounding_factor);
   return true;
 }
 

@@ -165,7 +165,7 @@ Window MeasureRow(const ControllerSpec& spec) {
   Window w;
   for (int pass = 0; pass < 2; ++pass) {  // the first run warms up what is initialised on first use
     probe.Reset();
-    const Run run = Simulate(model, spec, sc.sim);
+    const sdre::Run run = Simulate(model, spec, sc.sim);
     w.accepted_steps = static_cast<int>(run.stats.accepted_steps);
   }
   const std::vector<long>& c = probe.at_evaluation;
@@ -202,13 +202,24 @@ TEST(PaperRowAllocations, KnownBAllocatesNothingAfterSetUp) {
   ExpectNoAllocationInTheLoop("irl_sdre known_b", spec);
 }
 
+// The window sees allocations where a row makes them: the paper's own IRL learner (pole placement
+// and fresh rollouts at every request) allocates inside the loop, so the same measurement fails
+// there.
+TEST(PaperRowAllocations, TheWindowSeesTheAllocationsOfARowThatMakesThem) {
+  IrlSdreSpec spec;
+  spec.learner = IrlLearner::kPaper;
+  const Window w = MeasureRow(spec);
+  EXPECT_GT(w.evaluations, static_cast<std::size_t>(10 * kSetUpEvaluations));
+  EXPECT_GT(w.allocations, 100);
+}
+
 // The counters count: a run's set-up allocates (the evaluator, the controller, the output
 // storage), so a probe that saw nothing would be a probe that does not work.
 TEST(PaperRowAllocations, TheCounterSeesTheSetUp) {
   const long before = g_allocations.load();
   Scenario sc = PaperScenario(1);
   sc.sim.tolerance_check = false;
-  const Run run = Simulate(sc.model, SdreSpec{}, sc.sim);
+  const sdre::Run run = Simulate(sc.model, SdreSpec{}, sc.sim);
   EXPECT_GT(run.stats.accepted_steps, 0);
   EXPECT_GT(g_allocations.load() - before, 0);
   const long mid = g_allocations.load();
