@@ -93,6 +93,8 @@ if(Python3_FOUND AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE S
                    $<TARGET_FILE:sdre_cli> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/golden_outputs.json)
   set_tests_properties(Golden.ShippedOutputsBitForBit PROPERTIES TIMEOUT 1800)
+endif()
+
 # The toy controller (control/toy_controller.cpp): a controller added as docs/architecture.md says,
 # one file with its registration line, linked (not compiled again) with the tool's objects into
 # sdre_toy and with python/src's into a module in python_toy/ (python/CMakeLists.txt); the test
