@@ -1,4 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
+# compile_commands.json in the build tree, for clang-tidy (scripts/check_function_size.py) and editors;
+# before project(), which would otherwise create the cache entry empty.
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON CACHE BOOL "Write compile_commands.json")
 project(sdre VERSION 0.1.0 LANGUAGES CXX)
 include(GNUInstallDirs)
 
@@ -55,6 +58,8 @@ if(SDRE_BUILD_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
+include(cmake/SdrePch.cmake)
+
 # sdre/version.hpp: the version of project() above, for `sdre --version` and sdre.__version__.
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/sdre/version.hpp @ONLY)
 
@@ -73,6 +78,7 @@ target_include_directories(sdre_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_features(sdre_core PUBLIC cxx_std_20)
 target_link_libraries(sdre_core PUBLIC Eigen3::Eigen PRIVATE LAPACK::LAPACK)
 target_compile_options(sdre_core PRIVATE -Wall -Wextra -Wpedantic)
+sdre_precompile(sdre_core Eigen/Dense vector string)
 
 if(SDRE_BUILD_IO)
 # ---- sdre::io: scenario files, expression models, reports, figures, sweeps -
@@ -97,6 +103,7 @@ target_include_directories(sdre_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(sdre_io PUBLIC sdre_core PRIVATE fmt::fmt nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus muparser::muparser Threads::Threads OpenSSL::Crypto)
 target_compile_options(sdre_io PRIVATE -Wall -Wextra -Wpedantic)
+sdre_precompile(sdre_io Eigen/Dense vector string)
 # sdre::sdre: both layers, the name earlier releases exported.
 add_library(sdre INTERFACE)
 add_library(sdre::sdre ALIAS sdre)
@@ -113,6 +120,7 @@ target_include_directories(sdre_cli_commands PUBLIC ${PROJECT_SOURCE_DIR}/apps/s
 target_link_libraries(sdre_cli_commands PUBLIC sdre fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
   tomlplusplus::tomlplusplus)
 target_compile_options(sdre_cli_commands PRIVATE -Wall -Wextra -Wpedantic)
+sdre_precompile(sdre_cli_commands Eigen/Dense CLI/CLI.hpp vector string)
 # MPI for `mpirun -n K sdre sweep` (apps/sdre/sweep_ranks.cpp): optional; without it the tool
 # refuses a launch with more than one rank.
 if(SDRE_WITH_MPI)

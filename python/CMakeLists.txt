@@ -13,11 +13,20 @@ find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module NumP
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
 set(SDRE_PYTHON_PACKAGE ${PROJECT_BINARY_DIR}/python/sdre)
+# pybind11_add_module links with -flto unless CMAKE_INTERPROCEDURAL_OPTIMIZATION is set: the link then
+# recompiles the six binding files in about ten LTO partitions, the most expensive step of the release
+# build after the tests, for binding code whose speed nobody measures (the numbers are computed in
+# libsdre_core.a and libsdre_io.a, which are not LTO objects either way, so the bits are the same).
+# A user who wants it passes -DCMAKE_INTERPROCEDURAL_OPTIMIZATION=ON.
+if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+endif()
 pybind11_add_module(sdre_python MODULE src/module.cpp src/linalg.cpp src/models.cpp src/simulation.cpp src/sweep.cpp src/learn.cpp)
 target_link_libraries(sdre_python PRIVATE sdre_io)
 # src/ for detail/checks.hpp: sdre.Model checks Q and R with the scenario reader's own functions.
 target_include_directories(sdre_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(sdre_python PRIVATE -Wall -Wextra)
+sdre_precompile(sdre_python pybind11/pybind11.h Eigen/Dense vector string)
 set_target_properties(sdre_python PROPERTIES OUTPUT_NAME _sdre LIBRARY_OUTPUT_DIRECTORY ${SDRE_PYTHON_PACKAGE})
 
 # The pure-Python files, copied next to the module at build time (edits reach the build tree).

@@ -7,9 +7,11 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 # shellcheck source=scripts/ccache_env.sh
 . "$root/scripts/ccache_env.sh"
+# shellcheck source=scripts/phase.sh
+. "$root/scripts/phase.sh"
 # clang, its runtime libraries (libclang_rt.fuzzer-x86_64.a is in libclang-rt-14-dev) and lld.
 "$root/scripts/deps.sh" clang libclang-rt-14-dev lld-14
 cd "$root"
 cmake --preset sanitize >/dev/null
-cmake --build --preset sanitize -j"$(nproc)"
-ctest --preset sanitize -j"$(nproc)"
+sdre_phase "sanitizer build" cmake --build --preset sanitize -j"$(nproc)"
+sdre_phase "sanitizer ctest" ctest --preset sanitize -j"$(nproc)"

@@ -9,8 +9,10 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 # shellcheck source=scripts/ccache_env.sh
 . "$root/scripts/ccache_env.sh"
+# shellcheck source=scripts/phase.sh
+. "$root/scripts/phase.sh"
 "$root/scripts/deps.sh"
 cd "$root"
 cmake --preset tsan >/dev/null
-cmake --build --preset tsan -j"$(nproc)"
-ctest --preset tsan -j"$(nproc)"
+sdre_phase "tsan build" cmake --build --preset tsan -j"$(nproc)"
+sdre_phase "tsan ctest" ctest --preset tsan -j"$(nproc)"

@@ -22,6 +22,8 @@ target_compile_definitions(sdre_tests PRIVATE
   SDRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SDRE_CLI_PATH="$<TARGET_FILE:sdre_cli>")
 add_dependencies(sdre_tests sdre_cli)
+# gtest, gmock and Eigen read once for the 43 files (cmake/SdrePch.cmake).
+sdre_precompile(sdre_tests gtest/gtest.h gmock/gmock.h Eigen/Dense vector string)
 gtest_discover_tests(sdre_tests DISCOVERY_TIMEOUT 60)
 
 # CAREX verification against SLICOT (tests/linalg/carex_test.cpp). Without SLICOT the test file
