@@ -130,9 +130,6 @@ def TidyOne(tidy, unit):
     return found
 
 
-PARSE_OPTIONS = 0
-
-
 def AstOne(cindex, unit):
     """The house counts of one translation unit from libclang: (functions, types), each
     {(file, line, name): lines} over the limit."""
@@ -146,7 +143,7 @@ def AstOne(cindex, unit):
             word = os.path.normpath(os.path.join(directory, word))
         absolute.append(word)
     try:
-        unit_ast = index.parse(source, args=absolute + ["-Wno-everything"], options=PARSE_OPTIONS)
+        unit_ast = index.parse(source, args=absolute + ["-Wno-everything"])
     except cindex.TranslationUnitLoadError as error:
         Fail(f"libclang could not read {os.path.relpath(source, ROOT)}: {error}")
     errors = [d for d in unit_ast.diagnostics if d.severity >= cindex.Diagnostic.Error]
@@ -193,6 +190,8 @@ def main():
     parser.add_argument("build", nargs="?", default=os.path.join(ROOT, "build"))
     parser.add_argument("-j", "--jobs", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args()
+    # clang-tidy and the libclang bindings, installed when missing (as scripts/fuzz.sh does for clang).
+    subprocess.run([os.path.join(ROOT, "scripts", "deps.sh"), "clang-tidy", "python3-clang-14"], check=False)
     tidy = shutil.which("clang-tidy") or shutil.which("clang-tidy-14")
     if not tidy:
         Fail("clang-tidy is not installed (Debian clang-tidy; scripts/deps.sh clang-tidy)")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Coverage-guided fuzzing with libFuzzer (docs/fuzzing.md).
 #   scripts/fuzz.sh TARGET SECONDS [libFuzzer args...]   one target: scenario, care_json, learn_log, cli
-#   scripts/fuzz.sh all SECONDS [libFuzzer args...]      every target, one after another
+#   scripts/fuzz.sh all SECONDS [libFuzzer args...]      every target, one per core at a time (SDRE_FUZZ_JOBS)
 # Installs clang and libFuzzer when they are missing (as scripts/deps.sh does), configures and
 # builds the CMake preset "fuzz" in build-sanitize/ (clang, ASan + UBSan: the tree of
 # scripts/test-sanitize.sh, reused by later runs), writes the
@@ -40,6 +40,7 @@ build=$root/build-sanitize
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j"${SDRE_FUZZ_JOBS:-$(nproc)}"
 rm -rf "$build/seeds"
+mkdir -p "$build/logs"
 /usr/bin/python3 "$root/scripts/fuzz_seeds.py" "$build/seeds"
 
 # Longer inputs than these only slow the mutations down (every shipped seed but the large
@@ -76,8 +77,23 @@ run_one() {
 
 failed=()
 if [ "$target" = all ]; then
-  for t in "${targets[@]}"; do
-    run_one "$t" "$@" || failed+=("$t")
+  # One target per core at a time (SDRE_FUZZ_JOBS, default all cores): each fuzzer is one process
+  # on one core for SECONDS of wall time, so on an idle machine every target gets the executions it
+  # got one after another, in a fraction of the time. Each target's lines come out together, in order.
+  jobs=${SDRE_FUZZ_JOBS:-$(nproc)}
+  for ((first = 0; first < ${#targets[@]}; first += jobs)); do
+    batch=("${targets[@]:first:jobs}")  # every target takes SECONDS: batches of equal length
+    pids=()
+    for t in "${batch[@]}"; do
+      run_one "$t" "$@" >"$build/logs/$t.summary" 2>&1 &
+      pids+=($!)
+    done
+    for i in "${!batch[@]}"; do
+      rc=0
+      wait "${pids[$i]}" || rc=$?
+      cat "$build/logs/${batch[$i]}.summary"
+      [ "$rc" -eq 0 ] || failed+=("${batch[$i]}")
+    done
   done
 else
   run_one "$target" "$@" || failed+=("$target")
