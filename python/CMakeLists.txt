@@ -14,10 +14,9 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 
 set(SDRE_PYTHON_PACKAGE ${PROJECT_BINARY_DIR}/python/sdre)
 # pybind11_add_module links with -flto unless CMAKE_INTERPROCEDURAL_OPTIMIZATION is set: the link then
-# recompiles the six binding files in about ten LTO partitions, the most expensive step of the release
-# build after the tests, for binding code whose speed nobody measures (the numbers are computed in
-# libsdre_core.a and libsdre_io.a, which are not LTO objects either way, so the bits are the same).
-# A user who wants it passes -DCMAKE_INTERPROCEDURAL_OPTIMIZATION=ON.
+# compiles the six binding files a second time, in about ten LTO partitions, for binding code whose
+# speed nobody measures (the numbers are computed in libsdre_core.a and libsdre_io.a, which are not
+# LTO objects either way, so the bits are the same). -DCMAKE_INTERPROCEDURAL_OPTIMIZATION=ON gives it back.
 if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 endif()
