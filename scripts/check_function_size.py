@@ -2,7 +2,7 @@
 """The house's size rules (issue 24, item 6): no function over 80 lines and no type over 400 lines in
 src/, include/, apps/ and python/src, counted from a definition's first line to its closing brace.
 
-  scripts/check_function_size.py [BUILD_DIR] [-j N]
+  scripts/check_function_size.py [BUILD_DIR] [-j N] [-v]
 
 BUILD_DIR (default build/) is a configured tree with compile_commands.json (CMake writes it:
 CMAKE_EXPORT_COMPILE_COMMANDS is on in CMakeLists.txt); every translation unit of those four folders
@@ -189,6 +189,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("build", nargs="?", default=os.path.join(ROOT, "build"))
     parser.add_argument("-j", "--jobs", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("-v", "--verbose", action="store_true", help="one line per translation unit")
     args = parser.parse_args()
     # clang-tidy and the libclang bindings, installed when missing (as scripts/fuzz.sh does for clang).
     subprocess.run([os.path.join(ROOT, "scripts", "deps.sh"), "clang-tidy", "python3-clang-14"], check=False)
@@ -202,18 +203,23 @@ def main():
              "scripts/deps.sh python3-clang-14), or this is not /usr/bin/python3")
     units = TranslationUnits(os.path.abspath(args.build))
     functions, types = {}, {}
+
+    def Both(unit):
+        return TidyOne(tidy, unit), AstOne(cindex, unit)
+
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        tidy_jobs = [pool.submit(TidyOne, tidy, unit) for unit in units]
-        ast_jobs = [pool.submit(AstOne, cindex, unit) for unit in units]
-        for job in tidy_jobs:
-            for key, lines in job.result().items():
-                # clang-tidy counts from the opening brace: a longer house count for the same
-                # function (same file and line) wins below.
-                functions[key] = max(lines, functions.get(key, 0))
-        for job in ast_jobs:
-            ast_functions, ast_types = job.result()
-            for key, lines in ast_functions.items():
-                functions[key] = max(lines, functions.get(key, 0))
+        jobs = {pool.submit(Both, unit): unit for unit in units}
+        for done, job in enumerate(concurrent.futures.as_completed(jobs), 1):
+            tidy_functions, (ast_functions, ast_types) = job.result()
+            if args.verbose:
+                print(f"check_function_size: {done}/{len(units)} {os.path.relpath(jobs[job][1], ROOT)}: "
+                      f"{len(tidy_functions)} by clang-tidy, {len(ast_functions)} by the AST, "
+                      f"{len(ast_types)} types", file=sys.stderr, flush=True)
+            # clang-tidy counts from the opening brace, the AST from the definition's first line:
+            # the same function (same file and line) keeps the larger count below.
+            for found in (tidy_functions, ast_functions):
+                for key, lines in found.items():
+                    functions[key] = max(lines, functions.get(key, 0))
             types.update(ast_types)
     # clang-tidy names a method by its bare name, libclang too, so the same (file, line) is one
     # function; keep the larger count.
