@@ -4,9 +4,10 @@
 # gmock and Eigen; GCC reads and checks those headers again for each file (about a quarter of a
 # core file's compile time, more of a test file's). One precompiled header per target reads them
 # once. Only headers of other projects go in (CMake marks the header a system header, which would
-# hide this project's own warnings), and only headers every file of the target includes anyway
-# (through Eigen/Dense: <cmath>, <complex>, <vector>, <string>, ...), so that no file sees a
-# declaration it did not see before: the same overloads, the same code, the same bits.
+# hide this project's own warnings), and only headers nearly every file of the target includes
+# anyway (through Eigen/Dense: <cmath>, <complex>, <vector>, <string>, ...): a file that includes
+# Eigen compiles to the same object, byte for byte; one of the few that do not (src/sim/cost.cpp)
+# may emit its own weak copy of a standard-library function such as std::string::append.
 #
 # One header per target, not one shared through REUSE_FROM: GCC and clang take a precompiled
 # header only when it was built with the same macros that the header tests (the tests' target has
