@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by .ci/run and the test scripts: `sdre_phase NAME COMMAND...` runs COMMAND as one phase of
 # CI, with a line before it (the UTC time and the name) and one after it (the wall time, and the CPU
 # time, user + system, of everything it ran: on a loaded machine the CPU time is the number to
