@@ -13,6 +13,13 @@ find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module NumP
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
 set(SDRE_PYTHON_PACKAGE ${PROJECT_BINARY_DIR}/python/sdre)
+# pybind11_add_module links with -flto unless CMAKE_INTERPROCEDURAL_OPTIMIZATION is set: the link then
+# compiles the binding files a second time, in about ten LTO partitions, for binding code whose
+# speed nobody measures (the numbers are computed in libsdre_core.a and libsdre_io.a, which are not
+# LTO objects either way, so the bits are the same). -DCMAKE_INTERPROCEDURAL_OPTIMIZATION=ON gives it back.
+if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+endif()
 # The module's objects once, for sdre._sdre and for the toy-controller test's module (tests/).
 add_library(sdre_python_objects OBJECT src/module.cpp src/linalg.cpp src/models.cpp src/simulation.cpp src/sweep.cpp src/learn.cpp)
 target_link_libraries(sdre_python_objects PUBLIC pybind11::module sdre_io)
@@ -20,6 +27,7 @@ set_target_properties(sdre_python_objects PROPERTIES POSITION_INDEPENDENT_CODE O
 # src/ for detail/checks.hpp: sdre.Model checks Q and R with the scenario reader's own functions.
 target_include_directories(sdre_python_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(sdre_python_objects PRIVATE -Wall -Wextra)
+sdre_precompile(sdre_python_objects pybind11/pybind11.h Eigen/Dense vector string)
 pybind11_add_module(sdre_python MODULE $<TARGET_OBJECTS:sdre_python_objects>)
 target_link_libraries(sdre_python PRIVATE sdre_io)
 set_target_properties(sdre_python PROPERTIES OUTPUT_NAME _sdre LIBRARY_OUTPUT_DIRECTORY ${SDRE_PYTHON_PACKAGE})
