@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "control/learn_outcome.hpp"
 #include "detail/checks.hpp"
 
 namespace sdre::detail {
@@ -75,21 +76,23 @@ void GainDistance::AddTo(ControllerReport& report) const {
 namespace {
 
 // The known_b request of Algorithm RT for a fixed (N, M): the same data (RK4 on the frozen
-// closed loop, one window per rollout start) and the same iteration and stopping rules as
-// LinearDataSource + KnownBLearner, in fixed-size storage (no allocation, everything inlined).
+// closed loop, one window per rollout start) as LinearDataSource, and the policy-iteration core
+// of KnownBLearner (detail::PolicyIterate: the same stopping rule, rank test, definiteness check
+// and outcome words) at the fixed sizes (N, M), with LeastSquares<N1, N1> instantiated in
+// policy_iteration.cpp. No allocation on a usable request.
 //
-// What differs from the general path, and why it is the same algorithm (docs/learning.md):
+// What this path builds differently, and why it is the same algorithm (docs/learning.md):
 // - The behaviour policy is u = -K0 x without exploration (Algorithm KB needs none), so the
 //   input integral is W = int x u' = -S K0' for the same quadrature weights: it is formed from S
-//   and K0 instead of being accumulated.
+//   and K0 instead of being accumulated, and the row of iteration k is D - 2 sym(L S) with
+//   L = B (K_k - K0) (Regression).
 // - The RK4 stages of the linear model are fixed matrices applied to the step's start
 //   (CollectData), formed once per request.
-// - The rows are square (N1 rollouts for N1 unknowns): the least squares are a Gaussian
-//   elimination with partial pivoting. Each rollout's data are scaled once by a power of two,
-//   which normalizes its row in every iteration; columns are equilibrated (powers of two, in
-//   the max norm) only for the rank test, where they change the condition figure and nothing
-//   else. The rank test is on the first iteration's matrix (D, see Learn): max |u_ii| / min
-//   |u_ii| of its elimination (a lower bound of the condition number) against 1e10.
+// - The rows are square (N1 rollouts for N1 unknowns): the least squares are the core's
+//   Gaussian elimination with partial pivoting (LsMethod::kSquareLu), whose pivots give the
+//   rank (rank_tolerance, as every learner) and the condition figure (max |u_ii| / min |u_ii|, a
+//   lower bound of the condition number; reported for the first iteration). Each rollout's data
+//   are scaled once by a power of two, which normalizes its row in every iteration.
 template <int N, int M>
 class FastKnownB final : public FastLearner {
   static constexpr int N1 = N * (N + 1) / 2;
@@ -156,95 +159,52 @@ class FastKnownB final : public FastLearner {
   }
 
   const LearnResult* Learn(const Eigen::MatrixXd& K0_in, bool cold) override {
-    const MatN& A = A_;
-    const MatN& Q = Q_;
-    const MatB& B = B_;
-    const MatM& R = R_;
-    const MatK K0 = K0_in;
-    const MatN Acl = A - B * K0;
+    K0_ = K0_in;
+    const MatN Acl = A_ - B_ * K0_;
     if (!CollectData(Acl, automatic_ ? rule_.WindowFor(Acl) : window_)) return nullptr;
     result_.history.clear();
     result_.message.clear();
-    result_.iterations = 0;
     const LearnOptions& o = cold ? cold_ : warm_;
-    MatK RinvBt;  // R^-1 B' (R is positive definite: Load)
-    if constexpr (M == 1) RinvBt = B.transpose() / R(0, 0);
-    else RinvBt = R.llt().solve(B.transpose());
-    MatK Kk = K0, Knext;
-    MatN P;
-    const int cap = o.iterations > 0 ? o.iterations : o.max_iterations;
-    double previous = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < cap; ++k) {
-      Square theta;
-      VecL xi;
-      if (k == 0) {  // Kk = K0: L = 0 and the matrix is D
-        theta = D_;
-        Weights(Q + K0.transpose() * R * K0, xi);
-      } else {
-        Regression(Q + Kk.transpose() * R * Kk, B * (Kk - K0), theta, xi);
-      }
-      // The rows come normalized (CollectData scales each rollout's data, which scales its row
-      // in every iteration). Columns are not equilibrated here: scaling a column by a power of
-      // two changes neither the pivot choice nor the multipliers of partial pivoting, so the
-      // solution would be the same to the last bit.
-      // The rank test is on the first iteration's matrix, which is D (Kk = K0 there, L = 0):
-      // D_r = Acl S_r + S_r Acl' (x' = Acl x) is vech S under an invertible map when Acl is
-      // Hurwitz, so its rank is the rank of the data. Its columns are equilibrated for the
-      // condition (max |u_ii| / min |u_ii|, a lower bound of the condition number, against 1e10).
-      VecL inverse_scale = VecL::Ones();
-      if (k == 0) inverse_scale = EquilibrateColumns(theta);
-      const double condition = Eliminate(theta, xi);
-      if (k == 0) {
-        result_.condition = condition;
-        result_.rank = condition < 1e10 ? N1 : N1 - 1;  // at least one dependent direction
-        if (result_.rank < N1) {
-          result_.status = LearnStatus::kRankDeficient;
-          result_.message = "rank_deficient: the rollouts' data matrix has rank " + std::to_string(result_.rank) +
-                            " of " + std::to_string(N1) + " (condition " + std::to_string(condition) + ")";
-          return &result_;
-        }
-      } else if (!std::isfinite(condition)) {
-        result_.iterations = k + 1;
-        result_.status = LearnStatus::kRankDeficient;
-        result_.message = "iteration " + std::to_string(k) + ": the least-squares matrix is singular";
-        return &result_;
-      }
-      const VecL sol = xi.cwiseProduct(inverse_scale);
-      for (int a = 0; a < N; ++a)
-        for (int b = a; b < N; ++b) P(a, b) = P(b, a) = sol(V(a, b));
-      Knext = RinvBt * P;
-      result_.iterations = k + 1;
-      if (!P.allFinite() || !Knext.allFinite()) {
-        result_.status = LearnStatus::kNonFinite;
-        result_.message = "iteration " + std::to_string(k) + ": the learned P or K is not finite";
-        return Done(P, Knext);
-      }
-      if (!PositiveDefinite(P)) {
-        result_.status = LearnStatus::kNotPositiveDefinite;
-        result_.message = "iteration " + std::to_string(k) + ": the learned P is not positive definite";
-        return Done(P, Knext);
-      }
-      // The rules of the general learner on squared norms (no square root before the branches).
-      const double change2 = (Knext - Kk).squaredNorm();
-      const double sc2 = std::max(1.0, Knext.squaredNorm());
-      result_.history.push_back({k, std::sqrt(change2), 0.0});
-      LearnStatus end = LearnStatus::kNotRun;
-      if (change2 <= o.tolerance * o.tolerance * sc2)
-        end = LearnStatus::kConverged;
-      else if (k >= 1 && change2 <= o.stall * o.stall * sc2 && change2 > 0.25 * previous)
-        end = LearnStatus::kStalled;
-      else if (o.iterations > 0 && k + 1 == o.iterations)
-        end = LearnStatus::kCompleted;
-      if (end != LearnStatus::kNotRun) {
-        result_.status = end;
-        return Done(P, Knext);
-      }
-      previous = change2;
-      Kk = Knext;
+    rank_tolerance_ = o.rank_tolerance;
+    if constexpr (M == 1) RinvBt_ = B_.transpose() / R_(0, 0);  // R^-1 B' (R is positive definite: Load)
+    else RinvBt_ = R_.llt().solve(B_.transpose());
+    Kk_ = K0_;
+    PiTrace trace;
+    const PiEnd end = PolicyIterate(RuleOf(o), Definiteness::kChecked, *this, trace);
+    SetLearnOutcome(end, trace, Explain::kFailuresOnly, o, result_);
+    return &result_;
+  }
+
+  // The Problem of PolicyIterate (policy_iteration.hpp).
+  int Unknowns() const { return N1; }
+  const MatN& P() const { return P_; }
+  double Change() const { return (Knext_ - Kk_).norm(); }
+  const MatK& Next() const { return Knext_; }
+  void Record(int k, double change, const RankReport& ls) { result_.history.push_back({k, change, ls.condition}); }
+  void Advance() { Kk_ = Knext_; }
+  // The rows come normalized (CollectData scales each rollout's data, which scales its row in
+  // every iteration); the columns are scaled by powers of two, which changes neither the pivots
+  // chosen nor the solution's bits, only the pivots' ratio: the condition figure of the first
+  // iteration, whose matrix is D (Kk = K0 there, L = 0): D_r = Acl S_r + S_r Acl' (x' = Acl x)
+  // is vech S under a map that is invertible when Acl is Hurwitz, so its rank is the data's.
+  PiEnd Evaluate(int k, RankReport& ls) {
+    if (k == 0) {  // Kk = K0: L = 0 and the matrix is D
+      theta_ = D_;
+      Weights(Q_ + K0_.transpose() * R_ * K0_, xi_);
+    } else {
+      Regression(Q_ + Kk_.transpose() * R_ * Kk_, B_ * (Kk_ - K0_), theta_, xi_);
     }
-    result_.status = LearnStatus::kMaxIterations;
-    result_.message = "reached max_iterations = " + std::to_string(cap);
-    return Done(P, Knext);
+    ls = ls_.Solve(theta_, xi_, LsMethod::kSquareLu, LsScaling::kPowerOfTwoColumns, rank_tolerance_, sol_);
+    if (k == 0) result_.condition = ls.condition;
+    return PiEnd::kContinue;
+  }
+  bool Improve() {
+    UnpackVech(sol_, 1.0, P_);
+    Knext_ = RinvBt_ * P_;
+    if (!P_.allFinite() || !Knext_.allFinite()) return false;
+    result_.P = P_;
+    result_.K = Knext_;
+    return true;
   }
 
  private:
@@ -311,11 +271,6 @@ class FastKnownB final : public FastLearner {
     for (int a = 0; a < N; ++a)
       for (int b = a; b < N; ++b) xi -= ((a == b ? 1.0 : 2.0) * Qk(a, b)) * S_.col(V(a, b));
   }
-  const LearnResult* Done(const MatN& P, const MatK& K) {
-    result_.P = P;
-    result_.K = K;
-    return &result_;
-  }
   template <typename Mat>
   static bool Symmetric(const Mat& mat) {  // as CheckSymmetric
     const double tol = 1e-12 * std::max(1.0, mat.cwiseAbs().maxCoeff());
@@ -328,69 +283,6 @@ class FastKnownB final : public FastLearner {
       for (int b = a; b < N; ++b) S.col(V(a, b)) += wa.cwiseProduct(X.col(b));
     }
   }
-  // 1 / 2^floor(log2 c) for a positive normal c, computed from the bits (exact, no division);
-  // 1 for zero, non-finite or extreme c. Scaling by it removes the scale without rounding.
-  static double InversePowerOfTwo(double c) {
-    constexpr std::uint64_t kExponent = 0x7FF0000000000000ULL;
-    const std::uint64_t e = std::bit_cast<std::uint64_t>(c) & kExponent;
-    if (!(c > 0.0) || e == 0 || e >= 0x7FE0000000000000ULL) return 1.0;
-    return std::bit_cast<double>(0x7FE0000000000000ULL - e);
-  }
-  // Columns scaled to max |entry| in [1, 2); returns the factors applied (the unknowns of the
-  // scaled system are the original ones divided by them).
-  static VecL EquilibrateColumns(Square& mat) {
-    VecL inverse_scale;
-    for (int j = 0; j < N1; ++j) {
-      inverse_scale(j) = InversePowerOfTwo(mat.col(j).cwiseAbs().maxCoeff());
-      mat.col(j) *= inverse_scale(j);
-    }
-    return inverse_scale;
-  }
-  // Gaussian elimination with partial pivoting; b becomes the solution. Returns
-  // max |u_ii| / min |u_ii| (infinite for a zero pivot, and b is then left unsolved). One
-  // division per pivot.
-  static double Eliminate(Square& a, VecL& b) {
-    double umax = 0.0, umin = std::numeric_limits<double>::infinity();
-    VecL inverse_pivot;
-    for (int k = 0; k < N1; ++k) {
-      int p = k;
-      for (int i = k + 1; i < N1; ++i)
-        if (std::abs(a(i, k)) > std::abs(a(p, k))) p = i;
-      if (p != k) {
-        a.row(k).swap(a.row(p));
-        std::swap(b(k), b(p));
-      }
-      const double u = std::abs(a(k, k));
-      umax = std::max(umax, u);
-      umin = std::min(umin, u);
-      if (!(u > 0.0) || !std::isfinite(u)) return std::numeric_limits<double>::infinity();
-      inverse_pivot(k) = 1.0 / a(k, k);
-      for (int i = k + 1; i < N1; ++i) {
-        const double f = a(i, k) * inverse_pivot(k);
-        for (int j = k + 1; j < N1; ++j) a(i, j) -= f * a(k, j);
-        b(i) -= f * b(k);
-      }
-    }
-    for (int k = N1 - 1; k >= 0; --k) {
-      double v = b(k);
-      for (int j = k + 1; j < N1; ++j) v -= a(k, j) * b(j);
-      b(k) = v * inverse_pivot(k);
-    }
-    return umax / umin;
-  }
-  // Whether the symmetric P is positive definite: the pivots of its elimination (LDL') are > 0.
-  static bool PositiveDefinite(MatN P) {
-    for (int k = 0; k < N; ++k) {
-      if (!(P(k, k) > 0.0)) return false;
-      const double inv = 1.0 / P(k, k);
-      for (int i = k + 1; i < N; ++i) {
-        const double f = P(i, k) * inv;
-        for (int j = k + 1; j < N; ++j) P(i, j) -= f * P(k, j);
-      }
-    }
-    return true;
-  }
-
   MatN A_, Q_;  // the request's matrices (Load)
   MatB B_;
   MatM R_;
@@ -408,8 +300,17 @@ class FastKnownB final : public FastLearner {
   DataWindowRule rule_;
   int steps_;
   LearnOptions warm_, cold_;
+  // the iteration's state
+  MatK K0_, Kk_, Knext_, RinvBt_;
+  MatN P_;
+  Square theta_;
+  VecL xi_, sol_;
+  double rank_tolerance_ = 0.0;
+  LeastSquares<N1, N1> ls_;
   LearnResult result_;
 };
+
+}  // namespace
 
 std::unique_ptr<FastLearner> MakeFastKnownB(Eigen::Index n, Eigen::Index m, const Eigen::MatrixXd& starts,
                                             const DataOptions& data, bool automatic, const DataWindowRule& rule,
@@ -421,6 +322,8 @@ std::unique_ptr<FastLearner> MakeFastKnownB(Eigen::Index n, Eigen::Index m, cons
   if (n == 4 && m == 2) return std::make_unique<FastKnownB<4, 2>>(starts, data, automatic, rule, warm, cold);
   return nullptr;
 }
+
+namespace {
 
 // The first gain's poles when initial_poles is not given (docs/learning.md, "The first gain"):
 // the open loop's rates mirrored into the left half-plane and made distinct,

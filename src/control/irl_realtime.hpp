@@ -3,6 +3,7 @@
 // reports about its distance to SDRE. Private to the library.
 
 #include <sdre/control/controller.hpp>
+#include <sdre/control/interval_data.hpp>
 #include <sdre/control/irl_sdre.hpp>
 #include <sdre/control/learning.hpp>
 #include <sdre/linalg/care.hpp>
@@ -61,6 +62,14 @@ class FastLearner {
   virtual bool Kept(long request, Eigen::MatrixXd& A, Eigen::MatrixXd& B, Eigen::MatrixXd& Q,
                     Eigen::MatrixXd& R) const = 0;
 };
+
+/// The fixed-size known_b learner for (n, m) = (2, 1), (3, 1), (4, 1), (4, 2) and n(n+1)/2
+/// rollout starts (columns of `starts`); null for any other case. automatic: each request's
+/// window is rule.WindowFor(A - B K0), else data.window. warm / cold: the options of
+/// Learn(K0, cold = false / true). Exposed for the tests that hold it against the general path.
+std::unique_ptr<FastLearner> MakeFastKnownB(Eigen::Index n, Eigen::Index m, const Eigen::MatrixXd& starts,
+                                            const DataOptions& data, bool automatic, const DataWindowRule& rule,
+                                            const LearnOptions& warm, const LearnOptions& cold);
 
 /// The controller of IrlSdreSpec with learner known_b or model_free (spec valid for the model).
 /// fixed_size: known_b of (n, m) = (2, 1), (3, 1), (4, 1), (4, 2) with the default rollouts

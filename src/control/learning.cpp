@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "control/learn_outcome.hpp"
 #include "detail/checks.hpp"
 
 namespace sdre {
@@ -115,48 +116,9 @@ void RankTest(const IntervalData& d, bool with_w, double tol, LearnResult& r) {
   Eigen::VectorXd scale;
   Equilibrate(M, scaled, scale);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled);
-  const Eigen::VectorXd& s = svd.singularValues();
-  const double smax = s.size() > 0 ? s(0) : 0.0;
-  int rank = 0;
-  for (Eigen::Index i = 0; i < s.size(); ++i)
-    if (s(i) > tol * smax) ++rank;
-  r.rank = rank;
-  r.condition = s(s.size() - 1) > 0.0 ? smax / s(s.size() - 1) : std::numeric_limits<double>::infinity();
-}
-
-// min ||theta x - xi|| with the rows normalized, then the columns equilibrated; the condition
-// number of the equilibrated matrix when asked (SVD), otherwise column-pivoting QR. The rows are
-// normalized because the data are consistent up to rounding: scaling a row does not move the
-// exact solution, and intervals of large states (the start of a trajectory) no longer outweigh
-// the rest (on the engine example with 400 intervals this lowers the error of P from 1e-8..5e-8
-// to 3e-9..1.3e-8 over four noise realizations; docs/learning.md).
-// rank: of the equilibrated matrix, by the decomposition's own threshold (a singular system is
-// reported, not solved).
-double SolveLs(Eigen::MatrixXd& theta, Eigen::VectorXd& xi, Eigen::MatrixXd& scaled, Eigen::VectorXd& scale,
-               Eigen::VectorXd& sol, bool want_condition, Eigen::Index& rank) {
-  for (Eigen::Index i = 0; i < theta.rows(); ++i) {
-    const double r = theta.row(i).norm();
-    if (r > 0.0 && std::isfinite(r)) {
-      theta.row(i) /= r;
-      xi(i) /= r;
-    }
-  }
-  Equilibrate(theta, scaled, scale);
-  double cond = 0.0;
-  if (want_condition) {
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    const Eigen::VectorXd& s = svd.singularValues();
-    cond = s(s.size() - 1) > 0.0 ? s(0) / s(s.size() - 1) : std::numeric_limits<double>::infinity();
-    rank = svd.rank();
-    sol = svd.solve(xi);
-  } else {
-    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(scaled);
-    rank = qr.rank();
-    sol = qr.solve(xi);
-  }
-
-  sol.array() /= scale.array();
-  return cond;
+  const detail::RankReport report = detail::NumericalRank(svd.singularValues(), tol);
+  r.rank = report.rank;
+  r.condition = report.condition;
 }
 
 // x1[a] x1[b] - x0[a] x0[b] as x0[a] d[b] + d[a] x0[b] + d[a] d[b] with d = x1 - x0: the
@@ -168,6 +130,54 @@ double DeltaProduct(const IntervalData& d, Eigen::Index i, Eigen::Index a, Eigen
   return x0a * db + da * x0b + da * db;
 }
 
+// Both off-policy learners as a Problem of detail::PolicyIterate. fill(Kk, Qk) forms theta and
+// xi of the data under K_k; unpack(sol, P, Knext) reads the unknowns. The least squares have
+// their rows and columns to unit norm (docs/learning.md: the data are consistent up to
+// rounding, so scaling a row does not move the exact solution, and intervals of large states no
+// longer outweigh the rest; on the engine example with 400 intervals the error of P went from
+// 1e-8..5e-8 to 3e-9..1.3e-8 over four noise realizations), solved by SVD when the condition is
+// recorded per iteration, by column-pivoting QR otherwise.
+template <typename Fill, typename Unpack>
+struct OffPolicyIteration {
+  const LearnOptions& o;
+  const Eigen::MatrixXd& Q;
+  const Eigen::MatrixXd& R;
+  Eigen::MatrixXd& theta;
+  Eigen::VectorXd& xi;
+  Eigen::VectorXd& sol;
+  Eigen::MatrixXd& Qk;
+  Eigen::MatrixXd& Kk;
+  Eigen::MatrixXd& Knext;
+  Eigen::MatrixXd& Pk;
+  detail::LeastSquares<Eigen::Dynamic, Eigen::Dynamic>& ls;
+  LearnResult& r;
+  Fill fill;
+  Unpack unpack;
+
+  int Unknowns() const { return static_cast<int>(theta.cols()); }
+  const Eigen::MatrixXd& P() const { return Pk; }
+  double Change() const { return (Knext - Kk).norm(); }
+  const Eigen::MatrixXd& Next() const { return Knext; }
+  void Record(int k, double change, const detail::RankReport& report) { r.history.push_back({k, change, report.condition}); }
+  void Advance() { Kk.swap(Knext); }
+
+  detail::PiEnd Evaluate(int, detail::RankReport& report) {
+    Qk = Q;
+    Qk.noalias() += Kk.transpose() * R * Kk;
+    fill(Kk, Qk);
+    const detail::LsMethod method = o.condition_per_iteration ? detail::LsMethod::kSvd : detail::LsMethod::kPivotedQr;
+    report = ls.Solve(theta, xi, method, detail::LsScaling::kUnitRowsAndColumns, o.rank_tolerance, sol);
+    return detail::PiEnd::kContinue;
+  }
+  bool Improve() {
+    unpack(sol, Pk, Knext);
+    if (!Pk.allFinite() || !Knext.allFinite()) return false;
+    r.P = Pk;
+    r.K = Knext;
+    return true;
+  }
+};
+
 const char* What(LearnStatus s) {
   switch (s) {
     case LearnStatus::kConverged: return "converged";
@@ -178,67 +188,18 @@ const char* What(LearnStatus s) {
   }
 }
 
-// The policy iteration shared by both learners. fill(Kk, Qk) forms theta_ and xi_; unpack(sol,
-// P, Knext) reads the unknowns.
-template <typename Fill, typename Unpack>
-void Iterate(const LearnOptions& o, Eigen::Index n, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-             const Eigen::MatrixXd& K0, Eigen::MatrixXd& theta, Eigen::VectorXd& xi, Eigen::MatrixXd& scaled,
-             Eigen::VectorXd& scale, Eigen::VectorXd& sol, Eigen::MatrixXd& Qk, Eigen::MatrixXd& Kk,
-             Eigen::MatrixXd& Knext, LearnResult& r, Fill fill, Unpack unpack) {
-  Kk = K0;
-  const int cap = o.iterations > 0 ? o.iterations : o.max_iterations;
-  double previous = std::numeric_limits<double>::infinity();
-  Eigen::MatrixXd P(n, n);
-  for (int k = 0; k < cap; ++k) {
-    Qk = Q;
-    Qk.noalias() += Kk.transpose() * R * Kk;
-    fill(Kk, Qk);
-    Eigen::Index rank = 0;
-    const double cond = SolveLs(theta, xi, scaled, scale, sol, o.condition_per_iteration, rank);
-    r.iterations = k + 1;
-    if (rank < theta.cols()) {
-      r.status = LearnStatus::kRankDeficient;
-      r.message = "iteration " + std::to_string(k) + ": the least-squares matrix has rank " + std::to_string(rank) +
-                  " of " + std::to_string(theta.cols()) +
-                  " (the data do not determine the unknowns under this gain); give richer data or another K0";
-      return;
-    }
-    unpack(sol, P, Knext);
-    if (!P.allFinite() || !Knext.allFinite()) {
-      r.status = LearnStatus::kNonFinite;
-      r.message = "iteration " + std::to_string(k) + ": the learned P or K is not finite";
-      return;
-    }
-    r.P = P;
-    r.K = Knext;
-    if (Eigen::LLT<Eigen::MatrixXd>(P).info() != Eigen::Success) {
-      r.status = LearnStatus::kNotPositiveDefinite;
-      r.message = "iteration " + std::to_string(k) +
-                  ": the learned P is not positive definite (K_k does not stabilize the plant, or the data are "
-                  "biased or inconsistent); give a stabilizing K0 or more accurate data";
-      return;
-    }
-    const double change = (Knext - Kk).norm();
-    const double s = std::max(1.0, Knext.norm());
-    r.history.push_back({k, change, cond});
-    LearnStatus end = LearnStatus::kNotRun;
-    if (change <= o.tolerance * s)
-      end = LearnStatus::kConverged;
-    else if (k >= 1 && change <= o.stall * s && change > 0.5 * previous)
-      end = LearnStatus::kStalled;
-    else if (o.iterations > 0 && k + 1 == o.iterations)
-      end = LearnStatus::kCompleted;
-    if (end != LearnStatus::kNotRun) {
-      r.status = end;
-      r.message = std::string(What(end)) + " after " + std::to_string(k + 1) + " iterations (||dK|| = " +
-                  detail::FormatG(change, 3) + ")";
-      return;
-    }
-    previous = change;
-    Kk.swap(Knext);
+LearnStatus StatusOf(detail::PiEnd end) {
+  switch (end) {
+    case detail::PiEnd::kConverged: return LearnStatus::kConverged;
+    case detail::PiEnd::kStalled: return LearnStatus::kStalled;
+    case detail::PiEnd::kCompleted: return LearnStatus::kCompleted;
+    case detail::PiEnd::kMaxIterations: return LearnStatus::kMaxIterations;
+    case detail::PiEnd::kRankDeficient: return LearnStatus::kRankDeficient;
+    case detail::PiEnd::kNonFinite: return LearnStatus::kNonFinite;
+    case detail::PiEnd::kNotPositiveDefinite: return LearnStatus::kNotPositiveDefinite;
+    case detail::PiEnd::kContinue: break;
   }
-  r.status = LearnStatus::kMaxIterations;
-  r.message = "reached max_iterations = " + std::to_string(cap) + " (||dK|| = " + detail::FormatG(previous, 3) + ")";
+  return LearnStatus::kNotRun;
 }
 
 void StartResult(LearnResult& r) {
@@ -303,7 +264,15 @@ const LearnResult& KnownBLearner::Learn(const IntervalData& d, const Eigen::Matr
       for (Eigen::Index b = a; b < n; ++b) P(a, b) = P(b, a) = sol(VechIndex(n, a, b));
     Knext.noalias() = BtRinv_ * P;
   };
-  Iterate(options_, n, Q, R, K0, theta_, xi_, scaled_, scale_, sol_, Qk_, Kk_, Knext_, result_, fill, unpack);
+  Kk_ = K0;
+  Eigen::MatrixXd P(n, n);
+  detail::LeastSquares<Eigen::Dynamic, Eigen::Dynamic> ls;
+  OffPolicyIteration<decltype(fill), decltype(unpack)> problem{options_, Q,  R,  theta_, xi_, sol_,    Qk_,
+                                                               Kk_,      Knext_, P, ls,   result_, fill, unpack};
+  detail::PiTrace trace;
+  const detail::PiEnd end =
+      detail::PolicyIterate(detail::RuleOf(options_), detail::Definiteness::kChecked, problem, trace);
+  detail::SetLearnOutcome(end, trace, detail::Explain::kAlways, options_, result_);
   return result_;
 }
 
@@ -353,7 +322,15 @@ const LearnResult& ModelFreeLearner::Learn(const IntervalData& d, const Eigen::M
     for (Eigen::Index dd = 0; dd < n; ++dd)
       for (Eigen::Index c = 0; c < m; ++c) Knext(c, dd) = sol(n1 + c + m * dd);
   };
-  Iterate(options_, n, Q, R, K0, theta_, xi_, scaled_, scale_, sol_, Qk_, Kk_, Knext_, result_, fill, unpack);
+  Kk_ = K0;
+  Eigen::MatrixXd P(n, n);
+  detail::LeastSquares<Eigen::Dynamic, Eigen::Dynamic> ls;
+  OffPolicyIteration<decltype(fill), decltype(unpack)> problem{options_, Q,  R,  theta_, xi_, sol_,    Qk_,
+                                                               Kk_,      Knext_, P, ls,   result_, fill, unpack};
+  detail::PiTrace trace;
+  const detail::PiEnd end =
+      detail::PolicyIterate(detail::RuleOf(options_), detail::Definiteness::kChecked, problem, trace);
+  detail::SetLearnOutcome(end, trace, detail::Explain::kAlways, options_, result_);
   return result_;
 }
 
@@ -368,6 +345,51 @@ LearnResult LearnModelFree(const IntervalData& data, const Eigen::MatrixXd& Q, c
   ModelFreeLearner learner(data.n, data.m, options);
   return learner.Learn(data, Q, R, K0);
 }
+
+namespace detail {
+
+StopRule RuleOf(const LearnOptions& o) {
+  StopRule rule;
+  rule.tolerance = o.tolerance;
+  rule.stall = o.stall;
+  rule.iterations = o.iterations;
+  rule.max_iterations = o.max_iterations;
+  rule.scale = StopRule::Scale::kRelative;
+  return rule;
+}
+
+void SetLearnOutcome(PiEnd end, const PiTrace& trace, Explain explain, const LearnOptions& o, LearnResult& r) {
+  r.status = StatusOf(end);
+  r.iterations = trace.iterations;
+  if (trace.iterations > 0) r.rank = trace.ls.rank;  // the last least-squares matrix's
+  const std::string k = std::to_string(trace.iterations - 1);
+  switch (end) {
+    case PiEnd::kRankDeficient:
+      r.message = "iteration " + k + ": the least-squares matrix has rank " + std::to_string(trace.ls.rank) + " of " +
+                  std::to_string(r.unknowns) +
+                  " (the data do not determine the unknowns under this gain); give richer data or another K0";
+      return;
+    case PiEnd::kNonFinite:
+      r.message = "iteration " + k + ": the learned P or K is not finite";
+      return;
+    case PiEnd::kNotPositiveDefinite:
+      r.message = "iteration " + k +
+                  ": the learned P is not positive definite (K_k does not stabilize the plant, or the data are "
+                  "biased or inconsistent); give a stabilizing K0 or more accurate data";
+      return;
+    case PiEnd::kMaxIterations:
+      r.message = "reached max_iterations = " + std::to_string(RuleOf(o).Cap()) + " (||dK|| = " +
+                  FormatG(trace.previous, 3) + ")";
+      return;
+    default:  // a usable end: its message only when asked (the fast path allocates nothing then)
+      if (explain == Explain::kAlways)
+        r.message = std::string(What(r.status)) + " after " + std::to_string(trace.iterations) +
+                    " iterations (||dK|| = " + FormatG(trace.change, 3) + ")";
+      return;
+  }
+}
+
+}  // namespace detail
 
 double DataWindowRule::Window(double rate) const {
   if (!(rate > 0.0) || !std::isfinite(rate)) return max_window;

@@ -17,6 +17,8 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <string>
+#include <vector>
 
 namespace sdre {
 namespace {
@@ -146,13 +148,18 @@ TEST(RealTimeIrl, DataThatDoNotMoveAreRankDeficientOnBothPaths) {
   s.Q = Eigen::MatrixXd::Identity(2, 2);
   s.R = test::M({{1.0}});
   const Eigen::Vector2d x(0.3, -0.2);
+  std::vector<std::string> messages;
   for (const bool fixed_size : {true, false}) {
     auto c = detail::MakeRealTimeIrlController(spec, model, fixed_size);
     GainOutput out = MakeGainOutput(1, 2);
     c->Compute(0.0, x, s, out);
     EXPECT_FALSE(out.ok()) << "fixed_size " << fixed_size << ": K = " << out.K;
     EXPECT_EQ(out.cause.Name(), "learner.rank_deficient") << "fixed_size " << fixed_size << ": " << out.message;
+    messages.push_back(out.message);
   }
+  // One rank test: both paths compute the rank of the same (zero) matrix and say so alike.
+  EXPECT_EQ(messages[0], messages[1]);
+  EXPECT_THAT(messages[0], testing::HasSubstr("rank 0 of 3"));
 }
 
 TEST(RealTimeIrl, AnInitialGainReplacesPolePlacement) {
