@@ -93,6 +93,94 @@ inline bool EvaluateStage(F& f, double t, const double* y, double* dy, Eigen::In
   return true;
 }
 
+namespace ode45 {
+
+// The pieces of one Dormand-Prince attempt (Ode45Stepper::StepN), on raw storage: F holds the
+// stages' slopes, column j at F + j n; N is the state's size when the compiler knows it (0: n).
+
+/// Stages 2..6 of a step of size h from (t, y): their arguments into ys and their slopes into F's
+/// columns 1..5. False, with the failing stage's time in *t_bad, when a slope is not finite.
+template <int N, typename Rhs>
+inline bool Stages(Rhs& f, double t, double h, const double* yp, double* ys, double* F, Eigen::Index n_any,
+                   long& evaluations, double* t_bad) {
+  const Eigen::Index n = N > 0 ? N : n_any;
+  for (int stage = 1; stage < 6; ++stage) {
+    double w[6];
+    for (int j = 0; j < stage; ++j) w[j] = h * kA[stage][j];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double increment = 0.0;
+      for (int j = 0; j < stage; ++j) increment += F[i + j * n] * w[j];
+      ys[i] = yp[i] + increment;
+    }
+    if (!detail::EvaluateStage(f, t + h * kC[stage], ys, F + stage * n, n, evaluations)) {
+      *t_bad = t + h * kC[stage];
+      return false;
+    }
+  }
+  return true;
+}
+
+/// The fifth-order solution of the step: yn = yp + sum_j (h kA[6][j]) F_j.
+template <int N>
+inline void Solution(double h, const double* yp, const double* F, double* yn, Eigen::Index n_any) {
+  const Eigen::Index n = N > 0 ? N : n_any;
+  double w[6];
+  for (int j = 0; j < 6; ++j) w[j] = h * kA[6][j];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double increment = 0.0;
+    for (int j = 0; j < 6; ++j) increment += F[i + j * n] * w[j];
+    yn[i] = yp[i] + increment;
+  }
+}
+
+/// MATLAB's error norm of the step over the first n_error components (the cost quadrature's
+/// component is outside the step control), before the factor |h|.
+template <int N>
+inline double ErrorNorm(const double* F, const double* yp, const double* yn, const double* thr, Eigen::Index n_any,
+                        Eigen::Index n_error) {
+  const Eigen::Index n = N > 0 ? N : n_any;
+  double norm = 0.0;
+  for (Eigen::Index i = 0; i < n_error; ++i) {
+    double fe = 0.0;
+    for (int j = 0; j < 7; ++j) fe += F[i + j * n] * kE[j];
+    const double scale = std::max(std::max(std::abs(yp[i]), std::abs(yn[i])), thr[i]);
+    norm = std::max(norm, std::abs(fe) / scale);
+  }
+  return norm;
+}
+
+/// The continuous extension's coefficients of an accepted step: q_c = sum_j (h kBi[j][c]) F_j.
+template <int N>
+inline void InterpolationCoefficients(double h, const double* F, double* q, Eigen::Index n_any) {
+  const Eigen::Index n = N > 0 ? N : n_any;
+  for (int c = 0; c < 4; ++c) {
+    double w[7];
+    for (int j = 0; j < 7; ++j) w[j] = h * kBi[j][c];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double sum = 0.0;
+      for (int j = 0; j < 7; ++j) sum += F[i + j * n] * w[j];
+      q[i + c * n] = sum;
+    }
+  }
+}
+
+/// MATLAB's step size after a rejected attempt: shrunk by the error at the first failure of a
+/// step, halved at the later ones.
+inline double RejectedStepSize(double absh, double hmin, double rtol, double err, bool& no_failed) {
+  if (no_failed) {
+    no_failed = false;
+    return std::max(hmin, absh * std::max(0.1, 0.8 * std::pow(rtol / err, kPow)));
+  }
+  return std::max(hmin, 0.5 * absh);
+}
+
+inline std::string NonFiniteMessage(double t_bad, double t_good) {
+  return "ode45: the right-hand side returned a non-finite value at t = " + FormatShort(t_bad, 6) +
+         " (last good point t = " + FormatShort(t_good, 6) + ")";
+}
+
+}  // namespace ode45
+
 /// The library's loops call Ode45Stepper's step with their own right-hand side type.
 struct Ode45Access {
   /// Ode45Stepper::InteriorPoint() inlined, with the state's size N known (0: any).
@@ -144,7 +232,7 @@ IntegrationStatus Ode45Stepper::StepDispatch(Rhs& f, double t_stop) {
 template <int N, typename Rhs>
 IntegrationStatus Ode45Stepper::StepN(Rhs& f, double t_stop) {
   const double t = t_;
-  const Eigen::VectorXd& y = x_;
+  const Eigen::Index n = N > 0 ? N : n_;
   double hmin = 16.0 * Eps(t);
   absh_ = std::min(hmax_, std::max(hmin, absh_));
   double h = absh_;
@@ -170,54 +258,25 @@ IntegrationStatus Ode45Stepper::StepN(Rhs& f, double t_stop) {
       return IntegrationStatus::kMaxEvaluations;
     }
     // Locals for the arrays: the compiler cannot know that writing a stage does not move them.
-    const Eigen::Index n = N > 0 ? N : n_;
     double* F = f_.data();  // column j at F + j n
-    const double* yp = y.data();
-    double* ys = y_stage_.data();
-    double* yn = y_new_.data();
-    for (int stage = 1; stage < 6; ++stage) {
-      double w[6];
-      for (int j = 0; j < stage; ++j) w[j] = h * kA[stage][j];
-      for (Eigen::Index i = 0; i < n; ++i) {
-        double increment = 0.0;
-        for (int j = 0; j < stage; ++j) increment += F[i + j * n] * w[j];
-        ys[i] = yp[i] + increment;
-      }
-      if (!detail::EvaluateStage(f, t + h * kC[stage], ys, F + stage * n, n, evaluations_)) {
-        message_ = "ode45: the right-hand side returned a non-finite value at t = " +
-                   FormatShort(t + h * kC[stage], 6) + " (last good point t = " + FormatShort(t, 6) + ")";
-        return IntegrationStatus::kNonFiniteDerivative;
-      }
+    const double* yp = x_.data();
+    double t_bad = t;
+    if (!Stages<N>(f, t, h, yp, y_stage_.data(), F, n_, evaluations_, &t_bad)) {
+      message_ = NonFiniteMessage(t_bad, t);
+      return IntegrationStatus::kNonFiniteDerivative;
     }
     t_new = t + h * kC[6];
     // Landing exactly on t_stop matters: callers compare the last time with it.
     if (last) t_new = t_stop;
     h = t_new - t;
-    {
-      double w[6];
-      for (int j = 0; j < 6; ++j) w[j] = h * kA[6][j];
-      for (Eigen::Index i = 0; i < n; ++i) {
-        double increment = 0.0;
-        for (int j = 0; j < 6; ++j) increment += F[i + j * n] * w[j];
-        yn[i] = yp[i] + increment;
-      }
-    }
+    double* yn = y_new_.data();
+    Solution<N>(h, yp, F, yn, n_);
     if (!detail::EvaluateStage(f, t_new, yn, F + 6 * n, n, evaluations_)) {
-      message_ = "ode45: the right-hand side returned a non-finite value at t = " + FormatShort(t_new, 6) +
-                 " (last good point t = " + FormatShort(t, 6) + ")";
+      message_ = NonFiniteMessage(t_new, t);
       return IntegrationStatus::kNonFiniteDerivative;
     }
-
-    double norm = 0.0;
-    const double* thr = threshold_.data();
     const Eigen::Index n_error = N > 0 && n_error_ == N - 1 ? N - 1 : n_error_;
-    for (Eigen::Index i = 0; i < n_error; ++i) {
-      double fe = 0.0;
-      for (int j = 0; j < 7; ++j) fe += F[i + j * n] * kE[j];
-      const double scale = std::max(std::max(std::abs(yp[i]), std::abs(yn[i])), thr[i]);
-      norm = std::max(norm, std::abs(fe) / scale);
-    }
-    err = absh_ * norm;
+    err = absh_ * ErrorNorm<N>(F, yp, yn, threshold_.data(), n_, n_error);
     // Finite stages can still overflow in the combination; an unusable estimate must reject
     // the step rather than slip through the comparison below as NaN.
     if (!std::isfinite(err)) err = std::numeric_limits<double>::infinity();
@@ -230,31 +289,12 @@ IntegrationStatus Ode45Stepper::StepN(Rhs& f, double t_stop) {
                  FormatShort(absh_, 2) + " fell to hmin)";
       return IntegrationStatus::kToleranceNotMet;
     }
-    if (no_failed) {
-      no_failed = false;
-      absh_ = std::max(hmin, absh_ * std::max(0.1, 0.8 * std::pow(rtol_ / err, kPow)));
-    } else {
-      absh_ = std::max(hmin, 0.5 * absh_);
-    }
+    absh_ = RejectedStepSize(absh_, hmin, rtol_, err, no_failed);
     h = absh_;
     last = false;
   }
   ++accepted_;
-
-  {
-    const Eigen::Index n = N > 0 ? N : n_;
-    const double* F = f_.data();
-    double* q = q_.data();
-    for (int c = 0; c < 4; ++c) {
-      double w[7];
-      for (int j = 0; j < 7; ++j) w[j] = h * kBi[j][c];
-      for (Eigen::Index i = 0; i < n; ++i) {
-        double sum = 0.0;
-        for (int j = 0; j < 7; ++j) sum += F[i + j * n] * w[j];
-        q[i + c * n] = sum;
-      }
-    }
-  }
+  InterpolationCoefficients<N>(h, f_.data(), q_.data(), n_);
   // After a failure MATLAB does not enlarge the step: the failed size is a measured bound.
   if (no_failed) {
     const double temp = 1.25 * std::pow(err / rtol_, kPow);
@@ -265,10 +305,8 @@ IntegrationStatus Ode45Stepper::StepN(Rhs& f, double t_stop) {
   t_ = t_new;
   x_prev_.swap(x_);  // x_ becomes y_new_ below; no copies of whole vectors
   x_.swap(y_new_);
-  {
-    double* F = f_.data();
-    for (Eigen::Index i = 0; i < n_; ++i) F[i] = F[i + 6 * n_];
-  }
+  double* F = f_.data();  // the first-same-as-last stage becomes the next step's first
+  for (Eigen::Index i = 0; i < n_; ++i) F[i] = F[i + 6 * n_];
   return IntegrationStatus::kSuccess;
 }
 
