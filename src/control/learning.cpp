@@ -166,7 +166,12 @@ struct OffPolicyIteration {
     Qk.noalias() += Kk.transpose() * R * Kk;
     fill(Kk, Qk);
     const detail::LsMethod method = o.condition_per_iteration ? detail::LsMethod::kSvd : detail::LsMethod::kPivotedQr;
-    report = ls.Solve(theta, xi, method, detail::LsScaling::kUnitRowsAndColumns, o.rank_tolerance, sol);
+    // rank_tolerance is the data's test before the iterations (RankTest); each iteration's solve
+    // counts its rank by the decomposition's own threshold (Eigen's: eps times the number of
+    // unknowns), as before the core was shared: 1 s of the engine log (cond about 3.6e10) passes
+    // the data test and must stall at the published level, not stop as rank-deficient.
+    const double own_threshold = std::numeric_limits<double>::epsilon() * static_cast<double>(theta.cols());
+    report = ls.Solve(theta, xi, method, detail::LsScaling::kUnitRowsAndColumns, own_threshold, sol);
     return detail::PiEnd::kContinue;
   }
   bool Improve() {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -22,7 +23,19 @@ TEST(ParallelFor, RunsEveryIndexOnceOnSeveralThreads) {
   std::vector<std::atomic<int>> runs(kCount);
   std::mutex mutex;
   std::set<std::thread::id> threads;
+  // Whether the caller takes tasks must not depend on the scheduler: the other workers wait (at
+  // most 10 s in all) until the caller has run one, so a pool whose caller only waited would fail
+  // here after the timeout instead of passing by chance (on a loaded machine the other threads
+  // may otherwise take all 2000 before the caller takes one).
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<bool> caller_ran{false}, gave_up{false};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   ParallelFor(kCount, 4, [&](std::size_t k) {
+    if (std::this_thread::get_id() == caller) caller_ran = true;
+    while (!caller_ran && !gave_up) {
+      if (std::chrono::steady_clock::now() > deadline) gave_up = true;
+      std::this_thread::yield();
+    }
     runs[k].fetch_add(1);
     const std::lock_guard<std::mutex> lock(mutex);
     threads.insert(std::this_thread::get_id());

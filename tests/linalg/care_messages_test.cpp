@@ -87,11 +87,23 @@ TEST(CareMessages, ExactLossOfStabilizabilityIsNotStabilizable) {
 }
 
 // Near the loss a stabilizing solution exists, with P of order 1 / coupling^2 along the mode: below
-// a coupling of about 3e-7 the subspace basis is singular to working precision. The status stays
+// a coupling of about 1e-8 (n = 2, LAPACK's ordered Schur form) the subspace basis is singular to working precision. The status stays
 // the method's (nothing is proven), and the message says which mode is nearly uncontrollable and
 // how nearly.
 TEST(CareMessages, NearLossSaysNearlyNotStabilizableAndKeepsTheStatus) {
-  for (double d : {1e-8, 1e-9}) {
+  {
+    // At a coupling of 1e-8 LAPACK's ordered Schur form (dgees, at every order since issue 24)
+    // still gives a basis that is not singular to working precision, and the answer is right:
+    // P(0,0) = 2.9142135623730951e16 from the Hamiltonian's stable subspace in 60-digit
+    // arithmetic (mpmath), and it comes with the small-margin warning.
+    const Pair2 p(1e-8);
+    const CareResult r = SolveCare(p.A, p.B, p.Q, p.R);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_NEAR(r.P(0, 0) / 2.9142135623730951e16, 1.0, 1e-12);
+    EXPECT_NEAR(r.P(0, 1) / -5e7, 1.0, 1e-8);
+    EXPECT_THAT(r.warning, HasSubstr("small stability margin"));
+  }
+  for (double d : {1e-9}) {
     SCOPED_TRACE("n = 2, d = " + std::to_string(d));
     const Pair2 p(d);
     const CareResult r = SolveCare(p.A, p.B, p.Q, p.R);
