@@ -32,8 +32,11 @@ CareOptions Options(const std::string& method, const py::kwargs& kw, const char*
   static const char* kKnown =
       "residual_tolerance, balance, scale, axis_rounding_factor, stability_margin, warn_margin, min_rcond, "
       "max_refinement_steps, pencil_below_rcond, fast_path_residual, max_newton_iterations";
-  for (const auto& [key, value] : kw) {
-    const std::string k = py::str(key);
+  for (const auto& item : kw) {
+    // A pair, not a structured binding: clang 14 (scripts/check_function_size.py) cannot capture
+    // a structured binding in a lambda.
+    const std::string k = py::str(item.first);
+    const py::handle value = item.second;
     auto number = [&](double& field) { field = py::cast<double>(value); };
     auto integer = [&](int& field) { field = py::cast<int>(value); };
     if (k == "residual_tolerance") number(o.residual_tolerance);
