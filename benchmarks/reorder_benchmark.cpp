@@ -22,6 +22,7 @@
 #include <cmath>
 #include <random>
 
+#include "baseline.hpp"  // BM_Baseline, the same as the other benchmark programs'
 #include "linalg/lapack.hpp"
 
 namespace {
@@ -74,26 +75,6 @@ double Residual(const Problem& p, const MatrixXd& U) {
   return (AtX + AtX.transpose() - XGX + p.Q).norm() / (2 * AtX.norm() + XGX.norm() + p.Q.norm());
 }
 
-void BM_Baseline(benchmark::State& state) {
-  for (auto _ : state) {
-    double x1 = 1.0, x2 = 0.0;
-    const double h = 1e-3, a = -0.5, b = 1.0, c = -1.0, d = -0.3;
-    for (int k = 0; k < 20000; ++k) {
-      const double k1a = a * x1 + b * x2, k1b = c * x1 + d * x2;
-      const double y1 = x1 + 0.5 * h * k1a, y2 = x2 + 0.5 * h * k1b;
-      const double k2a = a * y1 + b * y2, k2b = c * y1 + d * y2;
-      const double z1 = x1 + 0.5 * h * k2a, z2 = x2 + 0.5 * h * k2b;
-      const double k3a = a * z1 + b * z2, k3b = c * z1 + d * z2;
-      const double w1 = x1 + h * k3a, w2 = x2 + h * k3b;
-      const double k4a = a * w1 + b * w2, k4b = c * w1 + d * w2;
-      x1 += h / 6.0 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
-      x2 += h / 6.0 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b);
-    }
-    benchmark::DoNotOptimize(x1);
-    benchmark::DoNotOptimize(x2);
-  }
-}
-
 // The orthogonal projector onto the span of M's eigenvectors of eigenvalues with Re < 0.
 MatrixXd StableProjector(const MatrixXd& M) {
   Eigen::EigenSolver<MatrixXd> es(M);
@@ -143,7 +124,6 @@ void States(benchmark::internal::Benchmark* b) {
 
 }  // namespace
 
-BENCHMARK(BM_Baseline);
 BENCHMARK(BM_Schur)->Apply(States);
 BENCHMARK(BM_Qz)->Apply(States);
 BENCHMARK_MAIN();
