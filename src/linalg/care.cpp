@@ -734,18 +734,26 @@ Eigen::LLT<MatrixXd> CheckedCholesky(const char* who, const MatrixXd& A, const M
   return r_chol;
 }
 
-// A result from the lean 2 x 1 path (storage of r reused when its sizes fit).
+// A result from the lean 2 x 1 path (storage of r reused when its sizes fit: written through the
+// data pointers, as the SDRE hot path calls this once per right-hand side).
 void FillLean(CareResult& r, const detail::Lean2x1& lean) {
   r.status = CareStatus::kSolved;
-  r.P = lean.P;
-  r.K = lean.K;
+  r.P.resize(2, 2);
+  r.K.resize(1, 2);
+  double* p = r.P.data();
+  p[0] = lean.P(0, 0);
+  p[1] = lean.P(1, 0);
+  p[2] = lean.P(0, 1);
+  p[3] = lean.P(1, 1);
+  r.K.data()[0] = lean.K(0);
+  r.K.data()[1] = lean.K(1);
   r.residual = lean.residual;
   r.closed_loop_abscissa = lean.abscissa;
   r.rcond = 1.0;  // no subspace basis was inverted
   r.refinement_steps = lean.steps;
   r.method = CareMethod::kClosedForm;
-  r.message.clear();
-  r.warning.clear();
+  if (!r.message.empty()) r.message.clear();
+  if (!r.warning.empty()) r.warning.clear();
 }
 
 // Below this reciprocal condition number of R, G = B R^-1 B' is not accurate to rounding (its
@@ -946,16 +954,19 @@ bool LeanInputs(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const M
   return std::abs(q[1] - q[2]) <= 1e-12 * qmax && R(0, 0) > 0.0;
 }
 
-// SetWarning() for a lean result, from the numbers the path computed.
-void SetLeanWarning(CareResult& r, const detail::Lean2x1& lean, const CareOptions& options) {
-  if (lean.abscissa * lean.abscissa > options.warn_margin * options.warn_margin * lean.closed_loop_norm *
-                                          lean.closed_loop_norm)
-    return;
+// SetWarning() for a lean result, from the numbers the path computed: the message only when the
+// margin is small (the test is inline, the message out of line).
+[[gnu::noinline]] void SetLeanWarningMessage(CareResult& r, const detail::Lean2x1& lean, const CareOptions& options) {
   std::ostringstream os;
   os << "care: small stability margin relative to the closed loop's size (max Re eig(A - BK) = " << lean.abscissa
-     << " > -" << options.warn_margin << " ||A - BK||_F = " << -options.warn_margin * lean.closed_loop_norm
+     << " > -" << options.warn_margin << " ||A - BK||_F = " << -options.warn_margin * std::sqrt(lean.closed_loop_norm2)
      << "): P is ill-conditioned, and near a boundary case the stabilizing solution may exist only by rounding";
   r.warning = os.str();
+}
+
+inline void SetLeanWarning(CareResult& r, const detail::Lean2x1& lean, const CareOptions& options) {
+  if (lean.abscissa * lean.abscissa > options.warn_margin * options.warn_margin * lean.closed_loop_norm2) return;
+  SetLeanWarningMessage(r, lean, options);
 }
 
 bool LeanMethod(const CareOptions& options) {
@@ -1083,16 +1094,25 @@ CareSolver::CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& option
   if (!options.IsValid(&why)) throw std::invalid_argument("CareSolver: " + why);
   result_.P = MatrixXd::Zero(n, n);
   result_.K = MatrixXd::Zero(m, n);
+  lean_ = n == 2 && m == 1 && LeanMethod(options);
 }
 
 const CareResult& CareSolver::Solve(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R) {
-  if (n_ == 2 && m_ == 1 && LeanMethod(options_) && LeanInputs(A, B, Q, R)) {
+  if (lean_ && LeanInputs(A, B, Q, R)) {
+    const double* q = Q.data();
+    const double r = R(0, 0);
+    if (!(q[0] == lean_key_[0] && q[1] == lean_key_[1] && q[2] == lean_key_[2] && q[3] == lean_key_[3] &&
+          r == lean_key_[4])) {
+      lean_weights_ = detail::MakeLean2x1Weights(Eigen::Matrix2d(Q), r);
+      std::copy(q, q + 4, lean_key_);
+      lean_key_[4] = r;
+    }
     detail::Lean2x1 lean;
-    const Eigen::Matrix2d A2 = A, Q2 = Q;
-    if (detail::SolveCare2x1Lean(A2, Eigen::Vector2d(B(0, 0), B(1, 0)), Q2, R(0, 0), options_, lean)) {
+    const Eigen::Matrix2d A2 = A;
+    if (detail::SolveCare2x1Lean(A2, Eigen::Vector2d(B(0, 0), B(1, 0)), lean_weights_, options_, lean)) {
       FillLean(result_, lean);
       SetLeanWarning(result_, lean, options_);
-      CertifyLean(result_, lean, A, B, Q, R, options_);
+      if (!lean.clear_of_axis) CertifyLean(result_, lean, A, B, Q, R, options_);
       return result_;
     }
   }
@@ -1102,7 +1122,7 @@ const CareResult& CareSolver::Solve(const MatrixXd& A, const MatrixXd& B, const 
 
 const CareResult& CareSolver::SolveFrom(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                                         const MatrixXd& P0) {
-  if (n_ == 2 && m_ == 1 && LeanMethod(options_)) return Solve(A, B, Q, R);
+  if (lean_) return Solve(A, B, Q, R);
   result_ = SolveCareNewton(A, B, Q, R, P0, options_);
   return result_;
 }

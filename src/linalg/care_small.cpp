@@ -4,6 +4,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -316,12 +318,6 @@ Kleinman2 KleinmanSteps(const Scalars2x1& s, Gain2 k, double q_norm, double refi
 
 }  // namespace
 
-double HamiltonianNorm2x1Squared(double a_norm2, double q_norm, double g_norm) {
-  // s = sqrt(||Q|| / ||G||) makes ||s G||_F = ||Q / s||_F = sqrt(||Q|| ||G||).
-  if (q_norm > 0.0 && g_norm > 0.0 && std::isfinite(q_norm / g_norm)) return 2.0 * a_norm2 + 2.0 * q_norm * g_norm;
-  return 2.0 * a_norm2 + g_norm * g_norm + q_norm * q_norm;
-}
-
 namespace {
 
 // The body of ClearOfAxis2x1, inlined into the lean solve (which has the closed loop's numbers
@@ -357,20 +353,69 @@ namespace {
   return std::isfinite(norm_h2) && alpha2 > floor2 * (t * t * t);
 }
 
+// A sufficient form of ClearOfAxis2x1Inline with no square root and no division: the lean solve's
+// time is set by its square roots and divisions (they share one unit), so the certificate uses
+// none. alpha^2 is replaced by a lower bound and the inequality multiplied out; true implies
+// ClearOfAxis2x1Inline's true, false leaves the decision to it.
+//   Every squared quantity is scaled by s, the power of two with N = ||H||_F^2 s in [1, 2) (from
+//   the exponent's bits: exact, no division). With T = tau^2 s, Dl = |Delta| s, Pd = det F s and
+//   dep = dep^2 s = max(0, N - 4 (T + Dl)) + 1e-8 N: a complex pair has alpha^2 s = T; a real pair
+//   has |alpha| = det F / (|tau| + sqrt(Delta)) >= det F / (2 |tau|), so alpha^2 s >= Pd^2 / (4 T).
+//   Writing the bound as An / E ((T, 1) or (Pd^2, 4 T)) and m E = min(Dl E, An), the test
+//   alpha^2 s > (factor eps)^2 N t^3, t = 1 + dep / (12 m), times E^4 m^3 becomes
+//     An (12 m E)^3 > (factor eps)^2 N E (12 m E + dep E)^3,
+//   with the right side raised by 1e-12 for the rounding of the bound. By Schur's inequality
+//   4 (T + Dl) <= N < 2, so nothing overflows; an underflow or a NaN makes the test false.
+[[gnu::always_inline]] inline bool ClearOfAxis2x1QuickInline(double trace, double det, double norm_h2, double factor) {
+  const auto biased = static_cast<int>((std::bit_cast<std::uint64_t>(norm_h2) >> 52) & 0x7ff);
+  if (biased < 1 || biased > 2045) return false;  // zero, subnormal, huge, infinite or NaN (or negative)
+  const double s = std::bit_cast<double>(static_cast<std::uint64_t>(2046 - biased) << 52);
+  const double N = norm_h2 * s;
+  const double tau = 0.5 * trace;
+  const double disc = tau * tau - det;
+  const double T = tau * tau * s, Dl = std::abs(disc) * s, Pd = det * s;
+  const double dep = std::max(0.0, N - 4.0 * (T + Dl)) + 1e-8 * N;
+  const bool real = disc >= 0.0;
+  const double An = real ? Pd * Pd : T, E = real ? 4.0 * T : 1.0;
+  const double mE12 = 12.0 * std::min(Dl * E, An);
+  const double sum = mE12 + dep * E;
+  const double floor2 = (factor * kEps) * (factor * kEps) * (1.0 + 1e-12) * N;
+  return An * (mE12 * mE12 * mE12) > floor2 * E * (sum * sum * sum);
+}
+
 }  // namespace
 
 bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor) {
   return ClearOfAxis2x1Inline(trace, det, norm_h2, factor);
 }
 
+bool ClearOfAxis2x1Quick(double trace, double det, double norm_h2, double factor) {
+  return ClearOfAxis2x1QuickInline(trace, det, norm_h2, factor);
+}
+
+Lean2x1Weights MakeLean2x1Weights(const M2& Q, double r) {
+  Lean2x1Weights w;
+  w.q11 = Q(0, 0);
+  w.q12 = 0.5 * (Q(0, 1) + Q(1, 0));
+  w.q22 = Q(1, 1);
+  w.r = r;
+  w.ir = 1.0 / r;
+  w.q_norm = std::sqrt(w.q11 * w.q11 + 2.0 * w.q12 * w.q12 + w.q22 * w.q22);
+  return w;
+}
+
 bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double r, const CareOptions& options,
                       Lean2x1& out) {
-  if (!(r > 0.0)) return false;
-  const Scalars2x1 s{A(0, 0), A(0, 1), A(1, 0), A(1, 1), b(0),    b(1),
-                     Q(0, 0), 0.5 * (Q(0, 1) + Q(1, 0)), Q(1, 1), r, 1.0 / r};
+  return SolveCare2x1Lean(A, b, MakeLean2x1Weights(Q, r), options, out);
+}
+
+bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const Lean2x1Weights& w, const CareOptions& options,
+                      Lean2x1& out) {
+  if (!(w.r > 0.0)) return false;
+  const Scalars2x1 s{A(0, 0), A(0, 1), A(1, 0), A(1, 1), b(0), b(1), w.q11, w.q12, w.q22, w.r, w.ir};
   const std::optional<Gain2> k0 = OptimalPolynomialGain(s);
   if (!k0) return false;
-  const double q_norm = std::sqrt(s.q11 * s.q11 + 2.0 * s.q12 * s.q12 + s.q22 * s.q22);
+  const double q_norm = w.q_norm;
   const Kleinman2 kl = KleinmanSteps(s, *k0, q_norm, options.refine_above);
   // The lean path must reach the refinement target itself: a problem where it cannot (close to the
   // imaginary axis, CAREX 2.5) is left to the subspace closed form and its refinement.
@@ -387,13 +432,16 @@ bool SolveCare2x1Lean(const M2& A, const Eigen::Vector2d& b, const M2& Q, double
   out.K << k1, k2;
   out.residual = res;
   out.abscissa = abscissa;
-  out.closed_loop_norm = std::sqrt(norm2);
+  out.closed_loop_norm2 = norm2;
   out.steps = kl.steps;
-  // The certificate of CareOptions::axis_rounding_factor in closed form (ClearOfAxis2x1).
+  // The certificate of CareOptions::axis_rounding_factor in closed form (ClearOfAxis2x1), its
+  // division-free sufficient form first.
   const double a_norm2 = s.a11 * s.a11 + s.a12 * s.a12 + s.a21 * s.a21 + s.a22 * s.a22;
   const double g_norm = (s.b1 * s.b1 + s.b2 * s.b2) * s.ir;
-  out.clear_of_axis =
-      ClearOfAxis2x1Inline(tr, det, HamiltonianNorm2x1Squared(a_norm2, q_norm, g_norm), options.axis_rounding_factor);
+  const double norm_h2 = HamiltonianNorm2x1Squared(a_norm2, q_norm, g_norm);
+  const double factor = options.axis_rounding_factor;
+  out.clear_of_axis = (factor > 0.0 && ClearOfAxis2x1QuickInline(tr, det, norm_h2, factor)) ||
+                      ClearOfAxis2x1Inline(tr, det, norm_h2, factor);
   return true;
 }
 

@@ -5,6 +5,8 @@
 
 #include <sdre/linalg/care.hpp>
 
+#include <cmath>
+#include <limits>
 #include <optional>
 
 namespace sdre::detail {
@@ -27,7 +29,7 @@ struct Lean2x1 {
   Eigen::RowVector2d K;
   double residual = 0.0;          ///< relative residual of P (as CareResult::residual)
   double abscissa = 0.0;          ///< max Re eig(A - bK)
-  double closed_loop_norm = 0.0;  ///< ||A - bK||_F
+  double closed_loop_norm2 = 0.0;  ///< ||A - bK||_F^2 (squared: the warning compares squares)
   int steps = 0;                  ///< Kleinman steps taken
   /// ClearOfAxis2x1() holds for this closed loop and the scaled Hamiltonian's norm: the rule of
   /// CareOptions::axis_rounding_factor is settled (true also when that rule is off); false
@@ -39,7 +41,13 @@ struct Lean2x1 {
 /// s = sqrt(||Q||_F / ||G||_F) (1 when either norm is 0 or their ratio overflows), from
 /// ||A||_F^2, ||Q||_F and ||G||_F: 2 ||A||^2 + 2 ||Q|| ||G|| (else 2 ||A||^2 + ||G||^2 + ||Q||^2).
 /// The norm the axis rule measures rounding against (src/linalg/care.cpp, HamiltonianScale).
-double HamiltonianNorm2x1Squared(double a_norm2, double q_norm, double g_norm);
+inline double HamiltonianNorm2x1Squared(double a_norm2, double q_norm, double g_norm) {
+  // s = sqrt(||Q|| / ||G||) makes ||s G||_F = ||Q / s||_F = sqrt(||Q|| ||G||). Whether that ratio
+  // is finite is asked without dividing (a division costs as much as the rest of this).
+  if (q_norm > 0.0 && g_norm > 0.0 && q_norm <= g_norm * std::numeric_limits<double>::max())
+    return 2.0 * a_norm2 + 2.0 * q_norm * g_norm;
+  return 2.0 * a_norm2 + g_norm * g_norm + q_norm * q_norm;
+}
 
 /// The certificate of CareOptions::axis_rounding_factor for n = 2, m = 1 in closed form: the
 /// test ClearOfAxisByBound() (Smith's bound on the condition numbers of the Hamiltonian's
@@ -52,6 +60,16 @@ double HamiltonianNorm2x1Squared(double a_norm2, double q_norm, double g_norm);
 /// settled", not "refused": the caller then applies the general test.
 bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor);
 
+/// A sufficient form of ClearOfAxis2x1() that the lean solve tries first: no square root and no
+/// division, from a lower bound on alpha^2 (the derivation is at the definition). True implies
+/// ClearOfAxis2x1(trace, det, norm_h2, factor); false settles nothing. False when factor <= 0
+/// (ClearOfAxis2x1 then holds by itself).
+bool ClearOfAxis2x1Quick(double trace, double det, double norm_h2, double factor);
+
+/// The lean solve's weights (Lean2x1Weights, in care.hpp): a CareSolver keeps them while Q and r
+/// repeat, which in SDRE they usually do, and saves a division and a square root per solve.
+Lean2x1Weights MakeLean2x1Weights(const Eigen::Matrix2d& Q, double r);
+
 /// n = 2, m = 1 without allocation. The optimal closed-loop polynomial s^2 + c1 s + c0 is the
 /// stable spectral factor of the Hamiltonian's s^4 + p2 s^2 + p0 (c0 = sqrt(p0),
 /// c1 = sqrt(2 c0 - p2)); Ackermann's formula gives the gain K0 that places it,
@@ -63,6 +81,9 @@ bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor);
 /// the angle between b and Ab below 1e-6) or the result misses options.fast_path_residual or the
 /// stability margin: the caller then uses SolveCare2x1 or the Schur method.
 bool SolveCare2x1Lean(const Eigen::Matrix2d& A, const Eigen::Vector2d& b, const Eigen::Matrix2d& Q, double r,
+                      const CareOptions& options, Lean2x1& out);
+/// The same with the weights made already (the same numbers: MakeLean2x1Weights(Q, r)).
+bool SolveCare2x1Lean(const Eigen::Matrix2d& A, const Eigen::Vector2d& b, const Lean2x1Weights& weights,
                       const CareOptions& options, Lean2x1& out);
 
 /// Newton-Kleinman from P0; empty unless A - G P0 is Hurwitz and the residual reaches

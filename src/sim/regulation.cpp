@@ -21,7 +21,13 @@ void RegulationTrend::Add(double t, const double* x, int n) {
   double x2 = 0.0;
   for (int i = 0; i < n; ++i) x2 += x[i] * x[i];
   const double norm = std::sqrt(x2);
-  for (int k = 0; k < 6; ++k) {
+  // The windows that can hold t are the one its offset points at and its neighbours (a point on a
+  // shared end belongs to both); each is then tested with the same bounds as a scan of all six.
+  // A span of zero width (or a NaN) scans all six.
+  const double at = (t - from_) / width_;
+  const int k0 = at < 6.0 ? static_cast<int>(at) : 5;
+  const bool direct = width_ > 0.0 && at >= 0.0;
+  for (int k = direct ? std::max(0, k0 - 1) : 0; k <= (direct ? std::min(5, k0 + 1) : 5); ++k) {
     const double a = from_ + k * width_, b = k == 5 ? t_final_ : from_ + (k + 1) * width_;
     if (t >= a && t <= b) max_[k] = std::max(max_[k], norm);
   }

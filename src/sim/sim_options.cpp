@@ -156,22 +156,27 @@ OptionError At(std::string key, double value, std::string reason) {
 }
 
 // ode45's own checks (Ode45Options::IsValid, its messages), one key at a time: the key at fault
-// is the member the probe varies, so no message is read back.
+// is the member the probe varies, so no message is read back. The value is shown only for a key
+// at fault: formatting it costs more than the checks (every Simulate() runs them).
 Error CheckOde45(const SimOptions& o, int n) {
-  const auto probe = [&](const char* key, const std::string& value, auto&& set) -> Error {
+  const Ode45Options& x = o.ode45;
+  const auto probe = [&](const char* key, auto&& set, auto&& show) -> Error {
     Ode45Options one;
     set(one);
     std::string why;
     if (one.IsValid(n, &why)) return std::nullopt;
-    return OptionError{key, "", std::nullopt, value, why};
+    return OptionError{key, "", std::nullopt, show(), why};
   };
-  const Ode45Options& x = o.ode45;
-  if (Error e = probe("rel_tol", ShowOptionNumber(x.rel_tol), [&](Ode45Options& p) { p.rel_tol = x.rel_tol; })) return e;
-  if (Error e = probe("abs_tol", detail::ShowVector(x.abs_tol), [&](Ode45Options& p) { p.abs_tol = x.abs_tol; })) return e;
-  if (Error e = probe("refine", std::to_string(x.refine), [&](Ode45Options& p) { p.refine = x.refine; })) return e;
-  if (Error e = probe("max_step", ShowOptionNumber(x.max_step), [&](Ode45Options& p) { p.max_step = x.max_step; })) return e;
-  if (Error e = probe("initial_step", ShowOptionNumber(x.initial_step),
-                      [&](Ode45Options& p) { p.initial_step = x.initial_step; }))
+  const auto number = [](double v) { return [v] { return ShowOptionNumber(v); }; };
+  if (Error e = probe("rel_tol", [&](Ode45Options& p) { p.rel_tol = x.rel_tol; }, number(x.rel_tol))) return e;
+  if (Error e = probe("abs_tol", [&](Ode45Options& p) { p.abs_tol = x.abs_tol; },
+                      [&] { return detail::ShowVector(x.abs_tol); }))
+    return e;
+  if (Error e = probe("refine", [&](Ode45Options& p) { p.refine = x.refine; }, [&] { return std::to_string(x.refine); }))
+    return e;
+  if (Error e = probe("max_step", [&](Ode45Options& p) { p.max_step = x.max_step; }, number(x.max_step))) return e;
+  if (Error e = probe("initial_step", [&](Ode45Options& p) { p.initial_step = x.initial_step; },
+                      number(x.initial_step)))
     return e;
   std::string why;  // what no key sets (max_steps, max_evaluations): the struct as a whole
   if (!x.IsValid(n, &why)) return OptionError{"", "", std::nullopt, "", why};

@@ -98,6 +98,41 @@ TEST(LeanCertificate, DecidesAsSmithsBoundOnTheSpectrum) {
   EXPECT_LT(boundary, 10);
 }
 
+// The division-free form the lean solve tries first is sufficient: wherever it holds, the exact
+// closed form and the margin computed in long double hold too; and it is not vacuous: it settles
+// most of the cases the exact form passes with room (margin above 2).
+TEST(LeanCertificate, QuickFormIsSufficientAndUsuallyDecides) {
+  test::NormalMatrices draw(24);
+  std::mt19937_64 gen(9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int quick = 0, roomy = 0, roomy_quick = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const Matrix2d F = DrawHurwitz(draw, k, gen);
+    if (!(F.trace() < 0.0 && F.determinant() > 0.0)) continue;
+    const double norm_h2 = 2.0 * F.squaredNorm() * (0.5 + std::pow(10.0, 6.0 * u(gen)));
+    const double factor = k % 7 == 0 ? 1e3 : 1.0;
+    const bool fast = detail::ClearOfAxis2x1Quick(F.trace(), F.determinant(), norm_h2, factor);
+    const long double margin = Margin(F, norm_h2, factor);
+    if (fast) {
+      ++quick;
+      EXPECT_TRUE(detail::ClearOfAxis2x1(F.trace(), F.determinant(), norm_h2, factor)) << "k = " << k;
+      EXPECT_GT(margin, 1.0L) << "k = " << k;
+    }
+    if (margin > 2.0L) {
+      ++roomy;
+      roomy_quick += fast ? 1 : 0;
+    }
+  }
+  EXPECT_GT(quick, 10000);
+  EXPECT_GT(roomy_quick, roomy / 2) << roomy_quick << " of " << roomy;
+  EXPECT_TRUE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, 10.0, 1.0));
+  EXPECT_FALSE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, 10.0, 0.0));  // the rule off: left to the exact form
+  EXPECT_FALSE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, std::numeric_limits<double>::infinity(), 1.0));
+  EXPECT_FALSE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, std::nan(""), 1.0));
+  EXPECT_FALSE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, 0.0, 1.0));
+  EXPECT_FALSE(detail::ClearOfAxis2x1Quick(std::nan(""), 2.0, 10.0, 1.0));
+}
+
 // Sound: where the closed form settles it, the full test on the scaled Hamiltonian (eigenvector
 // condition numbers of the balanced matrix) finds no eigenvalue within its rounding radius either.
 TEST(LeanCertificate, ImpliesTheHamiltoniansTest) {

@@ -193,6 +193,14 @@ CareResult SolveCareNewton(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, c
 /// (n = 2, m = 1 with method kAuto or kClosedForm: the closed-loop polynomial's gain refined by
 /// Kleinman steps and checked by the residual). Every other case gives what SolveCare() gives (and
 /// allocates as it does). Results are those of SolveCare() on the same input.
+namespace detail {
+/// What the closed form for n = 2, m = 1 takes from Q and r alone (Q symmetrized, 1 / r, ||Q||_F);
+/// internal: a CareSolver keeps it between solves while Q and r repeat (src/linalg/care_small.hpp).
+struct Lean2x1Weights {
+  double q11 = 0.0, q12 = 0.0, q22 = 0.0, r = 0.0, ir = 0.0, q_norm = 0.0;
+};
+}  // namespace detail
+
 class CareSolver {
  public:
   /// @throws std::invalid_argument on n or m below 1 or invalid options.
@@ -211,6 +219,10 @@ class CareSolver {
   Eigen::Index n_, m_;
   CareOptions options_;
   CareResult result_;
+  bool lean_ = false;  ///< n = 2, m = 1 and a method that allows the closed form: the lean path first
+  /// The lean path's weights and the Q (column-major) and r they were made from; NaN: none yet.
+  detail::Lean2x1Weights lean_weights_;
+  double lean_key_[5] = {std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// One line saying why the result came from another method than the one asked for (CareResult::
