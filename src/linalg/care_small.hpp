@@ -62,8 +62,8 @@ bool ClearOfAxis2x1(double trace, double det, double norm_h2, double factor);
 
 /// A sufficient form of ClearOfAxis2x1() that the lean solve tries first: no square root and no
 /// division, from a lower bound on alpha^2 (the derivation is at the definition). True implies
-/// ClearOfAxis2x1(trace, det, norm_h2, factor); false settles nothing. False when factor <= 0
-/// (ClearOfAxis2x1 then holds by itself).
+/// ClearOfAxis2x1(trace, det, norm_h2, factor); false settles nothing (the lean solve calls it
+/// only for factor > 0).
 bool ClearOfAxis2x1Quick(double trace, double det, double norm_h2, double factor);
 
 /// The lean solve's weights (Lean2x1Weights, in care.hpp): a CareSolver keeps them while Q and r

@@ -126,7 +126,7 @@ TEST(LeanCertificate, QuickFormIsSufficientAndUsuallyDecides) {
   EXPECT_GT(quick, 10000);
   EXPECT_GT(roomy_quick, roomy / 2) << roomy_quick << " of " << roomy;
   EXPECT_TRUE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, 10.0, 1.0));
-  EXPECT_FALSE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, 10.0, 0.0));  // the rule off: left to the exact form
+  EXPECT_TRUE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, 10.0, 0.0));  // the rule off: clear, as the exact form says
   EXPECT_FALSE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, std::numeric_limits<double>::infinity(), 1.0));
   EXPECT_FALSE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, std::nan(""), 1.0));
   EXPECT_FALSE(detail::ClearOfAxis2x1Quick(-3.0, 2.0, 0.0, 1.0));
