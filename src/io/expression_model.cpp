@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -148,75 +149,126 @@ struct Program {
   bool Constant() const { return pieces.empty(); }
 };
 
-// A muParser object is not reentrant (it evaluates on an internal stack and reads the state
-// from the addresses given to DefineVar), so every binding, that is every evaluator and thread,
-// parses the matrix into its own parser reading its own state buffer. The Program itself is
-// shared and never changes.
+// One binding's compiled matrix: its muParser objects and the buffers their variables point to.
+// A muParser object is not reentrant (it evaluates on an internal stack and reads the state from
+// the addresses given to DefineVar), so a set of parsers serves one evaluator (one thread) at a
+// time. Every evaluation writes the state and the time and evaluates every sub-expression it reads
+// before reading it, so a set that evaluated elsewhere before gives the same bits as a fresh one.
+class Parsers {
+ public:
+  Parsers(const Context& context, const Program& program)
+      : state_(context.state_names.size(), 0.0), expressions_(context.expression_names.size(), 0.0),
+        base_(program.base) {
+    const std::size_t all = expressions_.size();
+    for (const int e : program.needed) {
+      auto parser = context.NewParser(&state_, &time_, &expressions_, static_cast<std::size_t>(e));
+      parser->SetExpr(context.expression_texts[static_cast<std::size_t>(e)]);
+      parser->Eval();
+      needed_.push_back({std::move(parser), e});
+    }
+    for (const Program::Piece& piece : program.pieces) {
+      Part part{context.NewParser(&state_, &time_, &expressions_, all), piece.slots};
+      part.parser->SetExpr(piece.joined);
+      int count = 0;
+      part.parser->Eval(count);  // compiles to bytecode now, not at the first evaluation
+      if (count != static_cast<int>(part.slots.size()))
+        throw std::logic_error("expression model: " + std::to_string(part.slots.size()) + " expressions gave " +
+                               std::to_string(count) + " results");
+      parts_.push_back(std::move(part));
+    }
+  }
+
+  void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) {
+    for (std::size_t i = 0; i < state_.size(); ++i) state_[i] = x(static_cast<Eigen::Index>(i));
+    time_ = t;
+    for (Needed& e : needed_) expressions_[static_cast<std::size_t>(e.index)] = e.parser->Eval();
+    for (Eigen::Index k = 0; k < base_.size(); ++k) out[k] = base_.data()[k];
+    for (Part& part : parts_) {
+      int count = 0;
+      const double* r = part.parser->Eval(count);
+      for (std::size_t k = 0; k < part.slots.size(); ++k) out[part.slots[k]] = r[k];
+    }
+  }
+
+ private:
+  struct Part {
+    std::unique_ptr<mu::Parser> parser;
+    std::vector<Eigen::Index> slots;
+  };
+  struct Needed {
+    std::unique_ptr<mu::Parser> parser;
+    int index;
+  };
+  std::vector<double> state_;        // the parsers' variables point here: never resized
+  double time_ = 0.0;
+  std::vector<double> expressions_;  // the sub-expressions' values at the current point
+  Eigen::MatrixXd base_;
+  std::vector<Needed> needed_;
+  std::vector<Part> parts_;
+};
+
+// The idle parser sets of one matrix, shared by its source and by every binding it gave out (a
+// binding may outlive the model). Parsing costs far more than evaluating: making the paper
+// model's A anew was a third of a whole simulation of the paper's row (model_benchmark), and
+// every simulation makes an evaluator. So a binding takes an idle set when there is one and hands
+// it back when it ends; the pool holds at most as many sets as bindings were ever alive at once
+// (one per thread of a sweep). The mutex is the only shared mutable state of a model.
+class ParserPool {
+ public:
+  std::unique_ptr<Parsers> Take() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (idle_.empty()) return nullptr;
+    std::unique_ptr<Parsers> p = std::move(idle_.back());
+    idle_.pop_back();
+    return p;
+  }
+  void Give(std::unique_ptr<Parsers> p) noexcept {
+    try {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      idle_.push_back(std::move(p));
+    } catch (...) {  // no memory (or no lock) to keep it: it is simply freed
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Parsers>> idle_;
+};
+
+// The Program itself is shared and never changes; each binding evaluates it through parsers of its
+// own (fresh, or idle ones from the pool).
 template <typename Value>
 class ProgramSource final : public detail::FunctionSource<Value> {
  public:
   ProgramSource(std::shared_ptr<const Context> context, Program program)
-      : context_(std::move(context)), program_(std::move(program)) {}
+      : context_(std::move(context)), program_(std::move(program)), pool_(std::make_shared<ParserPool>()) {}
 
   std::unique_ptr<detail::BoundFunction<Value>> Bind(const std::string&, Eigen::Index, Eigen::Index) const override {
-    return std::make_unique<Bound>(*context_, program_);
+    std::unique_ptr<Parsers> parsers = pool_->Take();
+    if (!parsers) parsers = std::make_unique<Parsers>(*context_, program_);
+    return std::make_unique<Bound>(std::move(parsers), pool_);
   }
 
  private:
   class Bound final : public detail::BoundFunction<Value> {
    public:
-    Bound(const Context& context, const Program& program)
-        : state_(context.state_names.size(), 0.0), expressions_(context.expression_names.size(), 0.0),
-          base_(program.base) {
-      const std::size_t all = expressions_.size();
-      for (const int e : program.needed) {
-        auto parser = context.NewParser(&state_, &time_, &expressions_, static_cast<std::size_t>(e));
-        parser->SetExpr(context.expression_texts[static_cast<std::size_t>(e)]);
-        parser->Eval();
-        needed_.push_back({std::move(parser), e});
-      }
-      for (const Program::Piece& piece : program.pieces) {
-        Part part{context.NewParser(&state_, &time_, &expressions_, all), piece.slots};
-        part.parser->SetExpr(piece.joined);
-        int count = 0;
-        part.parser->Eval(count);  // compiles to bytecode now, not at the first evaluation
-        if (count != static_cast<int>(part.slots.size()))
-          throw std::logic_error("expression model: " + std::to_string(part.slots.size()) + " expressions gave " +
-                                 std::to_string(count) + " results");
-        parts_.push_back(std::move(part));
-      }
-    }
+    Bound(std::unique_ptr<Parsers> parsers, std::shared_ptr<ParserPool> pool)
+        : parsers_(std::move(parsers)), pool_(std::move(pool)) {}
+    Bound(const Bound&) = delete;
+    Bound& operator=(const Bound&) = delete;
+    ~Bound() override { pool_->Give(std::move(parsers_)); }
     void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, double* out) override {
-      for (std::size_t i = 0; i < state_.size(); ++i) state_[i] = x(static_cast<Eigen::Index>(i));
-      time_ = t;
-      for (Needed& e : needed_) expressions_[static_cast<std::size_t>(e.index)] = e.parser->Eval();
-      for (Eigen::Index k = 0; k < base_.size(); ++k) out[k] = base_.data()[k];
-      for (Part& part : parts_) {
-        int count = 0;
-        const double* r = part.parser->Eval(count);
-        for (std::size_t k = 0; k < part.slots.size(); ++k) out[part.slots[k]] = r[k];
-      }
+      parsers_->Evaluate(t, x, out);
     }
 
    private:
-    struct Part {
-      std::unique_ptr<mu::Parser> parser;
-      std::vector<Eigen::Index> slots;
-    };
-    struct Needed {
-      std::unique_ptr<mu::Parser> parser;
-      int index;
-    };
-    std::vector<double> state_;        // the parsers' variables point here: never resized
-    double time_ = 0.0;
-    std::vector<double> expressions_;  // the sub-expressions' values at the current point
-    Eigen::MatrixXd base_;
-    std::vector<Needed> needed_;
-    std::vector<Part> parts_;
+    std::unique_ptr<Parsers> parsers_;
+    std::shared_ptr<ParserPool> pool_;
   };
 
   std::shared_ptr<const Context> context_;
   Program program_;
+  std::shared_ptr<ParserPool> pool_;
 };
 
 template <typename Value>

@@ -3,10 +3,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace sdre {
 namespace {
@@ -319,6 +324,111 @@ TEST(ExpressionModelErrors, Constants) {
   ExpectError(s, "constants.exp", {"built-in"});
   s.constants = {{"my-k", 1.0}};
   ExpectError(s, "constants.my-k", {"not a valid name"});
+}
+
+
+// Every evaluator evaluates through parsers of its own; the parsers of one that ended are handed to
+// the next (expression_model.hpp). A reused set must give the bits a fresh one gives, whatever it
+// evaluated before: another state, another time, sub-expressions left at other values (B needs
+// only w and D, so c and s stay at what an earlier evaluation of A left in its set).
+ExpressionModelSpec ReuseSpec() {
+  ExpressionModelSpec s;
+  s.states = {"x1", "x2"};
+  s.inputs = {"u"};
+  s.time = TimeUse::kEverywhere;
+  s.expressions = {{"w", "x1*x2 + t"}, {"D", "1 + w^2"}, {"c", "cos(x1)"}, {"s", "sin(x2)*c"}};
+  s.A = {{"1 - x1^2", "s"}, {"-c/D", "w"}};
+  s.B = {{"0"}, {"1/D"}};
+  s.Q = {{"1 + x2^2", "0"}, {"0", "1"}};
+  s.R = {{"1 + t^2"}};
+  s.f = {"x2 + s", "-sin(x1) + w"};
+  s.g = {{"0"}, {"1 + x1^2 + t"}};
+  return s;
+}
+
+// A, B, Q, R and the plant's right-hand side at (t, x) with u = 0.5, as one column of numbers.
+Eigen::VectorXd Everything(ModelEvaluator& ev, double t, const Eigen::Vector2d& x) {
+  const SdcMatrices& sdc = ev.Sdc(t, x);
+  Eigen::VectorXd dx(2);
+  ev.PlantRhs(t, x, sdc, Eigen::VectorXd::Constant(1, 0.5), dx);
+  Eigen::VectorXd out(4 + 2 + 4 + 1 + 2);
+  out << sdc.A.reshaped(), sdc.B.reshaped(), sdc.Q.reshaped(), sdc.R.reshaped(), dx;
+  return out;
+}
+
+// Bitwise equality (EXPECT_EQ on doubles would also take -0.0 for 0.0).
+void ExpectSameBits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a(i)), std::bit_cast<std::uint64_t>(b(i))) << "entry " << i;
+}
+
+TEST(ExpressionModelReuse, AnEvaluatorAfterAnotherGivesTheBitsOfAFreshModel) {
+  const Model m = MakeExpressionModel(ReuseSpec());
+  const Eigen::Vector2d x(0.9, -1.7), y(-0.35, 2.25);
+  {
+    ModelEvaluator first(m);
+    Everything(first, 3.5, x);
+  }
+  ModelEvaluator second(m);  // takes the parsers the first one left
+  const Eigen::VectorXd reused = Everything(second, 0.25, y);
+  ModelEvaluator fresh(MakeExpressionModel(ReuseSpec()));  // a model of its own: nothing reused
+  ExpectSameBits(reused, Everything(fresh, 0.25, y));
+  // and the values are the formulas' (an independent check that the reused set is not stale)
+  const double w = y(0) * y(1) + 0.25, D = 1 + w * w, c = std::cos(y(0));
+  EXPECT_DOUBLE_EQ(reused(3), w);                        // A(1, 1)
+  EXPECT_DOUBLE_EQ(reused(5), 1 / D);                    // B(1, 0)
+  EXPECT_DOUBLE_EQ(reused(2), std::sin(y(1)) * c);       // A(0, 1)
+  EXPECT_DOUBLE_EQ(reused(10), 1 + 0.25 * 0.25);         // R
+  EXPECT_DOUBLE_EQ(reused(12), -std::sin(y(0)) + w + (1 + y(0) * y(0) + 0.25) * 0.5);  // dx2
+}
+
+TEST(ExpressionModelReuse, EvaluatorsAliveAtOnceDoNotShareParsers) {
+  const Model m = MakeExpressionModel(ReuseSpec());
+  const Eigen::Vector2d x(0.9, -1.7), y(-0.35, 2.25);
+  ModelEvaluator a(m), b(m);
+  const Eigen::VectorXd ax = Everything(a, 1.0, x);
+  const Eigen::VectorXd by = Everything(b, 2.0, y);
+  ExpectSameBits(Everything(a, 1.0, x), ax);  // b's evaluation did not move a's state
+  ModelEvaluator fresh(MakeExpressionModel(ReuseSpec()));
+  ExpectSameBits(by, Everything(fresh, 2.0, y));
+}
+
+TEST(ExpressionModelReuse, AnEvaluatorMayOutliveItsModel) {
+  std::optional<ModelEvaluator> ev;
+  {
+    const Model m = MakeExpressionModel(ReuseSpec());
+    ev.emplace(m);
+  }
+  const Eigen::Vector2d x(0.4, 0.6);
+  const Eigen::VectorXd v = Everything(*ev, 0.0, x);
+  ev.reset();  // hands its parsers to a pool only it kept alive
+  ModelEvaluator fresh(MakeExpressionModel(ReuseSpec()));
+  ExpectSameBits(v, Everything(fresh, 0.0, x));
+}
+
+TEST(ExpressionModelReuse, ThreadsMakingEvaluatorsOfOneModelGetTheSerialBits) {
+  const Model m = MakeExpressionModel(ReuseSpec());
+  constexpr int kThreads = 4, kRounds = 40;
+  auto state = [](int thread, int round) {
+    return Eigen::Vector2d(0.1 * thread - 0.7 + 0.013 * round, 1.3 - 0.05 * round + 0.2 * thread);
+  };
+  std::vector<std::vector<Eigen::VectorXd>> got(kThreads);
+  std::vector<std::thread> pool;
+  for (int k = 0; k < kThreads; ++k)
+    pool.emplace_back([&, k] {
+      for (int r = 0; r < kRounds; ++r) {
+        ModelEvaluator ev(m);  // a fresh binding each round, through the shared pool
+        got[static_cast<std::size_t>(k)].push_back(Everything(ev, 0.1 * r, state(k, r)));
+      }
+    });
+  for (std::thread& t : pool) t.join();
+  const Model reference = MakeExpressionModel(ReuseSpec());
+  ModelEvaluator serial(reference);
+  for (int k = 0; k < kThreads; ++k)
+    for (int r = 0; r < kRounds; ++r)
+      ExpectSameBits(got[static_cast<std::size_t>(k)][static_cast<std::size_t>(r)],
+                     Everything(serial, 0.1 * r, state(k, r)));
 }
 
 }  // namespace

@@ -73,10 +73,12 @@ class ExpressionError : public std::invalid_argument {
 /// Compiles the spec into a Model whose functions evaluate the expressions. Every expression is
 /// parsed and checked up front (syntax, unknown variables, sizes), so a Model that is returned
 /// evaluates without errors. A matrix whose entries are all constant is a constant function
-/// (evaluated once per evaluator). The returned Model is a value like any other: copies are
-/// independent and may be used from several threads at once, because every ModelEvaluator (one
-/// per simulation, so per thread) parses its own muParser objects from the shared, immutable
-/// expression texts; nothing mutable is shared.
+/// (evaluated once per evaluator). The returned Model is a value like any other: copies may be
+/// used from several threads at once, because every ModelEvaluator (one per simulation, so per
+/// thread) evaluates through muParser objects of its own. Those are parsed once and then reused:
+/// an evaluator that ends hands its parsers to a pool shared by the model's copies (behind a
+/// mutex, the only mutable state they share), and the next evaluator takes them instead of
+/// parsing again. A reused parser gives the same bits as a fresh one.
 /// @throws ExpressionError (a std::invalid_argument) naming the entry and the problem.
 Model MakeExpressionModel(const ExpressionModelSpec& spec);
 
