@@ -53,17 +53,16 @@ class SdreController final : public Controller {
   void Compute(double, const Eigen::Ref<const Eigen::VectorXd>& x, const SdcMatrices& s, GainOutput& out) override {
     ++requests_;
     out.has_P = false;
-    if (!s.AllFinite()) {
-      out.Fail(ModelFault::kNonFinite, "the SDC matrices are not finite", x);
-      return;
-    }
     const CareResult* solved = nullptr;
     try {
       solved = spec_.warm_start == CareWarmStart::kPreviousSolution && have_P_
                    ? &solver_.SolveFrom(s.A, s.B, s.Q, s.R, committed_P_)
                    : &solver_.Solve(s.A, s.B, s.Q, s.R);
     } catch (const std::invalid_argument& e) {  // Q(x) not symmetric, R(x) not positive definite, ...
-      out.Fail(ModelFault::kInvalid, e.what(), x);
+      // The solvers refuse non-finite data with this exception (their argument checks), so the
+      // finiteness test is made here, off the hot path, to name the model's fault.
+      if (!s.AllFinite()) out.Fail(ModelFault::kNonFinite, "the SDC matrices are not finite", x);
+      else out.Fail(ModelFault::kInvalid, e.what(), x);
       return;
     }
     const CareResult& care = *solved;
