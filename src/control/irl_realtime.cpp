@@ -159,55 +159,78 @@ class FastKnownB final : public FastLearner {
   }
 
   const LearnResult* Learn(const Eigen::MatrixXd& K0_in, bool cold) override {
-    K0_ = K0_in;
-    const MatN Acl = A_ - B_ * K0_;
+    const MatK K0 = K0_in;
+    const MatN Acl = A_ - B_ * K0;
     if (!CollectData(Acl, automatic_ ? rule_.WindowFor(Acl) : window_)) return nullptr;
     result_.history.clear();
     result_.message.clear();
     const LearnOptions& o = cold ? cold_ : warm_;
-    rank_tolerance_ = o.rank_tolerance;
-    if constexpr (M == 1) RinvBt_ = B_.transpose() / R_(0, 0);  // R^-1 B' (R is positive definite: Load)
-    else RinvBt_ = R_.llt().solve(B_.transpose());
-    Kk_ = K0_;
+    Iteration it(*this, K0, o.rank_tolerance);
     PiTrace trace;
-    const PiEnd end = PolicyIterate(RuleOf(o), Definiteness::kChecked, *this, trace);
+    const PiEnd end = PolicyIterate(RuleOf(o), Definiteness::kChecked, it, trace);
+    if (it.improved) {  // the last finite P and K (a failed request keeps the previous ones)
+      result_.P = it.P_out;
+      result_.K = it.K_out;
+    }
     SetLearnOutcome(end, trace, Explain::kFailuresOnly, o, result_);
     return &result_;
   }
 
-  // The Problem of PolicyIterate (policy_iteration.hpp).
-  int Unknowns() const { return N1; }
-  const MatN& P() const { return P_; }
-  double Change() const { return (Knext_ - Kk_).norm(); }
-  const MatK& Next() const { return Knext_; }
-  void Record(int k, double change, const RankReport& ls) { result_.history.push_back({k, change, ls.condition}); }
-  void Advance() { Kk_ = Knext_; }
-  // The rows come normalized (CollectData scales each rollout's data, which scales its row in
-  // every iteration); the columns are scaled by powers of two, which changes neither the pivots
-  // chosen nor the solution's bits, only the pivots' ratio: the condition figure of the first
-  // iteration, whose matrix is D (Kk = K0 there, L = 0): D_r = Acl S_r + S_r Acl' (x' = Acl x)
-  // is vech S under a map that is invertible when Acl is Hurwitz, so its rank is the data's.
-  PiEnd Evaluate(int k, RankReport& ls) {
-    if (k == 0) {  // Kk = K0: L = 0 and the matrix is D
-      theta_ = D_;
-      Weights(Q_ + K0_.transpose() * R_ * K0_, xi_);
-    } else {
-      Regression(Q_ + Kk_.transpose() * R_ * Kk_, B_ * (Kk_ - K0_), theta_, xi_);
-    }
-    ls = ls_.Solve(theta_, xi_, LsMethod::kSquareLu, LsScaling::kPowerOfTwoColumns, rank_tolerance_, sol_);
-    if (k == 0) result_.condition = ls.condition;
-    return PiEnd::kContinue;
-  }
-  bool Improve() {
-    UnpackVech(sol_, 1.0, P_);
-    Knext_ = RinvBt_ * P_;
-    if (!P_.allFinite() || !Knext_.allFinite()) return false;
-    result_.P = P_;
-    result_.K = Knext_;
-    return true;
-  }
-
  private:
+  // One request's iteration: the Problem of PolicyIterate (policy_iteration.hpp). Its state is
+  // a local of Learn, not the learner's members: as members, every store of the iteration went
+  // to memory (the history's push_back, a call, could have read them), which cost the known_b
+  // paper row about a fifth.
+  struct Iteration {
+    Iteration(FastKnownB& learner, const MatK& k0, double rank_tolerance)
+        : l(learner), K0(k0), Kk(k0), tolerance(rank_tolerance) {
+      if constexpr (M == 1) RinvBt = l.B_.transpose() / l.R_(0, 0);  // R^-1 B' (R is positive definite: Load)
+      else RinvBt = l.R_.llt().solve(l.B_.transpose());
+    }
+    int Unknowns() const { return N1; }
+    const MatN& P() const { return Pk; }
+    double Change() const { return (Knext - Kk).norm(); }
+    const MatK& Next() const { return Knext; }
+    void Record(int k, double change, const RankReport& ls) { l.result_.history.push_back({k, change, ls.condition}); }
+    void Advance() { Kk = Knext; }
+    // The rows come normalized (CollectData scales each rollout's data, which scales its row in
+    // every iteration); the columns are scaled by powers of two, which changes neither the
+    // pivots chosen nor the solution's bits, only the pivots' ratio: the condition figure of
+    // the first iteration, whose matrix is D (Kk = K0 there, L = 0): D_r = Acl S_r + S_r Acl'
+    // (x' = Acl x) is vech S under a map that is invertible when Acl is Hurwitz, so its rank is
+    // the data's.
+    PiEnd Evaluate(int k, RankReport& ls) {
+      if (k == 0) {  // Kk = K0: L = 0 and the matrix is D
+        theta = l.D_;
+        l.Weights(l.Q_ + K0.transpose() * l.R_ * K0, xi);
+      } else {
+        l.Regression(l.Q_ + Kk.transpose() * l.R_ * Kk, l.B_ * (Kk - K0), theta, xi);
+      }
+      ls = l.ls_.Solve(theta, xi, LsMethod::kSquareLu, LsScaling::kPowerOfTwoColumns, tolerance, sol);
+      if (k == 0) l.result_.condition = ls.condition;
+      return PiEnd::kContinue;
+    }
+    bool Improve() {
+      UnpackVech(sol, 1.0, Pk);
+      Knext = RinvBt * Pk;
+      if (!Pk.allFinite() || !Knext.allFinite()) return false;
+      P_out = Pk;
+      K_out = Knext;
+      improved = true;
+      return true;
+    }
+
+    FastKnownB& l;
+    MatK K0, Kk, Knext, RinvBt;
+    MatN Pk;
+    Square theta;
+    VecL xi, sol;
+    double tolerance;
+    bool improved = false;  // P_out, K_out: the last finite P_k, K_{k+1}
+    MatN P_out;
+    MatK K_out;
+  };
+
   // Data: x' = (A - B K0) x, S' = vech(x x'), for every rollout at once (X' = X Acl'); S_ and
   // D_ = x1[a] x1[b] - x0[a] x0[b] (without the cancellation of the products, as the learners
   // do) with the weight of vech (2 off the diagonal). False when not finite.
@@ -300,13 +323,7 @@ class FastKnownB final : public FastLearner {
   DataWindowRule rule_;
   int steps_;
   LearnOptions warm_, cold_;
-  // the iteration's state
-  MatK K0_, Kk_, Knext_, RinvBt_;
-  MatN P_;
-  Square theta_;
-  VecL xi_, sol_;
-  double rank_tolerance_ = 0.0;
-  LeastSquares<N1, N1> ls_;
+  LeastSquares<N1, N1> ls_;  // the iteration's workspace (its state: Iteration)
   LearnResult result_;
 };
 

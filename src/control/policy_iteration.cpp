@@ -9,19 +9,6 @@
 
 namespace sdre::detail {
 
-PiEnd StopRule::Decide(int k, double change, double next_norm, double previous) const {
-  const double s = scale == Scale::kRelative ? std::max(1.0, next_norm) : 1.0;
-  if (change <= tolerance * s) return PiEnd::kConverged;
-  if (k >= 1 && change <= stall * s && change > 0.5 * previous) return PiEnd::kStalled;
-  if (iterations > 0 && k + 1 == iterations) return PiEnd::kCompleted;
-  return PiEnd::kContinue;
-}
-
-template <int N>
-bool PositiveDefinite(const Eigen::Matrix<double, N, N>& P) {
-  return Eigen::LLT<Eigen::Matrix<double, N, N>>(P).info() == Eigen::Success;
-}
-
 // The sizes: the general (dynamic) learners, and the fast path's N1 x N1 systems of
 // (n, m) = (2, 1), (3, 1), (4, 1), (4, 2) with N1 = n(n+1)/2 = 3, 6, 10, 10.
 template class LeastSquares<Eigen::Dynamic, Eigen::Dynamic>;

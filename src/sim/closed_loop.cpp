@@ -116,8 +116,10 @@ struct ContinuousSystem final : OdeSystem {
   bool Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dz) override {
     return (*this)(t, z.data(), dz.data());
   }
-  // The same on raw storage, as the ode45 step calls it (inlined there).
-  bool operator()(double t, const double* z, double* dz) {
+  // The same on raw storage, as the ode45 step calls it (inlined there). Flattened: the model's
+  // Sdc (and the Ref it takes) is inlined here at every evaluation, which the compiler stopped
+  // doing on its own once the driver was split from its observers.
+  [[gnu::flatten]] bool operator()(double t, const double* z, double* dz) {
     const Eigen::Index n = N > 0 ? N : plant.n;
     const Eigen::Map<const Eigen::VectorXd> x(z, n);
     const SdcMatrices& s = plant.eval.Sdc(t, x);
@@ -329,6 +331,10 @@ class Loop final : public LoopView {
       fixed.max_evaluations = o_.EvaluationBudget();
       stepper_ = std::make_unique<FixedStepper>(fixed, n_ + 1, n_);
     }
+    view_stepper_ = stepper_.get();
+    view_ode45_ = ode45_;
+    view_n_ = n_;
+    view_cuts_steps_ = o_.control.mode == ControlMode::kTriggered;
     observers_.reserve(owned_.size() + extra.size());
     for (const auto& o : owned_) observers_.push_back(o.get());
     observers_.insert(observers_.end(), extra.begin(), extra.end());
@@ -374,9 +380,6 @@ class Loop final : public LoopView {
 
   // ---- what observers see -----------------------------------------------------------------
 
-  const Stepper& stepper() const override { return *stepper_; }
-  const Ode45Stepper* ode45() const override { return ode45_; }
-  int num_states() const override { return n_; }
   const Eigen::VectorXd& StateAt(double t) override {
     // point_ is free here: the step's own points are all handed out before Settled.
     if (t == stepper_->t_previous()) point_ = stepper_->x_previous();

@@ -33,20 +33,31 @@ struct LoopPoint {
   bool has_law() const { return u != nullptr; }
 };
 
-/// What the driver lets an observer see and ask during a run.
+/// What the driver lets an observer see and ask during a run. What does not change during a run
+/// (the stepper, the sizes, whether steps are cut) is plain data the driver sets once, not a
+/// virtual call: the observers ask for it at every step.
 class LoopView {
  public:
   virtual ~LoopView() = default;
   /// The integrator: the last step (t_previous(), t()], its continuous extension.
-  virtual const Stepper& stepper() const = 0;
+  const Stepper& stepper() const { return *view_stepper_; }
   /// The ode45 stepper when the run integrates with it, else null (its stages: the cost's check).
-  virtual const Ode45Stepper* ode45() const = 0;
+  const Ode45Stepper* ode45() const { return view_ode45_; }
+  int num_states() const { return view_n_; }
+  /// Whether a step can end before the stepper's own end (Stepper::CutAt at an event: the
+  /// triggered mode); otherwise x() after Accepted is the step's end until the next step.
+  bool cuts_steps() const { return view_cuts_steps_; }
   /// The state at t in the last step (at its start, exactly), n + 1 entries (the cost last).
   virtual const Eigen::VectorXd& StateAt(double t) = 0;
   /// The law the mode applies at (t, x) inside the last step, not committed: false when the
   /// controller has no gain there (the run then ends, the driver says why).
   virtual bool LawAt(double t, const double* x, LoopPoint& point) = 0;
-  virtual int num_states() const = 0;
+
+ protected:
+  const Stepper* view_stepper_ = nullptr;
+  const Ode45Stepper* view_ode45_ = nullptr;
+  int view_n_ = 0;
+  bool view_cuts_steps_ = false;
 };
 
 /// An observer of the closed loop. Every call has a default that does nothing, so an observer

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "ode/ode45_step.hpp"
@@ -17,7 +18,8 @@ namespace {
 /// time from the continuous extension, with the law there.
 class RowRecorder final : public LoopObserver {
  public:
-  unsigned Hooks() const override { return kPoint | kCommitted | kSettled; }
+  // Without output_times every row is a point: Committed and Settled have nothing to do.
+  unsigned Hooks() const override { return selected_ ? kPoint | kCommitted | kSettled : kPoint; }
   RowRecorder(int n, int m, const SimOptions& o) : o_(o), n_(n), m_(m), selected_(!o.output_times.empty()) {
     rows_.x = VectorSeries(n);
     rows_.u = VectorSeries(m);
@@ -170,18 +172,23 @@ class CostQuadrature final : public LoopObserver {
     if (ode45 == nullptr) return;
     double e = ode45::kE[0] * l0_;
     for (int j = 1; j < 7; ++j) e += ode45::kE[j] * Ode45Access::Stage(*ode45, n_, j);
-    const double t1 = view.stepper().t(), t0 = view.stepper().t_previous();
+    const Stepper& s = view.stepper();
+    const double t1 = s.t(), t0 = s.t_previous();
     open_ = true;
     t1_ = t1;
     e_ = std::abs((t1 - t0) * e);
+    // A step that is not cut closes at this end, with this increment: when it passes the check
+    // already (the paper's steps all do), its points are never read, so they are not kept.
+    const double d = s.x()(n_) - c0_;
+    collect_ = view.cuts_steps() || !Passes(d);
     points_.clear();
-    points_.push_back({t0, l0_});
+    if (collect_) points_.push_back({t0, l0_});
   }
 
   // A point of the open step's trajectory with its running cost, in time order; a second point
   // at the same time (a gain update after the step) belongs to the next step.
   void Point(const LoopPoint& p) override {
-    if (p.has_law() && open_ && p.t > points_.back().t && p.t <= t1_) points_.push_back({p.t, p.running});
+    if (collect_ && p.has_law() && open_ && p.t > points_.back().t && p.t <= t1_) points_.push_back({p.t, p.running});
   }
 
   void Finish(const LoopView& view, LoopOutput& out) override {
@@ -205,7 +212,7 @@ class CostQuadrature final : public LoopObserver {
     open_ = false;
     ++steps_;
     const double d = c - c0_;
-    if (d >= 0.0 && e_ <= rel_tol_ * (cost_ + d)) {
+    if (Passes(d) || !collect_) {  // (a step without its points passed at Accepted)
       cost_ += d;
       bound_ += e_;
       return;
@@ -229,12 +236,16 @@ class CostQuadrature final : public LoopObserver {
     if (d < 0.0) ++negative_;
   }
 
+  // The Dormand-Prince increment d of the open step is kept as it is.
+  bool Passes(double d) const { return d >= 0.0 && e_ <= rel_tol_ * (cost_ + d); }
+
   struct Sample {
     double t, L;
   };
   int n_;
   double rel_tol_;
   bool open_ = false;
+  bool collect_ = true;  // the open step's points are kept (it may need the trapezoid)
   double l0_ = 0.0, c0_ = 0.0, t1_ = 0.0, e_ = 0.0;
   std::vector<Sample> points_;
   double cost_ = 0.0, bound_ = 0.0, moved_ = 0.0;  // moved: the replacements' sum of |trapz - d|
@@ -316,15 +327,23 @@ class TrendObserver final : public LoopObserver {
   unsigned Hooks() const override { return kPoint | kStepDone; }
   TrendObserver(int n, const SimOptions& o) : n_(n), trend_(o.t0, o.t_final), x_(Eigen::VectorXd::Zero(n + 1)) {}
 
-  void Point(const LoopPoint& p) override { trend_.Add(p.t, p.x, n_); }
+  // (Points before the trend's half are not part of it: no call for them.)
+  void Point(const LoopPoint& p) override {
+    if (p.t >= trend_.from()) trend_.Add(p.t, p.x, n_);
+  }
 
+  // The grid points in the last step. The next one is kept (next_g_), so a step before it costs
+  // a comparison.
   void StepDone(LoopView& view) override {
     const Stepper& s = view.stepper();
     const double t = s.t();
-    if (t < trend_.from()) return;
+    if (next_g_ > t) return;
     for (; next_ <= RegulationTrend::kGridPoints; ++next_) {
       const double g = trend_.GridPoint(next_);
-      if (g > t) break;
+      if (g > t) {
+        next_g_ = g;
+        return;
+      }
       if (g < s.t_previous()) continue;
       if (g == t) {
         trend_.Add(g, s.x().data(), n_);
@@ -333,6 +352,7 @@ class TrendObserver final : public LoopObserver {
         trend_.Add(g, x_.data(), n_);
       }
     }
+    next_g_ = std::numeric_limits<double>::infinity();
   }
 
   void Finish(const LoopView&, LoopOutput& out) override { out.trend_max = trend_.maxima(); }
@@ -341,6 +361,7 @@ class TrendObserver final : public LoopObserver {
   int n_;
   RegulationTrend trend_;
   int next_ = 0;  // the next grid point
+  double next_g_ = -std::numeric_limits<double>::infinity();  // its time, once known
   Eigen::VectorXd x_;
 };
 

@@ -56,7 +56,14 @@ struct StopRule {
 
   int Cap() const { return iterations > 0 ? iterations : max_iterations; }
   /// kContinue or the end at iteration k (0-based); previous = c_{k-1} (infinity at k = 0).
-  PiEnd Decide(int k, double change, double next_norm, double previous) const;
+  /// Inline: the fast path asks it after every one of its few-nanosecond iterations.
+  PiEnd Decide(int k, double change, double next_norm, double previous) const {
+    const double s = scale == Scale::kRelative ? std::max(1.0, next_norm) : 1.0;
+    if (change <= tolerance * s) return PiEnd::kConverged;
+    if (k >= 1 && change <= stall * s && change > 0.5 * previous) return PiEnd::kStalled;
+    if (iterations > 0 && k + 1 == iterations) return PiEnd::kCompleted;
+    return PiEnd::kContinue;
+  }
 };
 
 /// The rank test of every learner: the number of magnitudes d_i (singular values, |R_ii| of a
@@ -118,9 +125,10 @@ class LeastSquares {
 // The solves are defined here, inline, so that the fast path's fixed sizes are inlined into its
 // iteration (out of line they cost the known_b paper row a third: 74 -> 101 us); the explicit
 // instantiations below still give one out-of-line copy of each size, in policy_iteration.cpp.
-inline RankReport NumericalRank(const Eigen::Ref<const Eigen::VectorXd>& magnitudes, double rank_tolerance);
-
-inline RankReport NumericalRank(const Eigen::Ref<const Eigen::VectorXd>& magnitudes, double rank_tolerance) {
+// The rank test is one template for every vector of magnitudes: through an Eigen::Ref it was a
+// call with dynamic-size loops in the fast path's every iteration (6 % of the known_b row).
+template <typename Derived>
+inline RankReport NumericalRank(const Eigen::MatrixBase<Derived>& magnitudes, double rank_tolerance) {
   RankReport r;
   if (magnitudes.size() == 0) return r;
   const double dmax = magnitudes.maxCoeff(), dmin = magnitudes.minCoeff();
@@ -256,9 +264,13 @@ extern template class LeastSquares<3, 3>;
 extern template class LeastSquares<6, 6>;
 extern template class LeastSquares<10, 10>;
 
-/// Whether the symmetric P is positive definite (its Cholesky factorization exists).
+/// Whether the symmetric P is positive definite (its Cholesky factorization exists). Inline and
+/// flattened (Eigen's LLT inlined into it, its unused norm dropped): the fast path asks it at
+/// every iteration, and as calls the 2 x 2 LLT was a tenth of the known_b paper row.
 template <int N>
-bool PositiveDefinite(const Eigen::Matrix<double, N, N>& P);
+[[gnu::flatten]] inline bool PositiveDefinite(const Eigen::Matrix<double, N, N>& P) {
+  return Eigen::LLT<Eigen::Matrix<double, N, N>>(P).info() == Eigen::Success;
+}
 extern template bool PositiveDefinite<Eigen::Dynamic>(const Eigen::MatrixXd&);
 extern template bool PositiveDefinite<2>(const Eigen::Matrix<double, 2, 2>&);
 extern template bool PositiveDefinite<3>(const Eigen::Matrix<double, 3, 3>&);
