@@ -33,7 +33,8 @@ struct Plant {
         n(model.num_states),
         m(model.num_inputs),
         kernels(KernelsFor(n, m)),
-        limits(model.HasInputLimits()) {
+        limits(model.HasInputLimits()),
+        constant_gain(controller.ConstantGain()) {
     if (!limits) return;
     lo = model.u_min.size() != 0 ? Eigen::VectorXd(model.u_min) : Eigen::VectorXd::Constant(m, -kInf);
     hi = model.u_max.size() != 0 ? Eigen::VectorXd(model.u_max) : Eigen::VectorXd::Constant(m, kInf);
@@ -56,7 +57,7 @@ struct Plant {
     const Eigen::Map<const Eigen::VectorXd> xm(x, n);
     const double* q = nullptr;
     const double* r = nullptr;
-    if (ctrl.ConstantGain() && g.ok()) {  // only the cost's weights are needed there
+    if (constant_gain && g.ok()) {  // only the cost's weights are needed there
       const ModelEvaluator::Weights w = eval.WeightsAt(t, xm);
       q = w.Q.data();
       r = w.R.data();
@@ -85,6 +86,7 @@ struct Plant {
   int n, m;
   SmallKernels kernels;
   bool limits;  // the model has actuator limits
+  bool constant_gain;  // the controller's gain does not depend on the point (asked once, not at every point)
   Eigen::VectorXd lo, hi;
 };
 
@@ -111,7 +113,7 @@ struct ContinuousSystem final : OdeSystem {
         gain(MakeGainOutput(p.m, p.n)),
         u(Eigen::VectorXd::Zero(p.m)),
         last(p.n),
-        constant(p.ctrl.ConstantGain()),
+        constant(p.constant_gain),
         sdc_plant(p.eval.sdc_plant()) {}
   bool Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> dz) override {
     return (*this)(t, z.data(), dz.data());
@@ -406,7 +408,8 @@ class Loop final : public LoopView {
       // The FSAL evaluation of ode45 was at the step's end: its gain is the one applied there.
       // The points inside the step get the law evaluated at their state, against the committed
       // state of the step's start.
-      for (int k = 0; k < stepper_->InteriorPoints(); ++k) {
+      const int interior = stepper_->InteriorPoints();  // (a virtual call: once per step)
+      for (int k = 0; k < interior; ++k) {
         const double tk = ode45_ != nullptr ? Ode45Access::InteriorPoint<N == 0 ? 0 : N + 1>(*ode45_, k, point_.data())
                                             : stepper_->InteriorPoint(k, point_);
         LoopPoint p{tk, point_.data()};
