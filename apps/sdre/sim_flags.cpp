@@ -123,6 +123,7 @@ OptionValue SimFlags::Value(std::string_view name, int n) const {
         throw std::invalid_argument(flag + ": " + e.what());
       }
     case OptionType::kTriggers: return ParseTriggers(flag, texts);
+    case OptionType::kRows: break;  // no [simulation] key is a matrix
   }
   throw std::invalid_argument(flag + ": a key of unknown type");
 }

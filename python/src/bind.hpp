@@ -5,6 +5,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <sdre/util/option_table.hpp>
+
 #include <Eigen/Dense>
 #include <complex>
 #include <string>
@@ -57,6 +59,14 @@ py::array ComplexArray(const std::vector<std::complex<double>>& v);
 
 /// The member `value` of the module's enum class `cls` (a StrEnum: str(member) == value).
 py::object Enum(const char* cls, std::string_view value);
+
+/// A keyword's value as an option table types it (util/option_table.hpp): numbers, integers in
+/// [min, max], booleans, spellings, arrays; `what` ("sdre.care: min_rcond") starts each error.
+OptionValue KeywordValue(OptionType type, long long min, long long max, py::handle v, const std::string& what);
+template <typename S>
+OptionValue KeywordValue(const OptionKey<S>& key, py::handle v, const std::string& what) {
+  return KeywordValue(key.type, key.min, key.max, v, what);
+}
 
 /// Raises sdre.DTypeError(message).
 [[noreturn]] void ThrowDType(const std::string& message);

@@ -1,5 +1,6 @@
 // sdre.care, sdre.lqr, sdre.place.
 #include <sdre/linalg/care.hpp>
+#include <sdre/linalg/care_option_keys.hpp>
 #include <sdre/linalg/place.hpp>
 
 #include <algorithm>
@@ -24,37 +25,26 @@ struct PyCareResult {
 };
 struct PyLqrResult : PyCareResult {};
 
+// The keywords of sdre.care / sdre.lqr: every key of CareOptions' table but `method` (its own
+// parameter), typed and checked as the table says; an error names the keyword and its value.
 CareOptions Options(const std::string& method, const py::kwargs& kw, const char* fn) {
   CareOptions o;
   const auto m = EnumFromName<CareMethod>(method);
   if (!m) throw py::value_error(std::string(fn) + ": unknown method \"" + method + "\"; known: " + EnumNameList<CareMethod>());
   o.method = *m;
-  static const char* kKnown =
-      "residual_tolerance, balance, scale, axis_rounding_factor, stability_margin, warn_margin, min_rcond, "
-      "max_refinement_steps, pencil_below_rcond, fast_path_residual, max_newton_iterations";
   for (const auto& item : kw) {
-    // A pair, not a structured binding: clang 14 (scripts/check_function_size.py) cannot capture
-    // a structured binding in a lambda.
     const std::string k = py::str(item.first);
-    const py::handle value = item.second;
-    auto number = [&](double& field) { field = py::cast<double>(value); };
-    auto integer = [&](int& field) { field = py::cast<int>(value); };
-    if (k == "residual_tolerance") number(o.residual_tolerance);
-    else if (k == "axis_rounding_factor") number(o.axis_rounding_factor);
-    else if (k == "stability_margin") number(o.stability_margin);
-    else if (k == "warn_margin") number(o.warn_margin);
-    else if (k == "min_rcond") number(o.min_rcond);
-    else if (k == "pencil_below_rcond") number(o.pencil_below_rcond);
-    else if (k == "fast_path_residual") number(o.fast_path_residual);
-    else if (k == "balance") o.balance = py::cast<bool>(value);
-    else if (k == "scale") o.scale = py::cast<bool>(value);
-    else if (k == "max_refinement_steps") integer(o.max_refinement_steps);
-    else if (k == "max_newton_iterations") integer(o.max_newton_iterations);
-    else
-      throw py::type_error(std::string(fn) + "() got an unknown option '" + k + "'; known: " + kKnown);
+    const OptionKey<CareOptions>* key = FindCareOption(k);
+    if (key == nullptr || key->name == "method") {
+      std::string known;
+      for (const OptionKey<CareOptions>& c : CareOptionKeys())
+        if (c.name != "method") known += (known.empty() ? "" : ", ") + std::string(c.name);
+      throw py::type_error(std::string(fn) + "() got an unknown option '" + k + "'; known: " + known);
+    }
+    if (const std::optional<OptionError> e = key->set(o, KeywordValue(*key, item.second, std::string(fn) + ": " + k)))
+      throw py::value_error(std::string(fn) + ": " + e->Message());
   }
-  std::string why;
-  if (!o.IsValid(&why)) throw py::value_error(std::string(fn) + ": " + why);
+  if (const std::optional<OptionError> e = CheckCareOptions(o)) throw py::value_error(std::string(fn) + ": " + e->Message());
   return o;
 }
 

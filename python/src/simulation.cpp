@@ -16,7 +16,58 @@
 #include "detail/checks.hpp"
 
 namespace sdre::python {
+
+// A keyword as an option table types it: the same keys, ranges and messages as the scenario
+// file's tables (sdre.simulate's [simulation] keys, sdre.care's CareOptions).
+OptionValue KeywordValue(OptionType type, long long min, long long max, py::handle v, const std::string& what) {
+  const auto number = [&] {
+    if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+      throw py::value_error(what + " must be a number, got " + std::string(py::repr(v)));
+    return py::cast<double>(v);
+  };
+  switch (type) {
+    case OptionType::kNumber: return number();
+    case OptionType::kInteger: {
+      if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
+        throw py::value_error(what + " must be an integer, got " + std::string(py::repr(v)));
+      const long long x = py::cast<long long>(v);
+      if (x < min || x > max)
+        throw py::value_error(what + " must be in [" + std::to_string(min) + ", " + std::to_string(max) +
+                              "], got " + std::to_string(x));
+      return x;
+    }
+    case OptionType::kBool:
+      if (!py::isinstance<py::bool_>(v)) throw py::value_error(what + " must be True or False");
+      return py::cast<bool>(v);
+    case OptionType::kEnum: return std::string(py::str(v));
+    case OptionType::kTimes:
+      if (py::isinstance<py::str>(v)) {  // a grid "from:step:to", as in a scenario file
+        try {
+          return ParseOutputTimes(py::cast<std::string>(v));
+        } catch (const std::invalid_argument& e) {
+          throw py::value_error(what + ": " + e.what());
+        }
+      }
+      [[fallthrough]];
+    case OptionType::kNumbers:
+    case OptionType::kTolerance: {
+      const Eigen::VectorXd x = Vector(v, what);
+      return std::vector<double>(x.data(), x.data() + x.size());
+    }
+    case OptionType::kTriggers: {
+      if (!py::isinstance<py::dict>(v)) throw py::value_error(what + " must be a dict, e.g. {\"sdc\": 0.1}");
+      std::vector<std::pair<std::string, double>> out;
+      for (const auto& [tk, tv] : py::reinterpret_borrow<py::dict>(v))
+        out.emplace_back(py::str(tk), py::cast<double>(tv));
+      return out;
+    }
+    case OptionType::kRows: break;  // read by its struct's own reader
+  }
+  throw py::value_error(what + ": a key of unknown type");
+}
+
 namespace {
+
 
 using namespace pybind11::literals;
 
@@ -114,54 +165,6 @@ ControllerSpec Controller(py::handle controller, const Scenario* scenario, int n
     for (const ControllerSpec& c : scenario->controllers)
       if (ControllerName(c) == name) return c;  // the scenario's own settings
   return entry->defaults;
-}
-
-// A keyword of sdre.simulate as SimOptions' table types it (sim_options.hpp): the same keys,
-// ranges and messages as the scenario file's [simulation] table.
-OptionValue KeywordValue(const OptionKey<SimOptions>& key, py::handle v, const std::string& what) {
-  const auto number = [&] {
-    if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
-      throw py::value_error(what + " must be a number, got " + std::string(py::repr(v)));
-    return py::cast<double>(v);
-  };
-  switch (key.type) {
-    case OptionType::kNumber: return number();
-    case OptionType::kInteger: {
-      if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
-        throw py::value_error(what + " must be an integer, got " + std::string(py::repr(v)));
-      const long long x = py::cast<long long>(v);
-      if (x < key.min || x > key.max)
-        throw py::value_error(what + " must be in [" + std::to_string(key.min) + ", " + std::to_string(key.max) +
-                              "], got " + std::to_string(x));
-      return x;
-    }
-    case OptionType::kBool:
-      if (!py::isinstance<py::bool_>(v)) throw py::value_error(what + " must be True or False");
-      return py::cast<bool>(v);
-    case OptionType::kEnum: return std::string(py::str(v));
-    case OptionType::kTimes:
-      if (py::isinstance<py::str>(v)) {  // a grid "from:step:to", as in a scenario file
-        try {
-          return ParseOutputTimes(py::cast<std::string>(v));
-        } catch (const std::invalid_argument& e) {
-          throw py::value_error(what + ": " + e.what());
-        }
-      }
-      [[fallthrough]];
-    case OptionType::kNumbers:
-    case OptionType::kTolerance: {
-      const Eigen::VectorXd x = Vector(v, what);
-      return std::vector<double>(x.data(), x.data() + x.size());
-    }
-    case OptionType::kTriggers: {
-      if (!py::isinstance<py::dict>(v)) throw py::value_error(what + " must be a dict, e.g. {\"sdc\": 0.1}");
-      std::vector<std::pair<std::string, double>> out;
-      for (const auto& [tk, tv] : py::reinterpret_borrow<py::dict>(v))
-        out.emplace_back(py::str(tk), py::cast<double>(tv));
-      return out;
-    }
-  }
-  throw py::value_error(what + ": a key of unknown type");
 }
 
 // The keywords over the options: each through SimOptions' table.

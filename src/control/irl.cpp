@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <sdre/control/controller_option_keys.hpp>
 #include <sdre/control/policy_iteration.hpp>
 
 #include "detail/checks.hpp"
@@ -13,43 +14,11 @@ namespace sdre {
 
 int IrlOptions::Samples() const { return static_cast<int>(std::lround(window / sample_time)) + 1; }
 
+// The library's text form (CheckIrlOptions, controller_option_keys.hpp): "irl: " + the reason.
 bool IrlOptions::IsValid(int n, std::string* why) const {
-  auto fail = [&](const std::string& msg) {
-    if (why != nullptr) *why = msg;
-    return false;
-  };
-  const int unknowns = n * (n + 1) / 2;
-  if (max_iterations < 1) return fail("irl: max_iterations must be >= 1, got " + std::to_string(max_iterations));
-  if (rollouts < unknowns)
-    return fail("irl: rollouts must be >= n(n+1)/2 = " + std::to_string(unknowns) + " to identify P, got " +
-                std::to_string(rollouts));
-  if (!(sample_time > 0.0) || !std::isfinite(sample_time))
-    return fail("irl: sample_time must be finite and > 0, got " + std::to_string(sample_time));
-  if (!(window >= sample_time) || !std::isfinite(window))
-    return fail("irl: window must be finite and >= sample_time, got " + std::to_string(window));
-  if (std::abs(window / sample_time - std::round(window / sample_time)) > 1e-9 * (window / sample_time))
-    return fail("irl: window must be a whole number of sample_time, got window = " + std::to_string(window) +
-                ", sample_time = " + std::to_string(sample_time));
-  // Bounded work per request: the data of one IRL solve are rollouts x samples points (the
-  // paper's 15 x 100; a limit 600x that, so a mistyped value is an error, not hours of work).
-  if (rollouts > IrlOptions::kMaxRollouts)
-    return fail("irl: rollouts must be at most " + std::to_string(IrlOptions::kMaxRollouts) + ", got " + std::to_string(rollouts));
-  if (static_cast<double>(rollouts) * (window / sample_time) > IrlOptions::kMaxDataPoints)
-    return fail("irl: rollouts x window / sample_time must be at most " + std::to_string(static_cast<long>(IrlOptions::kMaxDataPoints)) +
-                " (the data points of one request), got " + std::to_string(rollouts) + " x " +
-                std::to_string(window / sample_time));
-  if (max_iterations > IrlOptions::kMaxIterations)
-    return fail("irl: max_iterations must be at most " + std::to_string(IrlOptions::kMaxIterations) + ", got " +
-                std::to_string(max_iterations));
-  if (quadrature == IrlQuadrature::kPaperTrapz && Samples() < 3)
-    return fail("irl: the paper quadrature needs window >= 2 sample_time");
-  if (!(noise >= 0.0) || !std::isfinite(noise))
-    return fail("irl: noise must be finite and >= 0, got " + std::to_string(noise));
-  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
-    return fail("irl: tolerance must be finite and > 0, got " + std::to_string(tolerance));
-  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
-    return fail("irl: rank_tolerance must be in (0, 1), got " + std::to_string(rank_tolerance));
-  return true;
+  const std::optional<OptionError> e = CheckIrlOptions(*this, n);
+  if (e && why != nullptr) *why = "irl: " + e->Message();
+  return !e;
 }
 
 IrlSolver::IrlSolver(Eigen::Index n, Eigen::Index m, const IrlOptions& options)

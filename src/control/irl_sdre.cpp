@@ -1,5 +1,6 @@
 #include <sdre/control/irl_sdre.hpp>
 
+#include <sdre/control/controller_option_keys.hpp>
 #include <sdre/control/data_source.hpp>
 #include <sdre/control/random.hpp>
 #include <sdre/linalg/place.hpp>
@@ -32,77 +33,77 @@ IrlSdreSpec IrlSdreSpec::ScenarioDefaults() {
 
 namespace {
 
-std::string Join(const std::vector<std::string>& words) {
+std::string Join(const std::vector<std::string>& words, const char* separator = ", ") {
   std::string out;
-  for (const std::string& w : words) out += (out.empty() ? "" : ", ") + w;
+  for (const std::string& w : words) out += (out.empty() ? "" : separator) + w;
   return out;
+}
+
+using Key = OptionKey<IrlSdreSpec>;
+
+// The names of the keys that apply to one kind of learner only: every declaration of the name
+// applies to `one` and none to `other`.
+std::vector<std::string> KeysOfOnly(const IrlSdreSpec& one, const IrlSdreSpec& other) {
+  std::vector<std::string> out;
+  for (const std::string& name : OptionNames(IrlSdreSpecKeys())) {
+    bool only = true;
+    for (const Key& k : IrlSdreSpecKeys())
+      if (k.name == name) only = only && k.reported != nullptr && k.reported(one) && !k.reported(other);
+    if (only) out.push_back(name);
+  }
+  return out;
+}
+
+const IrlSdreSpec& PaperLearner() {
+  static const IrlSdreSpec s;
+  return s;
+}
+
+const Key& KeyNamed(std::string_view name) {
+  for (const Key& k : IrlSdreSpecKeys())
+    if (k.name == name) return k;
+  throw std::logic_error("IrlSdreSpecKeys has no key " + std::string(name));
+}
+
+// The declaration of the key with this flag that applies to the spec, or null.
+const Key* KeyOfFlag(std::string_view flag, const IrlSdreSpec& s) {
+  for (const Key& k : IrlSdreSpecKeys())
+    if (k.flag == flag && (k.reported == nullptr || k.reported(s))) return &k;
+  return nullptr;
 }
 
 // The learner a table asks for: its `learner`, else the paper's when it sets a key of the
 // paper's learner alone, else the scenario default.
 IrlLearner LearnerOf(const SettingsTable& t) {
   if (t.Has("learner")) {
-    const std::string name = t.String("learner");
-    const auto learner = EnumFromName<IrlLearner>(name);
-    if (!learner) t.Fail("learner", "unknown learner \"" + name + "\"; known: " + EnumNameList<IrlLearner>());
-    return *learner;
+    IrlSdreSpec probe;
+    const Key& key = KeyNamed("learner");
+    if (const std::optional<OptionError> e = key.set(probe, ReadSetting(t, key))) t.FailOption(*e);
+    return probe.learner;
   }
   for (const std::string& key : IrlSdreSpec::PaperOnlyKeys())
     if (t.Has(key)) return IrlLearner::kPaper;
   return IrlSdreSpec::ScenarioDefaults().learner;
 }
 
-}  // namespace
-
-IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
-  IrlSdreSpec s;
-  s.learner = LearnerOf(t);
+// Keys of one kind of learner only: named when given to the other (only with an explicit
+// learner: a paper-only key without one asks for the paper's learner).
+void CheckLearnerKeys(const SettingsTable& t, const IrlSdreSpec& s) {
   const bool paper = s.learner == IrlLearner::kPaper;
-  // Keys of one kind of learner only: named when given to the other (only with an explicit
-  // learner: a paper-only key without one asks for the paper's learner).
-  for (const std::string& key : PaperOnlyKeys())
+  for (const std::string& key : IrlSdreSpec::PaperOnlyKeys())
     if (!paper && t.Has(key))
       t.Fail(key, std::string("is a setting of learner = \"paper\" only (this is \"") + NameOf(s.learner).data() + "\")");
-  for (const char* key : {"iterations", "steps", "exploration", "initial_gain"})
+  for (const std::string& key : KeysOfOnly(IrlSdreSpec::ScenarioDefaults(), PaperLearner()))
     if (paper && t.Has(key))
       t.Fail(key, std::string("is a setting of the learners \"known_b\" and \"model_free\" (the paper's learner iterates to "
                               "its tolerance; see max_iterations)") +
                       (t.Has("learner") ? "" : "; this table asks for the paper's learner by setting one of " +
-                                                   Join(PaperOnlyKeys())));
-  if (t.Has("variant")) {
-    const std::string variant = t.String("variant");
-    if (variant == "rk4")
-      s = IrlSdreSpec::Rk4Variant();
-    else if (variant != "paper")
-      t.Fail("variant", "unknown variant \"" + variant +
-                            "\"; known: \"paper\" (Euler data, the paper's trapz), \"rk4\" (RK4 data)");
-  }
-  const auto number = [&](const char* key, double& into) {
-    if (t.Has(key)) into = t.Number(key);
-  };
-  const auto integer = [&](const char* key, int& into) {
-    if (t.Has(key)) into = static_cast<int>(t.Integer(key, INT_MIN, INT_MAX));
-  };
-  if (paper) {
-    integer("max_iterations", s.irl.max_iterations);
-    integer("rollouts", s.irl.rollouts);
-    number("sample_time", s.irl.sample_time);
-    number("window", s.irl.window);
-    number("noise", s.irl.noise);
-    number("tolerance", s.irl.tolerance);
-  } else {
-    integer("iterations", s.rt.iterations);
-    integer("max_iterations", s.rt.max_iterations);
-    integer("rollouts", s.rt.rollouts);
-    integer("steps", s.rt.steps);
-    number("window", s.rt.window);
-    number("tolerance", s.rt.tolerance);
-    number("exploration", s.rt.exploration);
-  }
-  if (t.Has("max_rollout_samples")) s.max_rollout_samples = t.Number("max_rollout_samples");
-  if (t.Has("seed")) s.seed = static_cast<std::uint64_t>(t.Integer("seed", 0, LLONG_MAX));
+                                                   Join(IrlSdreSpec::PaperOnlyKeys())));
+}
+
+// initial_poles and initial_gain: their shapes need n.
+void ReadInitialGain(const SettingsTable& t, int n, IrlSdreSpec& s) {
   if (t.Has("initial_poles")) {
-    s.initial_poles = t.Numbers("initial_poles");
     if (static_cast<int>(s.initial_poles.size()) != n)
       t.Fail("initial_poles", "must have one pole per state (" + std::to_string(n) + "), got " +
                                   std::to_string(s.initial_poles.size()));
@@ -122,8 +123,21 @@ IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
     for (std::size_t i = 0; i < rows.size(); ++i)
       for (int j = 0; j < n; ++j) s.initial_gain(static_cast<Eigen::Index>(i), j) = rows[i][static_cast<std::size_t>(j)];
   }
-  std::string why;
-  if (!s.IsValid(n, &why)) t.FailOptions(Keys(), why);
+}
+
+}  // namespace
+
+std::vector<std::string> IrlSdreSpec::Keys() { return OptionNames(IrlSdreSpecKeys()); }
+
+std::vector<std::string> IrlSdreSpec::PaperOnlyKeys() { return KeysOfOnly(PaperLearner(), ScenarioDefaults()); }
+
+IrlSdreSpec IrlSdreSpec::Read(const SettingsTable& t, int n) {
+  IrlSdreSpec s;
+  s.learner = LearnerOf(t);
+  CheckLearnerKeys(t, s);
+  ReadOptionKeys(t, IrlSdreSpecKeys(), s);
+  ReadInitialGain(t, n, s);
+  if (const std::optional<OptionError> e = CheckIrlSdreSpec(s, n)) t.FailOption(*e);
   return s;
 }
 
@@ -141,12 +155,41 @@ void IrlSdreSpec::CheckInputs(const SettingsTable& t, int m) const {
 }
 
 std::vector<ControllerFlag> IrlSdreSpec::Flags() {
-  return {{"--learner", "IRL-SDRE's learner: " + EnumNameList<IrlLearner>(" | "), ControllerFlagKind::kText},
-          {"--irl-iterations", "known_b, model_free: iterations per gain request (fixed count)",
-           ControllerFlagKind::kInteger},
-          {"--irl-tolerance", "IRL-SDRE: iterate to this tolerance (known_b, model_free: instead of a fixed count)",
-           ControllerFlagKind::kNumber}};
+  std::vector<ControllerFlag> flags;
+  for (const Key& k : IrlSdreSpecKeys()) {
+    if (k.flag.empty()) continue;
+    const std::string part = (k.reported == nullptr ? std::string() : k.reported(PaperLearner()) ? "paper: " : "known_b, model_free: ") +
+                             std::string(k.doc) + " (" + std::string(k.range) + ")";
+    auto same = std::find_if(flags.begin(), flags.end(), [&](const ControllerFlag& f) { return f.name == k.flag; });
+    if (same != flags.end()) {
+      same->help += "; " + part;
+      continue;
+    }
+    const ControllerFlagKind kind = k.type == OptionType::kInteger  ? ControllerFlagKind::kInteger
+                                    : k.type == OptionType::kNumber ? ControllerFlagKind::kNumber
+                                                                    : ControllerFlagKind::kText;
+    flags.push_back({std::string(k.flag), "IRL-SDRE " + part, kind});
+  }
+  return flags;
 }
+
+namespace {
+
+// The flag to name for an option error: the flag of the key at fault when it was given, else the
+// first flag given (the flags made the spec the check refused).
+std::string FlagOf(const OptionError& e, const IrlSdreSpec& s, const ControllerFlagValues& values) {
+  for (const auto& [flag, text] : values)
+    if (const Key* k = KeyOfFlag(flag, s); k != nullptr && k->name == e.key) return flag;
+  return values.front().first;
+}
+
+void SetByFlag(IrlSdreSpec& s, const char* flag, const OptionValue& value) {
+  const Key* k = KeyOfFlag(flag, s);
+  if (k == nullptr) throw std::logic_error(std::string("IrlSdreSpecKeys has no key for ") + flag);
+  if (const std::optional<OptionError> e = k->set(s, value)) throw std::invalid_argument(std::string(flag) + ": " + e->Message());
+}
+
+}  // namespace
 
 void IrlSdreSpec::ApplyFlags(const ControllerFlagValues& values, int n) {
   const std::string* learner_text = nullptr;
@@ -162,28 +205,22 @@ void IrlSdreSpec::ApplyFlags(const ControllerFlagValues& values, int n) {
     }
   }
   if (values.empty()) return;
-  if (learner_text != nullptr) {
-    const auto chosen = EnumFromName<IrlLearner>(*learner_text);
-    if (!chosen)
-      throw std::invalid_argument("--learner: unknown learner \"" + *learner_text + "\"; known: " + EnumNameList<IrlLearner>());
-    learner = *chosen;
-  }
+  if (learner_text != nullptr) SetByFlag(*this, "--learner", *learner_text);
   const bool paper = learner == IrlLearner::kPaper;
   if (iterations) {
     if (paper)
       throw std::invalid_argument("--irl-iterations: a fixed count applies to --learner known_b or model_free (the paper's "
                                   "learner iterates to its tolerance)");
-    rt.iterations = *iterations;
+    SetByFlag(*this, "--irl-iterations", static_cast<long long>(*iterations));
     rt.tolerance = 0.0;
   }
   if (tolerance) {
     if (iterations) throw std::invalid_argument("--irl-tolerance: give either --irl-iterations or --irl-tolerance");
-    if (!(*tolerance > 0.0)) throw std::invalid_argument("--irl-tolerance: must be > 0, got " + std::to_string(*tolerance));
-    if (paper) irl.tolerance = *tolerance;
-    else rt.tolerance = *tolerance;
+    if (!(*tolerance > 0.0)) throw std::invalid_argument("--irl-tolerance: must be > 0, got " + ShowOptionNumber(*tolerance));
+    SetByFlag(*this, "--irl-tolerance", *tolerance);
   }
-  std::string why;
-  if (!IsValid(n, &why)) throw std::invalid_argument(values.front().first + ": " + why);
+  if (const std::optional<OptionError> e = CheckIrlSdreSpec(*this, n))
+    throw std::invalid_argument(FlagOf(*e, *this, values) + ": " + e->Message());
 }
 
 IrlOptions IrlSdreSpec::PaperOptions(int n) const {
@@ -194,51 +231,9 @@ IrlOptions IrlSdreSpec::PaperOptions(int n) const {
 }
 
 bool IrlSdreSpec::IsValid(int n, std::string* why) const {
-  auto fail = [&](const std::string& msg) {
-    if (why != nullptr) *why = msg;
-    return false;
-  };
-  if (learner == IrlLearner::kPaper) {
-    if (n > 0 && !PaperOptions(n).IsValid(n, why)) return false;
-    if (!(max_rollout_samples >= 1.0 && max_rollout_samples <= kMaxMaxRolloutSamples))
-      return fail("max_rollout_samples must be in [1, 1e13], got " + std::to_string(max_rollout_samples));
-  } else {
-    const RealTimeIrlOptions& r = rt;
-    if (r.iterations < 1) return fail("iterations must be >= 1, got " + std::to_string(r.iterations));
-    if (!(r.tolerance >= 0.0) || !std::isfinite(r.tolerance))
-      return fail("tolerance must be >= 0 (0: a fixed number of iterations), got " + std::to_string(r.tolerance));
-    if (r.max_iterations < 1) return fail("max_iterations must be >= 1, got " + std::to_string(r.max_iterations));
-    if (!(r.window >= 0.0) || !std::isfinite(r.window)) return fail("window must be > 0 (0: automatic), got " + std::to_string(r.window));
-    if (r.steps < 0) return fail("steps must be >= 1 (0: automatic), got " + std::to_string(r.steps));
-    if (!(r.exploration >= 0.0) || !std::isfinite(r.exploration))
-      return fail("exploration must be >= 0, got " + std::to_string(r.exploration));
-    const int n1 = n * (n + 1) / 2;
-    if (n > 0 && r.rollouts != 0 && r.rollouts < n1)
-      return fail("rollouts must be >= n(n+1)/2 = " + std::to_string(n1) + " (0: automatic), got " +
-                  std::to_string(r.rollouts));
-    // Bounded work per request (as the paper learner's limits): the data are rollouts x steps
-    // RK4 steps, the iterations at most max_iterations.
-    if (r.rollouts > IrlOptions::kMaxRollouts)
-      return fail("rollouts must be at most " + std::to_string(IrlOptions::kMaxRollouts) + ", got " +
-                  std::to_string(r.rollouts));
-    if (r.steps > 100000) return fail("steps must be at most 100000, got " + std::to_string(r.steps));
-    if (static_cast<double>(std::max(r.rollouts, 1)) * std::max(r.steps, 1) > IrlOptions::kMaxDataPoints)
-      return fail("rollouts x steps must be at most " + std::to_string(static_cast<long>(IrlOptions::kMaxDataPoints)) +
-                  " (the RK4 steps of one request), got " + std::to_string(r.rollouts) + " x " + std::to_string(r.steps));
-    if (r.iterations > IrlOptions::kMaxIterations || r.max_iterations > IrlOptions::kMaxIterations)
-      return fail("iterations and max_iterations must be at most " + std::to_string(IrlOptions::kMaxIterations));
-    if (learner == IrlLearner::kModelFree && r.exploration == 0.0)
-      return fail("exploration must be > 0 for learner = \"model_free\" (without it the data cannot determine K)");
-  }
-  if (n > 0 && initial_gain.size() > 0 && (initial_gain.cols() != n || !initial_gain.allFinite()))
-    return fail("initial_gain must be a finite m x " + std::to_string(n) + " matrix, got " +
-                std::to_string(initial_gain.rows()) + " x " + std::to_string(initial_gain.cols()));
-  if (n > 0 && !initial_poles.empty() && static_cast<int>(initial_poles.size()) != n)
-    return fail("initial_poles must have " + std::to_string(n) + " entries, got " +
-                std::to_string(initial_poles.size()));
-  if (source == IrlDataSourceKind::kEulerLocalModel && irl.quadrature == IrlQuadrature::kSource)
-    return fail("quadrature = source needs the rk4 data source");
-  return true;
+  const std::optional<OptionError> e = CheckIrlSdreSpec(*this, n);
+  if (e && why != nullptr) *why = e->Message();
+  return !e;
 }
 
 namespace {

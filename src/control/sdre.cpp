@@ -1,6 +1,8 @@
 #include <sdre/control/sdre.hpp>
-#include <sdre/util/did_you_mean.hpp>
 
+#include <sdre/control/controller_option_keys.hpp>
+
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -9,28 +11,20 @@
 
 namespace sdre {
 
-SdreSpec SdreSpec::Read(const SettingsTable& t, int) {
+SdreSpec SdreSpec::Read(const SettingsTable& t, int n) {
   SdreSpec s;
-  if (t.Has("residual_tolerance")) s.care.residual_tolerance = t.Number("residual_tolerance");
-  if (t.Has("care_method")) {
-    const std::string m = t.String("care_method");
-    const auto method = EnumFromName<CareMethod>(m);
-    // Newton-Kleinman needs a start: in a controller that is the previous point's P.
-    if (!method || *method == CareMethod::kNewton)
-      t.Fail("care_method", "unknown CARE method \"" + m + "\"; " +
-                                (method ? std::string() : DidYouMean(m, {"auto", "schur", "closed_form", "pencil"})) +
-                                "known: \"auto\", \"schur\", \"closed_form\", \"pencil\" (Newton-Kleinman is "
-                                "warm_start = true)");
-    s.care.method = *method;
-  }
-  if (t.Has("warm_start"))
-    s.warm_start = t.Bool("warm_start") ? CareWarmStart::kPreviousSolution : CareWarmStart::kNone;
-  std::string why;
-  if (!s.IsValid(0, &why)) t.FailOptions(Keys(), why);
+  ReadOptionKeys(t, SdreSpecKeys(), s);
+  if (const std::optional<OptionError> e = CheckSdreSpec(s, n)) t.FailOption(*e);
   return s;
 }
 
-bool SdreSpec::IsValid(int, std::string* why) const { return care.IsValid(why); }
+std::vector<std::string> SdreSpec::Keys() { return OptionNames(SdreSpecKeys()); }
+
+bool SdreSpec::IsValid(int n, std::string* why) const {
+  const std::optional<OptionError> e = CheckSdreSpec(*this, n);
+  if (e && why != nullptr) *why = e->Message();
+  return !e;
+}
 
 namespace {
 

@@ -533,6 +533,7 @@ OptionValue ReadOption(const Reader& r, const Table& sim, const OptionKey<SimOpt
       return std::vector<double>{r.Number(v, path)};
     case OptionType::kTimes: return ReadOutputTimes(r, v, path);
     case OptionType::kTriggers: return ReadTriggers(r, v, path);
+    case OptionType::kRows: break;  // no [simulation] key is a matrix
   }
   r.Fail(v, path, "a key of unknown type");
 }

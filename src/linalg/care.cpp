@@ -19,39 +19,7 @@
 
 namespace sdre {
 
-bool CareOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& msg) {
-    if (why != nullptr) *why = msg;
-    return false;
-  };
-  if (!(imaginary_axis_tolerance >= 0.0) || !std::isfinite(imaginary_axis_tolerance))
-    return fail("CareOptions::imaginary_axis_tolerance must be finite and >= 0, got " +
-                std::to_string(imaginary_axis_tolerance));
-  if (!(min_rcond >= 0.0) || !(min_rcond < 1.0))
-    return fail("CareOptions::min_rcond must be in [0, 1), got " + std::to_string(min_rcond));
-  if (max_refinement_steps < 0)
-    return fail("CareOptions::max_refinement_steps must be >= 0, got " +
-                std::to_string(max_refinement_steps));
-  if (!(refine_above >= 0.0))
-    return fail("CareOptions::refine_above must be >= 0, got " + std::to_string(refine_above));
-  if (!(fast_path_residual > 0.0))
-    return fail("CareOptions::fast_path_residual must be > 0, got " + std::to_string(fast_path_residual));
-  if (max_newton_iterations < 1)
-    return fail("CareOptions::max_newton_iterations must be >= 1, got " + std::to_string(max_newton_iterations));
-  if (!(pencil_below_rcond >= 0.0) || !(pencil_below_rcond <= 1.0))
-    return fail("CareOptions::pencil_below_rcond must be in [0, 1], got " + std::to_string(pencil_below_rcond));
-  if (!(warn_margin >= 0.0) || !(warn_margin < 1.0))
-    return fail("CareOptions::warn_margin must be in [0, 1), got " + std::to_string(warn_margin));
-  if (!(stability_margin >= 0.0) || !(stability_margin < 1.0))
-    return fail("CareOptions::stability_margin must be in [0, 1), got " + std::to_string(stability_margin));
-  if (!(axis_rounding_factor >= 0.0) || !std::isfinite(axis_rounding_factor))
-    return fail("CareOptions::axis_rounding_factor must be finite and >= 0, got " +
-                std::to_string(axis_rounding_factor));
-  if (!(residual_tolerance > 0.0) || !std::isfinite(residual_tolerance))
-    return fail("CareOptions::residual_tolerance must be finite and > 0, got " +
-                std::to_string(residual_tolerance));
-  return true;
-}
+// CareOptions::IsValid: care_option_keys.cpp, beside the table of its keys.
 
 namespace {
 

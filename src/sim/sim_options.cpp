@@ -9,15 +9,6 @@
 
 namespace sdre {
 
-std::string OptionError::Message() const { return entry.empty() ? reason : key + "." + entry + ": " + reason; }
-
-std::string ShowOptionNumber(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
 namespace {
 
 using Key = OptionKey<SimOptions>;

@@ -70,7 +70,7 @@ TEST(ControllerRegistry, IrlSdreAppliesItsOwnFlags) {
   EXPECT_THAT(message({IrlSdreSpec{}}, {{"--learner", "nope"}}), HasSubstr("--learner: unknown learner \"nope\""));
   EXPECT_THAT(message({IrlSdreSpec{}}, {{"--irl-iterations", "3"}}), HasSubstr("--irl-iterations: a fixed count"));
   EXPECT_EQ(message({IrlSdreSpec{}}, {{"--learner", "known_b"}, {"--irl-iterations", "0"}}),
-            "--learner: iterations must be >= 1, got 0");
+            "--irl-iterations: iterations must be >= 1, got 0");  // the flag at fault, not the first given
 }
 
 // A spec type outside the variant: an entry made by MakeControllerEntry without registering it

@@ -73,11 +73,8 @@ struct IrlSdreSpec {
   /// The table shows the learner beside the name unless it is the paper's: "irl_sdre[known_b]".
   static constexpr std::string_view kVariantLabel = "learner";
   static constexpr std::string_view kDefaultVariant = "paper";
-  static std::vector<std::string> Keys() {
-    return {"learner", "variant",  "iterations",    "max_iterations", "rollouts", "sample_time", "window",
-            "steps",   "noise",    "exploration",   "tolerance",      "initial_poles", "initial_gain",
-            "seed",    "max_rollout_samples"};
-  }
+  /// The keys of its scenario table (IrlSdreSpecKeys(), controller_option_keys.hpp).
+  static std::vector<std::string> Keys();
   /// Reads a [controllers.irl_sdre] table. Without `learner`: known_b, unless the table sets a
   /// key only the paper's learner has (PaperOnlyKeys), which asks for it (so files written for
   /// the paper's learner keep it).
@@ -85,14 +82,15 @@ struct IrlSdreSpec {
   /// What an empty table gives (the registry's defaults): learner known_b, everything else the
   /// struct's defaults.
   static IrlSdreSpec ScenarioDefaults();
-  /// The keys of the paper's learner alone.
-  static std::vector<std::string> PaperOnlyKeys() { return {"variant", "sample_time", "noise", "max_rollout_samples"}; }
+  /// The keys of the paper's learner alone: variant, sample_time, noise, max_rollout_samples.
+  static std::vector<std::string> PaperOnlyKeys();
   bool IsValid(int num_states, std::string* why) const;
   /// Pole placement with several inputs (the first gain) takes distinct poles only (place.cpp,
   /// CheckMultiInputPoles): known from the table, so said at its key rather than at the first
   /// gain request of the run.
   void CheckInputs(const SettingsTable& table, int num_inputs) const;
-  /// Its command-line flags: --learner, --irl-iterations, --irl-tolerance.
+  /// Its command-line flags: --learner, --irl-iterations, --irl-tolerance (the keys of
+  /// IrlSdreSpecKeys() with a flag).
   static std::vector<ControllerFlag> Flags();
   /// Applies its flags (Flags(), in that order) to this spec. @throws std::invalid_argument
   /// naming the flag.

@@ -27,8 +27,8 @@ struct SdreSpec {
   static constexpr std::string_view kSummary = "conventional SDRE: the CARE solved at every gain request";
   /// Whether its gains come with a P (the lyapunov trigger needs one).
   static constexpr bool kHasP = true;
-  /// The keys of its scenario table.
-  static std::vector<std::string> Keys() { return {"residual_tolerance", "care_method", "warm_start"}; }
+  /// The keys of its scenario table (SdreSpecKeys(), controller_option_keys.hpp).
+  static std::vector<std::string> Keys();
   /// Reads the keys of its scenario table (missing keys keep the defaults).
   static SdreSpec Read(const SettingsTable& table, int num_states);
   /// True when usable for n states; otherwise false and a message in *why (if not null).

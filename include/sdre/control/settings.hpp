@@ -5,6 +5,7 @@
 /// came from and puts that in its errors ("paper.toml:31:9: [controllers.sdre].care_method: ...").
 
 #include <sdre/util/enum_names.hpp>
+#include <sdre/util/option_table.hpp>
 
 #include <cstddef>
 #include <string>
@@ -42,9 +43,10 @@ class SettingsTable {
     Fail(key, "unknown " + what + " \"" + text + "\"; known: " + EnumNameList<E>());
   }
 
-  /// An options struct rejected a value: `why` (an IsValid message) names the option; fail at the
-  /// first of `keys` that it names and the table has, else at the table.
-  [[noreturn]] void FailOptions(const std::vector<std::string>& keys, const std::string& why) const;
+  /// An options struct refused a value (its check's OptionError): fails at the error's key (at
+  /// its entry `index` when it has one) when the table has that key, else at the table (a member
+  /// no key of this table sets), with the error's sentence.
+  [[noreturn]] void FailOption(const OptionError& error) const;
 };
 
 }  // namespace sdre
