@@ -13,7 +13,10 @@ std::string OptionError::Message() const { return entry.empty() ? reason : key +
 // user wrote (1e-20, 0.1), never a rounded one (-0.000000) nor rounding noise (0.10000000000000001).
 std::string ShowOptionNumber(double v) {
   std::string text;
-  for (int digits = 1; digits <= 17; ++digits) {
+  // Whole digits in full, as 17 digits showed them ("10", "1000000", not "1e+01").
+  const double magnitude = std::abs(v);
+  const int whole = magnitude >= 1.0 && magnitude < 1e17 ? static_cast<int>(std::floor(std::log10(magnitude))) + 1 : 1;
+  for (int digits = whole; digits <= 17; ++digits) {
     std::ostringstream os;
     os.precision(digits);
     os << v;
