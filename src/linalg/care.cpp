@@ -918,8 +918,10 @@ bool LeanInputs(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const M
   const double zero = (a[0] * 0.0 + a[1] * 0.0) + (a[2] * 0.0 + a[3] * 0.0) + (B(0, 0) * 0.0 + B(1, 0) * 0.0) +
                       (q[0] * 0.0 + q[1] * 0.0) + (q[2] * 0.0 + q[3] * 0.0) + R(0, 0) * 0.0;
   if (!(zero == 0.0)) return false;
+  if (!(R(0, 0) > 0.0)) return false;
+  if (q[1] == q[2]) return true;  // exactly symmetric, as SDRE's Q(x) usually is
   const double qmax = std::max({1.0, std::abs(q[0]), std::abs(q[1]), std::abs(q[2]), std::abs(q[3])});
-  return std::abs(q[1] - q[2]) <= 1e-12 * qmax && R(0, 0) > 0.0;
+  return std::abs(q[1] - q[2]) <= 1e-12 * qmax;
 }
 
 // SetWarning() for a lean result, from the numbers the path computed: the message only when the

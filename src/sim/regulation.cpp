@@ -13,14 +13,13 @@ namespace sdre {
 RegulationTrend::RegulationTrend(double t0, double t_final)
     : t_final_(t_final), from_(0.0), width_((t_final - t0) / 12.0) {
   from_ = t_final - 6.0 * width_;
-  max_.fill(-std::numeric_limits<double>::infinity());
+  max2_.fill(-std::numeric_limits<double>::infinity());
 }
 
 void RegulationTrend::Add(double t, const double* x, int n) {
   if (t < from_) return;
   double x2 = 0.0;
   for (int i = 0; i < n; ++i) x2 += x[i] * x[i];
-  const double norm = std::sqrt(x2);
   // The windows that can hold t are the one its offset points at and its neighbours (a point on a
   // shared end belongs to both); each is then tested with the same bounds as a scan of all six.
   // A span of zero width (or a NaN) scans all six.
@@ -29,8 +28,14 @@ void RegulationTrend::Add(double t, const double* x, int n) {
   const bool direct = width_ > 0.0 && at >= 0.0;
   for (int k = direct ? std::max(0, k0 - 1) : 0; k <= (direct ? std::min(5, k0 + 1) : 5); ++k) {
     const double a = from_ + k * width_, b = k == 5 ? t_final_ : from_ + (k + 1) * width_;
-    if (t >= a && t <= b) max_[k] = std::max(max_[k], norm);
+    if (t >= a && t <= b) max2_[k] = std::max(max2_[k], x2);
   }
+}
+
+std::array<double, 6> RegulationTrend::maxima() const {
+  std::array<double, 6> m;
+  for (int k = 0; k < 6; ++k) m[k] = max2_[k] >= 0.0 ? std::sqrt(max2_[k]) : max2_[k];
+  return m;
 }
 
 double RegulationTrend::GridPoint(int k) const {

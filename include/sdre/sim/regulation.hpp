@@ -32,11 +32,13 @@ class RegulationTrend {
   /// Where the last half starts: earlier points are not part of the trend.
   double from() const { return from_; }
   /// The maxima, -inf for a window with no point.
-  const std::array<double, 6>& maxima() const { return max_; }
+  std::array<double, 6> maxima() const;
 
  private:
   double t_final_, from_, width_;
-  std::array<double, 6> max_;
+  /// The maxima of ||x||^2: sqrt is correctly rounded and monotone, so the square root of the
+  /// largest square is the largest norm, bit for bit, and a point costs no square root.
+  std::array<double, 6> max2_;
 };
 
 /// What the rule says about a run that reached t_final.
